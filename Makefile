@@ -15,16 +15,19 @@ $(STAMP): pyproject.toml
 
 venv: $(STAMP)
 
+# Rules call `python -m ...`: put the environment first on PATH so they find our packages.
+export PATH := $(abspath $(BIN)):$(PATH)
+
 results: $(STAMP)
-	$(BIN)/snakemake --cores $(CORES)
+	snakemake --cores $(CORES)
 
 test: $(STAMP)
-	$(BIN)/ruff check .
-	$(BIN)/snakemake --lint
-	$(BIN)/python -m pytest -q
+	ruff check .
+	snakemake --lint
+	python -m pytest -q
 
 bench: $(STAMP)
-	for b in benchmarks/*.py; do $(BIN)/python $$b || exit 1; done
+	for b in benchmarks/*.py; do python $$b || exit 1; done
 
 clean:
 	rm -rf results .snakemake

@@ -1,0 +1,23 @@
+"""Unsteady granular chute flows: DEM, analysis and continuum, one DAG.
+
+Thin by design: config validation, the rule files, and `rule all`.
+"""
+
+from snakemake.utils import min_version, validate
+
+min_version("8.0")
+
+
+configfile: "config/config.yaml"
+
+
+validate(config, "workflow/schemas/config.schema.yaml")
+
+
+include: "workflow/rules/common.smk"
+include: "workflow/rules/continuum.smk"
+
+
+rule all:
+    input:
+        continuum_targets(),

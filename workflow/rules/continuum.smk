@@ -1,0 +1,30 @@
+"""Continuum predictions: one run per (scene, e_n, angle), one figure per (scene, e_n)."""
+
+
+rule continuum_run:
+    input:
+        scene="config/scenes/{scene}.yaml",
+    output:
+        timeseries="results/continuum/{scene}/en{en}/theta{theta}/timeseries.csv",
+        profiles="results/continuum/{scene}/en{en}/theta{theta}/profiles.csv",
+        summary="results/continuum/{scene}/en{en}/theta{theta}/summary.json",
+    params:
+        out=subpath(output.timeseries, parent=True),
+        parameters=config["continuum"]["parameters"],
+    log:
+        "results/logs/continuum/{scene}_en{en}_theta{theta}.log",
+    shell:
+        "python -m continuum run {input.scene} --out {params.out}"
+        " --set angle={wildcards.theta} --set e_n={wildcards.en}"
+        " --set parameters={params.parameters} 2> {log}"
+
+
+rule continuum_figure:
+    input:
+        continuum_angles,
+    output:
+        "results/figures/continuum_{scene}_en{en}.png",
+    log:
+        "results/logs/continuum/figure_{scene}_en{en}.log",
+    shell:
+        "python -m continuum figure {input} --out {output} 2> {log}"
