@@ -1,0 +1,98 @@
+"""Command line of the analysis package (called by thin Snakemake rules).
+
+    python -m analysis case CASE_DIR --out OUT_DIR [--theta DEG] [--e-n E] [...]
+    python -m analysis fit --e-n 0.5 --out fit_en0.5.yaml STEADY_CSV [STEADY_CSV ...]
+"""
+
+from __future__ import annotations
+
+import argparse
+import sys
+from pathlib import Path
+
+import pandas as pd
+import yaml
+
+from .atomic_io import write_text_atomic
+from .case import CaseSettings, analyse_case, write_case
+from .dumps import DumpError
+from .fits import fit_rheology
+
+
+def _case(args: argparse.Namespace) -> int:
+    settings = CaseSettings(
+        theta_deg=args.theta, e_n=args.e_n, y0=args.y0, dt=args.dt, rho_p=args.rho_p,
+        thickness=args.strip, snapshots=args.snapshots, bulk=(args.bulk[0], args.bulk[1]),
+        steady_block=args.steady_block, steady_tol=args.steady_tol,
+    )
+    tables = analyse_case(args.case_dir, settings)
+    for path in write_case(tables, args.out):
+        print(f"[analysis] wrote {path}", file=sys.stderr)
+    return 0
+
+
+def _fit(args: argparse.Namespace) -> int:
+    if not 0.0 < float(args.e_n) <= 1.0:
+        raise ValueError(f"--e-n must be in (0, 1], got {args.e_n}")
+    frames = []
+    for path in args.steady:
+        frame = pd.read_csv(path)
+        frame["source"] = str(path)
+        frames.append(frame)
+    data = pd.concat(frames, ignore_index=True)
+    if "e_n" in data.columns:
+        other = data[abs(data["e_n"] - float(args.e_n)) > 1e-9]
+        if len(other):
+            raise ValueError(f"steady files with e_n != {args.e_n}: {sorted(set(other['source']))}")
+    if "is_steady" in data.columns and not args.include_unsteady:
+        dropped = data[data["is_steady"] != 1]
+        for src in dropped["source"]:
+            print(f"[analysis] fit: skipping not-steady case {src}", file=sys.stderr)
+        data = data[data["is_steady"] == 1]
+    result = fit_rheology(data, str(args.e_n))
+    result["fit_info"]["sources"] = [str(p) for p in args.steady]
+    write_text_atomic(args.out, yaml.safe_dump(result, sort_keys=False))
+    print(f"[analysis] wrote {args.out}", file=sys.stderr)
+    return 0
+
+
+def build_parser() -> argparse.ArgumentParser:
+    parser = argparse.ArgumentParser(prog="python -m analysis", description=__doc__,
+                                     formatter_class=argparse.RawDescriptionHelpFormatter)
+    sub = parser.add_subparsers(dest="command", required=True)
+    case = sub.add_parser("case", help="profiles, layer, timeseries, spectrum, steady CSVs")
+    case.add_argument("case_dir", type=Path)
+    case.add_argument("--out", type=Path, required=True, help="output folder")
+    case.add_argument("--theta", type=float, help="inclination in degrees (else run.json)")
+    case.add_argument("--e-n", type=float, dest="e_n", help="restitution (else run.json)")
+    case.add_argument("--y0", type=float, help="profile origin y in dump coordinates "
+                      "(top of the base; else run.json y_origin/base_top, else 0)")
+    case.add_argument("--dt", type=float, help="MD time step if dumps lack ITEM: TIME")
+    case.add_argument("--rho-p", type=float, default=1.0, dest="rho_p")
+    case.add_argument("--strip", type=float, default=1.0, help="strip thickness in d")
+    case.add_argument("--snapshots", type=int, default=60, help="snapshots per dump window")
+    case.add_argument("--bulk", type=float, nargs=2, default=(0.2, 0.8), metavar=("LO", "HI"))
+    case.add_argument("--steady-block", type=float, default=20.0, dest="steady_block",
+                      help="block length (time units) of the KE steady test")
+    case.add_argument("--steady-tol", type=float, default=0.05, dest="steady_tol")
+    case.set_defaults(func=_case)
+    fit = sub.add_parser("fit", help="rheology fits over all angles of one e_n")
+    fit.add_argument("steady", nargs="+", type=Path, help="steady.csv files, one per angle")
+    fit.add_argument("--e-n", required=True, dest="e_n", help='e.g. 0.5 (YAML key "0.5")')
+    fit.add_argument("--out", type=Path, required=True, help="fit_en<e>.yaml")
+    fit.add_argument("--include-unsteady", action="store_true", dest="include_unsteady")
+    fit.set_defaults(func=_fit)
+    return parser
+
+
+def main(argv: list[str] | None = None) -> int:
+    args = build_parser().parse_args(argv)
+    try:
+        return args.func(args)
+    except (DumpError, ValueError, FileNotFoundError) as exc:
+        print(f"error: {exc}", file=sys.stderr)
+        return 2
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -1,0 +1,138 @@
+"""Fits of the rheological laws to steady bulk data over all angles of one e_n (Sec. III-IV).
+
+Input: one row per angle with ``theta_deg, I_bulk, mu_bulk, phi_bulk, N1_over_P_bulk`` and
+optional standard errors ``*_err`` (columns of steady.csv). Each fit uses
+``scipy.optimize.curve_fit``; with errors given they are used as absolute sigmas, otherwise
+the parameter covariance is scaled by the residuals. Output follows the ``rheology:``
+section of continuum/data/paper_values.yaml, plus a parallel ``uncertainty:`` section
+(1-sigma) and ``fit_info:``.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable
+
+import numpy as np
+import pandas as pd
+from scipy.optimize import curve_fit
+
+from . import laws
+
+LINEAR_MAX_THETA = 28.0  # the paper fits the linear law to theta <= 28 deg only (Fig. 3a)
+NEEDED = ("theta_deg", "I_bulk", "mu_bulk", "phi_bulk", "N1_over_P_bulk")
+
+
+def _sigma(frame: pd.DataFrame, column: str) -> np.ndarray | None:
+    err = f"{column}_err"
+    if err in frame.columns:
+        values = frame[err].to_numpy(dtype=float)
+        if np.all(values > 0):
+            return values
+    return None
+
+
+def _fit(
+    law: Callable[..., np.ndarray],
+    x: np.ndarray,
+    y: np.ndarray,
+    sigma: np.ndarray | None,
+    p0: list[float],
+    names: tuple[str, ...],
+    what: str,
+    bounds: tuple = (-np.inf, np.inf),
+) -> tuple[dict, dict, dict]:
+    if x.size < len(p0) + 1:
+        raise ValueError(
+            f"{what} fit needs more than {len(p0)} points (angles), got {x.size}"
+        )
+    params, cov = curve_fit(
+        law, x, y, p0=p0, sigma=sigma, absolute_sigma=sigma is not None, bounds=bounds,
+        maxfev=20000,
+    )
+    err = np.sqrt(np.clip(np.diag(cov), 0.0, None))
+    resid = (y - law(x, *params)) / (sigma if sigma is not None else 1.0)
+    dof = max(x.size - len(p0), 1)
+    info: dict = {"n_points": int(x.size)}
+    if sigma is not None:
+        info["chi2_per_dof"] = float(np.sum(resid**2) / dof)
+    else:
+        info["rms_residual"] = float(np.sqrt(np.mean(resid**2)))
+    return (
+        {n: round(float(v), 6) for n, v in zip(names, params, strict=True)},
+        {n: round(float(v), 6) for n, v in zip(names, err, strict=True)},
+        info,
+    )
+
+
+def fit_rheology(frame: pd.DataFrame, e_n: str, i_star: float = laws.I_STAR) -> dict:
+    """All five fits for one restitution coefficient; returns the YAML-ready dict."""
+    missing = [c for c in NEEDED if c not in frame.columns]
+    if missing:
+        raise ValueError(f"steady data lack column(s) {', '.join(missing)}; need {NEEDED}")
+    if len(frame) == 0:
+        raise ValueError("no steady rows to fit")
+    frame = frame.sort_values("I_bulk")
+    inertial = frame["I_bulk"].to_numpy(dtype=float)
+    if np.any(inertial <= 0):
+        raise ValueError("I_bulk must be > 0 for the fits")
+    mu = frame["mu_bulk"].to_numpy(dtype=float)
+    phi = frame["phi_bulk"].to_numpy(dtype=float)
+    ratio = frame["N1_over_P_bulk"].to_numpy(dtype=float)
+    theta = frame["theta_deg"].to_numpy(dtype=float)
+    s_mu, s_phi, s_n1 = (_sigma(frame, c) for c in ("mu_bulk", "phi_bulk", "N1_over_P_bulk"))
+    values: dict = {}
+    errors: dict = {}
+    info: dict = {"e_n": e_n, "angles_deg": sorted(float(t) for t in theta)}
+
+    low = theta <= LINEAR_MAX_THETA
+    sel = (lambda s, m: None if s is None else s[m])  # noqa: E731
+    values["linear"], errors["linear"], info["linear"] = _fit(
+        laws.mu_linear, inertial[low], mu[low], sel(s_mu, low), [float(mu.min()), 1.0],
+        ("tan_theta_r", "b"), f"linear mu(I) (theta <= {LINEAR_MAX_THETA:g} deg)",
+    )
+    mu_lo, mu_hi = float(mu.min()), float(mu.max())
+    values["jfp"], errors["jfp"], info["jfp"] = _fit(
+        laws.mu_jfp, inertial, mu, s_mu, [mu_lo, mu_hi, 0.3], ("mu_s", "mu_m", "I0"), "JFP",
+        bounds=([-np.inf, -np.inf, 1e-6], [np.inf, np.inf, np.inf]),
+    )
+    values["mk"], errors["mk"], info["mk"] = _fit(
+        laws.mu_mk, inertial, mu, s_mu, [mu_lo, mu_hi - mu_lo, 0.1, 0.3],
+        ("mu_s", "c1", "c2", "I0"), "MK",
+        bounds=([-np.inf, -np.inf, -np.inf, 1e-6], [np.inf, np.inf, np.inf, np.inf]),
+    )
+    values["dilatancy"], errors["dilatancy"], info["dilatancy"] = _fit(
+        laws.phi_dilatancy, inertial, phi, s_phi, [float(phi.max()) + 0.01, 0.3, 1.0],
+        ("phi_max", "a", "alpha"), "dilatancy",
+        bounds=([0.0, -np.inf, 1e-3], [1.0, np.inf, 10.0]),
+    )
+    high = inertial > i_star
+    quad, quad_err, info_q = _fit(
+        laws.n1_quadratic, inertial[high], ratio[high], sel(s_n1, high), [0.1, 0.4, -0.1],
+        ("A", "B", "C"), f"N1/P quadratic (I > {i_star:g})",
+    )
+    below = ~high
+    if below.any():
+        w = None if s_n1 is None else 1.0 / s_n1[below] ** 2
+        k = float(np.average(ratio[below], weights=w))
+        if s_n1 is not None:
+            k_err = float(np.sqrt(1.0 / np.sum(w)))
+        elif below.sum() > 1:
+            k_err = float(np.std(ratio[below], ddof=1) / np.sqrt(below.sum()))
+        else:
+            k_err = 0.0
+        info_q["K_from"] = f"mean of {int(below.sum())} point(s) with I <= {i_star:g}"
+    else:
+        k = float(laws.n1_quadratic(i_star, *quad.values()))
+        k_err = 0.0
+        info_q["K_from"] = f"no point with I <= {i_star:g}: K set to the quadratic at I*"
+    values["normal_stress_difference"] = {**quad, "K": round(k, 6)}
+    errors["normal_stress_difference"] = {**quad_err, "K": round(k_err, 6)}
+    info["normal_stress_difference"] = info_q
+
+    rheology = {name: {e_n: v} for name, v in values.items()}
+    rheology["normal_stress_difference"] = {
+        "I_star": i_star,
+        e_n: values["normal_stress_difference"],
+    }
+    uncertainty = {name: {e_n: v} for name, v in errors.items()}
+    return {"rheology": rheology, "uncertainty": uncertainty, "fit_info": info}

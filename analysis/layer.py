@@ -1,0 +1,114 @@
+"""Layer measures from a strip profile: heights, bulk averages, v_avg, slip (Sections IV, V).
+
+Definitions (written down in analysis/OUTPUTS.md too):
+
+* ``h_max``  -- free-surface height: the largest ``y + r`` over flowing disks, averaged over
+  the snapshots of the window (the dense series gives the per-snapshot value).
+* ``h_bulk`` -- mass-equivalent height of the bulk: the total area of the flowing disks per
+  unit length, divided by the bulk solids fraction, ``h_bulk = sum(pi r^2) / (L phi_bulk)``.
+  A layer at the bulk solids fraction holding all the flowing disks would be ``h_bulk``
+  thick; it ignores the dilute saltating top that inflates ``h_max`` at high angles.
+* bulk averages -- mean over the strips whose centre lies in ``[0.2 h, 0.8 h]`` (h = h_max).
+* ``v_avg = (1/h) int_0^h v_x dy`` over the whole layer (h = h_max), slip included.
+* ``v_slip`` -- the mass-weighted velocity of the first strip above the base ``[0, t)``.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+import pandas as pd
+from scipy.optimize import curve_fit
+
+BULK_RANGE = (0.2, 0.8)
+
+
+def check_bulk_range(lo: float, hi: float) -> None:
+    if not (0.0 <= lo < hi <= 1.0):
+        raise ValueError(
+            f"bulk range must satisfy 0 <= lo < hi <= 1 (fractions of h), got {lo}, {hi}"
+        )
+
+
+def h_max_of_snapshots(y: np.ndarray, radius: np.ndarray) -> np.ndarray:
+    """Per-snapshot free-surface height: max over flowing disks of y + r; input (S, N)."""
+    return np.max(np.asarray(y) + np.asarray(radius), axis=-1)
+
+
+def bulk_mask(
+    profile: pd.DataFrame, h: float, bulk: tuple[float, float] = BULK_RANGE
+) -> np.ndarray:
+    """Strips whose centre lies in [lo h, hi h]; raises if none does (layer too thin)."""
+    lo, hi = bulk
+    check_bulk_range(lo, hi)
+    y_mid = profile["y_mid"].to_numpy()
+    mask = (y_mid >= lo * h) & (y_mid <= hi * h)
+    if not mask.any():
+        raise ValueError(f"no strip centre lies in the bulk [{lo} h, {hi} h] with h = {h:.3g}")
+    return mask
+
+
+def bulk_average(
+    profile: pd.DataFrame, column: str, h: float, bulk: tuple[float, float] = BULK_RANGE
+) -> float:
+    """Mean of ``column`` over the bulk strips (paper: 0.2 h <= y <= 0.8 h)."""
+    return float(profile.loc[bulk_mask(profile, h, bulk), column].mean())
+
+
+def layer_average_velocity(profile: pd.DataFrame, h: float) -> float:
+    """v_avg = (1/h) int_0^h v_x dy with the strip profile piecewise constant."""
+    if not h > 0:
+        raise ValueError(f"layer height must be > 0, got {h}")
+    y_lo = profile["y_lo"].to_numpy()
+    thickness = float(profile["y_mid"].iloc[0] - y_lo[0]) * 2.0
+    overlap = np.clip(np.minimum(y_lo + thickness, h) - np.maximum(y_lo, 0.0), 0.0, None)
+    return float(np.sum(profile["vx"].to_numpy() * overlap) / h)
+
+
+def bulk_height(total_disk_area: float, box_length: float, phi_bulk: float) -> float:
+    """h_bulk = sum(pi r^2) / (L phi_bulk): mass-equivalent thickness at the bulk density."""
+    if not phi_bulk > 0:
+        raise ValueError(f"bulk solids fraction must be > 0 to define h_bulk, got {phi_bulk}")
+    return float(total_disk_area / (box_length * phi_bulk))
+
+
+def slip_velocity(profile: pd.DataFrame) -> float:
+    """Velocity of the strip next to the base, [y0, y0 + t)."""
+    return float(profile["vx"].iloc[0])
+
+
+@dataclass(frozen=True)
+class SlipFit:
+    """v_slip(t) = v_ss (1 - exp(-t / t_s)) with 1-sigma errors and the scatter band."""
+
+    v_ss: float
+    t_s: float
+    v_ss_err: float
+    t_s_err: float
+    scatter: float  # 95th percentile of |v - fit| / v_ss over the fitted points
+
+
+def slip_law(t: np.ndarray, v_ss: float, t_s: float) -> np.ndarray:
+    """Exponential approach of the slip velocity to its steady value (Fig. 8)."""
+    return v_ss * (1.0 - np.exp(-np.asarray(t) / t_s))
+
+
+def fit_slip(t: np.ndarray, v_slip: np.ndarray) -> SlipFit:
+    """Least-squares fit of :func:`slip_law`; needs at least 3 points."""
+    t = np.asarray(t, dtype=float)
+    v = np.asarray(v_slip, dtype=float)
+    if t.size < 3:
+        raise ValueError(f"slip fit needs at least 3 report times, got {t.size}")
+    v_guess = float(np.mean(v[t >= np.median(t)])) or 1e-6
+    t_guess = float(max(np.median(t) / 3.0, 1e-3))
+    params, cov = curve_fit(
+        slip_law, t, v, p0=(v_guess, t_guess), bounds=([-np.inf, 1e-6], [np.inf, np.inf])
+    )
+    err = np.sqrt(np.clip(np.diag(cov), 0.0, None))
+    err = np.where(np.isfinite(err), err, 0.0)
+    rel = np.abs(v - slip_law(t, *params)) / max(abs(params[0]), 1e-300)
+    return SlipFit(
+        float(params[0]), float(params[1]), float(err[0]), float(err[1]),
+        float(np.percentile(rel, 95)),
+    )  # fmt: skip

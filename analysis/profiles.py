@@ -1,0 +1,179 @@
+"""Strip-averaged profiles over one window of snapshots (Sections II and III of the paper).
+
+Every disk is credited to each strip with the exact fraction of its area inside the strip
+(:mod:`analysis.strips`). Over a window of S snapshots (60 in the paper) and strips of area
+``A = L t``:
+
+* solids fraction   ``phi_k = sum f pi r^2 / (S A)``
+* velocity          ``v_k = sum f m v / sum f m``                    (mass weighted)
+* shear rate        ``gdot = d v_x / d y``                           (central differences)
+* contact stress    ``sigma^c_ab = -sum f S_ab / (S A)``             (S = LAMMPS virial, 2D
+  pressure x area; sign flipped so compression is positive)
+* kinetic stress    ``sigma^k_ab = sum f m v'_a v'_b / (S A)``       with ``v' = v - v_k``,
+  the fluctuation about the strip's window-mean velocity (not LAMMPS's full-velocity term)
+* ``P = (sigma_xx + sigma_yy) / 2``, ``N1 = sigma_xx - sigma_yy``, shear stress
+  ``tau_yx = -sigma_xy`` (positive for down-slope flow), ``mu = |tau_yx| / P`` (Eq. 6),
+  ``I = |gdot| d / sqrt(P / rho_p)`` (Eq. 5), ``eta = tau_yx / gdot``.
+
+Units: d = g = rho_p = 1 unless ``rho_p`` is given.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pandas as pd
+
+from .strips import check_strip_geometry, strip_overlaps
+
+#: Column order of a profile table (units in analysis/OUTPUTS.md).
+PROFILE_COLUMNS = (
+    "strip", "y_lo", "y_mid", "phi", "n_disks", "vx", "vy", "gdot",
+    "sigma_xx_contact", "sigma_yy_contact", "tau_yx_contact",
+    "sigma_xx_kinetic", "sigma_yy_kinetic", "tau_yx_kinetic",
+    "sigma_xx", "sigma_yy", "tau_yx", "P", "N1", "mu", "I", "eta", "rheology_defined",
+)  # fmt: skip
+
+
+def centre_overlaps(
+    y: np.ndarray, y0: float, thickness: float, n_strips: int
+) -> tuple[np.ndarray, np.ndarray]:
+    """Centre binning (what LAMMPS ``bin/1d`` does): each disk wholly in its centre's strip."""
+    check_strip_geometry(y0, thickness, n_strips)
+    y = np.ascontiguousarray(y, dtype=float).ravel()
+    index = np.floor((y - y0) / thickness).astype(np.intp)
+    inside = (index >= 0) & (index < n_strips)
+    return np.clip(index, 0, n_strips - 1)[:, None], inside.astype(float)[:, None]
+
+
+def n_strips_for(top: float, y0: float, thickness: float) -> int:
+    """Number of strips from ``y0`` needed to reach height ``top``."""
+    check_strip_geometry(y0, thickness, 1)
+    return max(1, int(math.ceil((top - y0) / thickness)))
+
+
+def strip_profile(
+    y: np.ndarray,
+    radius: np.ndarray,
+    vx: np.ndarray,
+    vy: np.ndarray,
+    box_length: float,
+    stress: np.ndarray | None = None,
+    *,
+    y0: float = 0.0,
+    thickness: float = 1.0,
+    n_strips: int | None = None,
+    rho_p: float = 1.0,
+    centre_binned: bool = False,
+) -> pd.DataFrame:
+    """Window-averaged strip profile of the flowing disks.
+
+    ``y, radius, vx, vy`` have shape ``(S, N)`` (snapshots x flowing disks; any shape works,
+    all snapshots of the window are pooled). ``stress`` is ``(..., 3)`` holding the LAMMPS
+    per-atom virial ``sxx, syy, sxy`` or None (then the contact columns are 0).
+    ``centre_binned=True`` replaces the partial areas by centre binning (LAMMPS's way), for
+    cross-checks only. Returns a DataFrame with :data:`PROFILE_COLUMNS`.
+    """
+    y = np.asarray(y, dtype=float)
+    if y.size == 0:
+        raise ValueError("empty window: no flowing disks in any snapshot")
+    if not (np.isfinite(box_length) and box_length > 0):
+        raise ValueError(f"box length L must be > 0, got {box_length!r}")
+    if not (np.isfinite(rho_p) and rho_p > 0):
+        raise ValueError(f"rho_p must be > 0, got {rho_p!r}")
+    n_snap = y.shape[0] if y.ndim > 1 else 1
+    radius = np.broadcast_to(np.asarray(radius, dtype=float), y.shape).ravel()
+    y = y.ravel()
+    vx = np.asarray(vx, dtype=float).ravel()
+    vy = np.asarray(vy, dtype=float).ravel()
+    if n_strips is None:
+        n_strips = n_strips_for(float(np.max(y + radius)), y0, thickness)
+    check_strip_geometry(y0, thickness, n_strips)
+
+    if centre_binned:
+        index, frac = centre_overlaps(y, y0, thickness, n_strips)
+    else:
+        index, frac = strip_overlaps(y, radius, y0, thickness, n_strips)
+    flat = index.ravel()
+    area = math.pi * radius * radius
+    mass = rho_p * area
+
+    def accumulate(per_particle: np.ndarray) -> np.ndarray:
+        weights = (frac * per_particle[:, None]).ravel()
+        return np.bincount(flat, weights=weights, minlength=n_strips)
+
+    strip_area = box_length * thickness * n_snap  # strip area x number of snapshots
+    area_k = accumulate(area)
+    mass_k = rho_p * area_k
+    count_k = np.bincount(flat, weights=frac.ravel(), minlength=n_strips)
+    has_mass = mass_k > 0
+    safe_mass = np.where(has_mass, mass_k, 1.0)
+    vx_k = np.where(has_mass, accumulate(mass * vx) / safe_mass, 0.0)
+    vy_k = np.where(has_mass, accumulate(mass * vy) / safe_mass, 0.0)
+
+    # Fluctuations about the strip mean, pair by pair (particle, strip): no cancellation error.
+    dvx = vx[:, None] - vx_k[index]
+    dvy = vy[:, None] - vy_k[index]
+    fm = frac * mass[:, None]
+
+    def accumulate_pairs(values: np.ndarray) -> np.ndarray:
+        return np.bincount(flat, weights=(fm * values).ravel(), minlength=n_strips)
+
+    kin_xx = accumulate_pairs(dvx * dvx) / strip_area
+    kin_yy = accumulate_pairs(dvy * dvy) / strip_area
+    kin_xy = accumulate_pairs(dvx * dvy) / strip_area
+    if stress is not None:
+        stress = np.asarray(stress, dtype=float).reshape(-1, 3)
+        if stress.shape[0] != y.size:
+            raise ValueError(f"stress has {stress.shape[0]} rows, positions have {y.size}")
+        con_xx = -accumulate(stress[:, 0]) / strip_area
+        con_yy = -accumulate(stress[:, 1]) / strip_area
+        con_xy = -accumulate(stress[:, 2]) / strip_area
+    else:
+        con_xx = con_yy = con_xy = np.zeros(n_strips)
+    sigma_xx = con_xx + kin_xx
+    sigma_yy = con_yy + kin_yy
+    tau_yx = -(con_xy + kin_xy)  # granular sigma_xy is compressive-positive; tau = -sigma_xy
+    pressure = 0.5 * (sigma_xx + sigma_yy)
+
+    y_lo = y0 + thickness * np.arange(n_strips)
+    y_mid = y_lo + 0.5 * thickness
+    gdot = np.zeros(n_strips)
+    occupied = np.nonzero(has_mass)[0]
+    if occupied.size >= 2:
+        gdot[occupied] = np.gradient(vx_k[occupied], y_mid[occupied])
+    defined = has_mass & (pressure > 0) & (gdot != 0)
+    safe_p = np.where(defined, pressure, 1.0)
+    safe_g = np.where(defined, gdot, 1.0)
+    mu = np.where(defined, np.abs(tau_yx) / safe_p, 0.0)
+    inertial = np.where(defined, np.abs(gdot) / np.sqrt(safe_p / rho_p), 0.0)
+    eta = np.where(defined, tau_yx / safe_g, 0.0)
+    return pd.DataFrame(
+        {
+            "strip": np.arange(n_strips),
+            "y_lo": y_lo,
+            "y_mid": y_mid,
+            "phi": area_k / strip_area,
+            "n_disks": count_k / n_snap,
+            "vx": vx_k,
+            "vy": vy_k,
+            "gdot": gdot,
+            "sigma_xx_contact": con_xx,
+            "sigma_yy_contact": con_yy,
+            "tau_yx_contact": -con_xy,
+            "sigma_xx_kinetic": kin_xx,
+            "sigma_yy_kinetic": kin_yy,
+            "tau_yx_kinetic": -kin_xy,
+            "sigma_xx": sigma_xx,
+            "sigma_yy": sigma_yy,
+            "tau_yx": tau_yx,
+            "P": pressure,
+            "N1": sigma_xx - sigma_yy,
+            "mu": mu,
+            "I": inertial,
+            "eta": eta,
+            "rheology_defined": defined.astype(int),
+        },
+        columns=list(PROFILE_COLUMNS),
+    )

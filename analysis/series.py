@@ -1,0 +1,148 @@
+"""Global time series: steady-state detection on KE, amplitude spectra, dominant peak (Sec. V).
+
+* Steady state: the KE series is cut into blocks; the steady window starts at the first
+  block from which every later block mean stays within ``tol`` (relative) of the mean of the
+  last quarter of the series. If the last half still drifts (linear trend over it larger
+  than ``tol`` of the mean) the series is declared not steady.
+* Amplitude spectrum: single-sided ``A(f) = 2 |FFT(x - mean)| / n`` (a sinusoid of
+  amplitude a at a bin frequency shows A = a).
+* Dominant peak: the largest non-zero-frequency bin, refined by a least-squares sinusoid fit
+  within one bin; it is *dominant* only if its power exceeds the white-noise false-alarm
+  level ``-ln(p / M)`` times the median-based noise power (Fisher-type test over M bins);
+  otherwise the verdict is ``no dominant peak``.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+import pandas as pd
+from scipy.optimize import minimize_scalar
+
+NO_PEAK = "no dominant peak"
+PEAK = "dominant peak"
+
+
+def read_series(path: str | Path, required: tuple[str, ...] = ("time", "ke")) -> pd.DataFrame:
+    """Read ``series.dat``: whitespace separated, one ``# name name ...`` header line."""
+    path = Path(path)
+    if not path.exists():
+        raise FileNotFoundError(f"series file not found: {path}")
+    header = None
+    with path.open() as handle:
+        for line in handle:
+            if line.startswith("#"):
+                header = line.lstrip("#").split()
+                break
+    if not header:
+        raise ValueError(f"{path}: no '# name ...' header line naming the columns")
+    frame = pd.read_csv(path, sep=r"\s+", comment="#", header=None, names=header, engine="c")
+    missing = [c for c in required if c not in frame.columns]
+    if missing:
+        raise ValueError(f"{path}: missing column(s) {', '.join(missing)}; has {header}")
+    if len(frame) == 0:
+        raise ValueError(f"{path}: no data rows")
+    if not np.isfinite(frame[list(required)].to_numpy(dtype=float)).all():
+        raise ValueError(f"{path}: non-numeric or non-finite values in {required}")
+    return frame
+
+
+@dataclass(frozen=True)
+class Steady:
+    """Result of :func:`detect_steady`."""
+
+    is_steady: bool
+    t_start: float  # start of the steady window (end of series if not steady)
+    mean: float  # mean KE over the steady window (or last quarter)
+    reason: str
+
+
+def detect_steady(
+    t: np.ndarray, ke: np.ndarray, block: float = 20.0, tol: float = 0.05
+) -> Steady:
+    """Steady window of a KE series (see module docstring)."""
+    t = np.asarray(t, dtype=float)
+    ke = np.asarray(ke, dtype=float)
+    if t.size < 8:
+        raise ValueError(f"steady detection needs at least 8 samples, got {t.size}")
+    if not (block > 0 and 0 < tol < 1):
+        raise ValueError(f"need block > 0 and 0 < tol < 1, got block={block}, tol={tol}")
+    span = t[-1] - t[0]
+    ref_mask = t >= t[-1] - 0.25 * span
+    ref = float(np.mean(ke[ref_mask]))
+    scale = max(abs(ref), 1e-300)
+    half = t >= t[-1] - 0.5 * span
+    slope = np.polyfit(t[half], ke[half], 1)[0]
+    drift = abs(slope) * 0.5 * span / scale
+    if drift > tol:
+        return Steady(False, float(t[-1]), ref, f"KE still drifts: {drift:.1%} over last half")
+    edges = np.arange(t[0], t[-1] + 1e-9 * span, block)
+    n_blocks = max(len(edges) - 1, 1)
+    ids = np.clip(((t - t[0]) // block).astype(int), 0, n_blocks - 1)
+    sums = np.bincount(ids, weights=ke, minlength=n_blocks)
+    counts = np.bincount(ids, minlength=n_blocks)
+    means = sums / np.maximum(counts, 1)
+    good = np.abs(means - ref) <= tol * scale
+    # first block from which all later blocks are good
+    bad_after = np.nonzero(~good)[0]
+    first = int(bad_after[-1] + 1) if bad_after.size else 0
+    if first >= n_blocks:
+        return Steady(False, float(t[-1]), ref, "last KE block differs from the late mean")
+    t_start = float(t[0] + first * block)
+    return Steady(True, t_start, float(np.mean(ke[t >= t_start])), "KE block means within tol")
+
+
+def amplitude_spectrum(x: np.ndarray, dt: float) -> tuple[np.ndarray, np.ndarray]:
+    """Single-sided amplitude spectrum of ``x`` sampled every ``dt`` (mean removed)."""
+    x = np.asarray(x, dtype=float)
+    if x.size < 4:
+        raise ValueError(f"spectrum needs at least 4 samples, got {x.size}")
+    if not dt > 0:
+        raise ValueError(f"sampling interval must be > 0, got {dt}")
+    amp = 2.0 * np.abs(np.fft.rfft(x - x.mean())) / x.size
+    return np.fft.rfftfreq(x.size, dt), amp
+
+
+@dataclass(frozen=True)
+class Peak:
+    """Dominant frequency of a series, or the verdict that there is none."""
+
+    verdict: str
+    frequency: float
+    amplitude: float
+    power_ratio: float  # peak power / threshold power (> 1 means dominant)
+
+
+def _sinusoid_amplitude(t: np.ndarray, x: np.ndarray, f: float) -> tuple[float, float]:
+    design = np.column_stack([np.cos(2 * np.pi * f * t), np.sin(2 * np.pi * f * t)])
+    coef, res, *_ = np.linalg.lstsq(design, x, rcond=None)
+    resid = float(res[0]) if res.size else float(np.sum((x - design @ coef) ** 2))
+    return float(math.hypot(*coef)), resid
+
+
+def dominant_peak(x: np.ndarray, dt: float, p_false: float = 1e-3) -> Peak:
+    """Dominant frequency and amplitude of ``x``, or ``no dominant peak`` (module docstring)."""
+    freq, amp = amplitude_spectrum(x, dt)
+    power = amp[1:] ** 2
+    m_bins = power.size
+    noise = float(np.median(power)) / math.log(2.0)  # mean power of exponential distribution
+    k = int(np.argmax(power))
+    threshold = noise * math.log(m_bins / p_false)
+    ratio = float(power[k] / threshold) if threshold > 0 else math.inf
+    t = np.arange(np.asarray(x).size) * dt
+    xc = np.asarray(x, dtype=float) - np.mean(x)
+    df = freq[1] - freq[0]
+    f0 = float(freq[k + 1])
+    best = minimize_scalar(
+        lambda f: _sinusoid_amplitude(t, xc, f)[1],
+        bounds=(max(f0 - df, 0.5 * df), f0 + df),
+        method="bounded",
+        options={"xatol": 1e-6 * df},
+    )
+    f_best = float(best.x)
+    a_best, _ = _sinusoid_amplitude(t, xc, f_best)
+    verdict = PEAK if ratio > 1.0 else NO_PEAK
+    return Peak(verdict, f_best, a_best, ratio)
