@@ -143,12 +143,14 @@ def strip_profile(
     occupied = np.nonzero(has_mass)[0]
     if occupied.size >= 2:
         gdot[occupied] = np.gradient(vx_k[occupied], y_mid[occupied])
-    defined = has_mass & (pressure > 0) & (gdot != 0)
-    safe_p = np.where(defined, pressure, 1.0)
-    safe_g = np.where(defined, gdot, 1.0)
-    mu = np.where(defined, np.abs(tau_yx) / safe_p, 0.0)
-    inertial = np.where(defined, np.abs(gdot) / np.sqrt(safe_p / rho_p), 0.0)
-    eta = np.where(defined, tau_yx / safe_g, 0.0)
+    p_ok = has_mass & (pressure > 0)
+    g_ok = has_mass & (gdot != 0)
+    defined = p_ok & g_ok
+    safe_p = np.where(p_ok, pressure, 1.0)
+    safe_g = np.where(g_ok, gdot, 1.0)
+    mu = np.where(p_ok, np.abs(tau_yx) / safe_p, 0.0)
+    inertial = np.where(p_ok, np.abs(gdot) / np.sqrt(safe_p / rho_p), 0.0)
+    eta = np.where(g_ok, tau_yx / safe_g, 0.0)
     return pd.DataFrame(
         {
             "strip": np.arange(n_strips),

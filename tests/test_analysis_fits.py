@@ -1,0 +1,129 @@
+"""Fits recover the paper's parameters from data generated with its tables plus noise."""
+
+import subprocess
+import sys
+from importlib import resources
+
+import numpy as np
+import pandas as pd
+import pytest
+import yaml
+
+from analysis import laws
+from analysis.fits import fit_rheology
+
+PAPER = yaml.safe_load(resources.files("continuum").joinpath("data/paper_values.yaml").read_text())
+RHEO = PAPER["rheology"]
+ANGLES = PAPER["dem"]["angles_e05"]  # 16 ... 42 deg, 14 angles
+NOISE = {"mu": 0.004, "phi": 0.003, "n1": 0.006}
+
+
+def _synthetic_steady(e_n: str, seed: int) -> pd.DataFrame:
+    """One row per angle: I spread log-uniformly like the paper (0.05 .. 1.5), laws + noise."""
+    rng = np.random.default_rng(seed)
+    theta = np.asarray(ANGLES, dtype=float)
+    inertial = np.geomspace(0.03, 1.5, theta.size)
+    mk = RHEO["mk"][e_n]
+    dil = RHEO["dilatancy"][e_n]
+    nsd = RHEO["normal_stress_difference"][e_n]
+    mu = laws.mu_mk(inertial, mk["mu_s"], mk["c1"], mk["c2"], mk["I0"])
+    # the linear law holds for theta <= 28 deg in this synthetic set, MK above
+    lin = RHEO["linear"]["0.5"]
+    low = theta <= 28.0
+    mu = np.where(low, laws.mu_linear(inertial, lin["tan_theta_r"], lin["b"]), mu)
+    frame = pd.DataFrame({
+        "theta_deg": theta,
+        "I_bulk": inertial,
+        "mu_bulk": mu + rng.normal(0, NOISE["mu"], theta.size),
+        "phi_bulk": laws.phi_dilatancy(inertial, dil["phi_max"], dil["a"], dil["alpha"])
+        + rng.normal(0, NOISE["phi"], theta.size),
+        "N1_over_P_bulk": laws.n1_over_p(inertial, nsd["A"], nsd["B"], nsd["C"], nsd["K"])
+        + rng.normal(0, NOISE["n1"], theta.size),
+    })  # fmt: skip
+    frame["mu_bulk_err"] = NOISE["mu"]
+    frame["phi_bulk_err"] = NOISE["phi"]
+    frame["N1_over_P_bulk_err"] = NOISE["n1"]
+    return frame
+
+
+def _check(fitted, errors, truth, names, k_sigma=3.0):
+    for name in names:
+        assert errors[name] > 0, name
+        assert abs(fitted[name] - truth[name]) <= k_sigma * errors[name], (
+            name, fitted[name], truth[name], errors[name])
+
+
+def test_linear_fit_uses_only_angles_up_to_28_and_recovers_fig3a():
+    frame = _synthetic_steady("0.5", seed=1)
+    out = fit_rheology(frame, "0.5")
+    _check(out["rheology"]["linear"]["0.5"], out["uncertainty"]["linear"]["0.5"],
+           RHEO["linear"]["0.5"], ("tan_theta_r", "b"))
+    assert out["fit_info"]["linear"]["n_points"] == int(np.sum(np.asarray(ANGLES) <= 28))
+
+
+@pytest.mark.parametrize("e_n", ["0.5", "0.1"])
+def test_dilatancy_and_n1_law_are_recovered(e_n):
+    out = fit_rheology(_synthetic_steady(e_n, seed=2), e_n)
+    _check(out["rheology"]["dilatancy"][e_n], out["uncertainty"]["dilatancy"][e_n],
+           RHEO["dilatancy"][e_n], ("phi_max", "a", "alpha"))
+    _check(out["rheology"]["normal_stress_difference"][e_n],
+           out["uncertainty"]["normal_stress_difference"][e_n],
+           RHEO["normal_stress_difference"][e_n], ("A", "B", "C", "K"))
+    assert out["rheology"]["normal_stress_difference"]["I_star"] == 0.1
+
+
+@pytest.mark.parametrize("e_n", ["0.5", "0.1"])
+def test_mk_fit_recovers_table_ii(e_n):
+    frame = _synthetic_steady(e_n, seed=3)
+    mk = RHEO["mk"][e_n]
+    frame["mu_bulk"] = laws.mu_mk(frame["I_bulk"], mk["mu_s"], mk["c1"], mk["c2"], mk["I0"])
+    frame["mu_bulk"] += np.random.default_rng(30).normal(0, NOISE["mu"], len(frame))
+    out = fit_rheology(frame, e_n)
+    _check(out["rheology"]["mk"][e_n], out["uncertainty"]["mk"][e_n], mk,
+           ("mu_s", "c1", "c2", "I0"))
+
+
+def test_jfp_fit_recovers_table_i():
+    frame = _synthetic_steady("0.5", seed=4)
+    jfp = RHEO["jfp"]["0.5"]
+    frame["mu_bulk"] = laws.mu_jfp(frame["I_bulk"], jfp["mu_s"], jfp["mu_m"], jfp["I0"])
+    frame["mu_bulk"] += np.random.default_rng(40).normal(0, NOISE["mu"], len(frame))
+    out = fit_rheology(frame, "0.5")
+    _check(out["rheology"]["jfp"]["0.5"], out["uncertainty"]["jfp"]["0.5"], jfp,
+           ("mu_s", "mu_m", "I0"))
+
+
+def test_fit_cli_writes_paper_schema(tmp_path):
+    frame = _synthetic_steady("0.5", seed=5)
+    paths = []
+    for k, row in frame.iterrows():
+        path = tmp_path / f"steady_{k}.csv"
+        row_frame = row.to_frame().T
+        row_frame["e_n"] = 0.5
+        row_frame["is_steady"] = 1
+        row_frame.to_csv(path, index=False)
+        paths.append(str(path))
+    out = tmp_path / "fit_en0.5.yaml"
+    proc = subprocess.run([sys.executable, "-m", "analysis", "fit", "--e-n", "0.5", "--out",
+                           str(out), *paths], capture_output=True, text=True, timeout=60)
+    assert proc.returncode == 0, proc.stderr
+    fit = yaml.safe_load(out.read_text())
+    for key in ("linear", "jfp", "mk", "dilatancy", "normal_stress_difference"):
+        assert set(fit["rheology"][key]["0.5"]) == set(RHEO[key]["0.5"]), key
+        assert set(fit["uncertainty"][key]["0.5"]) == set(RHEO[key]["0.5"]), key
+    assert fit["rheology"]["normal_stress_difference"]["I_star"] == RHEO[
+        "normal_stress_difference"]["I_star"]
+    # wrong e_n among the inputs is an error naming the file
+    bad = tmp_path / "steady_bad.csv"
+    pd.read_csv(paths[0]).assign(e_n=0.1).to_csv(bad, index=False)
+    proc = subprocess.run([sys.executable, "-m", "analysis", "fit", "--e-n", "0.5", "--out",
+                           str(tmp_path / "x.yaml"), *paths, str(bad)], capture_output=True,
+                          text=True, timeout=60)
+    assert proc.returncode == 2 and "steady_bad.csv" in proc.stderr
+    assert not (tmp_path / "x.yaml").exists()
+
+
+def test_too_few_angles_is_a_clear_error():
+    frame = _synthetic_steady("0.5", seed=6).iloc[:3]
+    with pytest.raises(ValueError, match="fit needs more than"):
+        fit_rheology(frame, "0.5")
