@@ -57,7 +57,8 @@ def dtau_dgdot(
     """d tau / d gdot at fixed depth (the diffusion coefficient of the linearised problem).
 
     ``I`` and ``dI_dgdot`` as returned by ``continuum.inertial.inertial_number`` with the same
-    ``n1``; ``mu`` and ``dmu_dI`` are callables of I or their values at ``I``.
+    ``n1``; ``mu`` and ``dmu_dI`` are callables of I or their values at ``I``. Where f(I) = 2
+    to round-off (I = I_max with N1) the value is +inf, at sigma_yy = 0 it is 0.
     """
     I_arr, dI, s = np.broadcast_arrays(
         np.asarray(I, dtype=float),
@@ -73,9 +74,13 @@ def dtau_dgdot(
     f = n1_ratio(I_arr, *args)
     df = dn1_ratio_dI(I_arr, *args)
     room = 2.0 - f
-    P = 2.0 * s / room
-    dP = 2.0 * s * df / room**2
-    return dI * (dm * P + m * dP)
+    with np.errstate(divide="ignore", invalid="ignore"):
+        P = 2.0 * s / room
+        dP = 2.0 * s * df / room**2
+        D = dI * (dm * P + m * dP)
+    # at I = I_max to round-off (f = 2: the free-surface limit) P diverges with I while
+    # dI/dgdot -> 0; the product is returned as +inf (P grows without bound: not ill-posed)
+    return np.where(np.isfinite(D), D, np.where(s > 0, np.inf, 0.0))
 
 
 def critical_inertial_number_mk(mu_s: float, c1: float, c2: float, I0: float) -> float:
