@@ -26,9 +26,14 @@ quadratic for I > I*.
 
 Difference between the two: f differs only on (I_c, I*], where the continuous law is larger,
 by at most 4e-3 at I* (e_n = 0.5), so P = 2 sigma_yy / (2 - f) is larger by at most
-2.06 / 2.056 - 1 = 0.19 %. States whose I lies outside (I_c, I*] see identical laws; in
-particular every steady state with bulk I > 0.1 is the same under both (measured figures in
-the tests of ``continuum.steady``).
+2.06 / 2.056 - 1 = 0.19 %. States whose I lies outside (I_c, I*] see identical laws: every
+steady state with bulk I > 0.1 is bit-identical under both (e.g. 42 deg, both e_n: the same
+I and v_avg). Measured on MK + N1 + dilatancy steady states (tests of ``continuum.steady``):
+the laws differ only for 19.511 < theta < 20.006 deg (e_n = 0.5; 19.788-19.858 deg for
+e_n = 0.1). Below 19.970 deg (19.853) both have a root, the literal one larger by up to
+0.66 % in I and v_avg (0.11 %); from there to 20.006 deg (19.858) tan(theta) falls into the
+jump of the literal law and it has no exact steady root at all (``NoSteadyState``), while the
+continuous law gives e.g. I = 0.09989, v_avg = 12.71 at 20 deg (h_min = 50).
 """
 
 # ruff: noqa: E741  (I is the paper's inertial number)
@@ -129,7 +134,8 @@ def dphi_dilatancy_dI(I: ArrayLike, phi_max: float, a: float, alpha: float) -> F
     """d phi / d I of Eq. 10: -a alpha I^(alpha - 1).
 
     For alpha < 1 this is singular at I = 0; there it is evaluated at I = 1e-12 so the value is
-    finite (large). For alpha >= 1 the value at I = 0 is exact (-a for alpha = 1, 0 above).
+    finite (for alpha = 0.99: 1.32 times -a alpha). For alpha >= 1 the value at I = 0 is exact
+    (-a for alpha = 1, 0 above).
     """
     if not alpha > 0:
         raise ValueError(f"dilatancy exponent alpha must be > 0, got {alpha}")

@@ -171,7 +171,7 @@ def test_continuous_and_literal_switch_agree_above_I_star_and_differ_in_between(
     ic = n1_switch_point(**N1_05)
     lo = math.degrees(math.atan(2 * float(mu(ic)) / (2 - N1_05["K"])))
     hi = math.degrees(math.atan(2 * float(mu(0.1)) / (2 - float(cont(0.1)))))
-    assert 19.4 < lo < hi < 20.1
+    assert lo == pytest.approx(19.511, abs=1e-3) and hi == pytest.approx(20.006, abs=1e-3)
     lit_gap_lo = math.degrees(math.atan(2 * float(mu(0.1)) / (2 - N1_05["K"])))
     assert lo < lit_gap_lo < hi
     # below the literal law's jump both give a root; the literal one (f = K < quadratic there,
