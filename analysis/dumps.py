@@ -94,6 +94,23 @@ def _header_value(lines: list[bytes], item: bytes, path: Path, snap: int) -> lis
     raise DumpError(f"{path}: snapshot {snap}: header lacks '{item.decode()}'")
 
 
+def _preamble_time(preamble: bytes, path: Path, snap: int) -> float | None:
+    """LAMMPS writes ``ITEM: UNITS`` / ``ITEM: TIME`` *before* ``ITEM: TIMESTEP``."""
+    lines = preamble.strip().split(b"\n") if preamble.strip() else []
+    time = None
+    for k, line in enumerate(lines):
+        if line.startswith(b"ITEM: TIME"):
+            try:
+                time = float(lines[k + 1])
+            except (IndexError, ValueError) as exc:
+                raise DumpError(f"{path}: snapshot {snap}: corrupt ITEM: TIME ({exc})") from exc
+        elif line.startswith(b"ITEM:") or (k > 0 and lines[k - 1].startswith(b"ITEM:")):
+            continue
+        else:
+            raise DumpError(f"{path}: snapshot {snap}: unexpected text before ITEM: TIMESTEP")
+    return time
+
+
 def _parse_header(header: bytes, path: Path, snap: int) -> tuple[int, float | None, int, list]:
     """Return (timestep, time or None, n_atoms, [box lines, columns])."""
     lines = header.split(b"\n")
@@ -131,8 +148,6 @@ def read_dump(
     pos = raw.find(_TIMESTEP)
     if pos < 0:
         raise DumpError(f"{path}: empty window: no 'ITEM: TIMESTEP' found (0 snapshots)")
-    if raw[:pos].strip():
-        raise DumpError(f"{path}: unexpected text before the first snapshot")
     while pos >= 0:
         starts.append(pos)
         pos = raw.find(_TIMESTEP, pos + len(_TIMESTEP))
@@ -141,6 +156,7 @@ def read_dump(
     timesteps, times, boxes, blocks = [], [], [], []
     columns: list[str] | None = None
     n_atoms0 = -1
+    preamble = raw[: starts[0]]
     for snap in range(len(starts) - 1):
         chunk = raw[starts[snap] : starts[snap + 1]]
         atoms_at = chunk.find(b"ITEM: ATOMS")
@@ -150,6 +166,8 @@ def read_dump(
         if line_end < 0:
             raise DumpError(f"{path}: snapshot {snap}: truncated after the 'ITEM: ATOMS' line")
         timestep, time, n_atoms, (box, cols) = _parse_header(chunk[:line_end], path, snap)
+        if time is None:
+            time = _preamble_time(preamble, path, snap)
         if columns is None:
             columns, n_atoms0 = cols, n_atoms
             missing = [c for c in required if c not in columns]
@@ -166,6 +184,10 @@ def read_dump(
                 f"had {n_atoms0} (atoms lost?)"
             )
         block = chunk[line_end + 1 :]
+        next_item = block.find(b"ITEM:")  # the next snapshot's ITEM: TIME / UNITS lines
+        preamble = b""
+        if next_item >= 0:
+            block, preamble = block[:next_item], block[next_item:]
         n_lines = block.count(b"\n")
         if n_lines != n_atoms or (n_atoms and not block.endswith(b"\n")):
             raise DumpError(
