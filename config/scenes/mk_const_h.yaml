@@ -1,0 +1,15 @@
+# Ablation: the full model with a constant layer height h = h_min (no dilation, nothing remapped).
+angle: 36
+e_n: 0.5
+effects: {rheology: mk, n1: true, n1_continuous: true, dilatancy: true, dilation: false, slip: none}
+parameters: paper          # or a fitted file in the paper_values.yaml schema (--set parameters=PATH)
+bed: {h_min: 25}           # layer height at rest (d); the paper used ~50
+numerics:
+  elements: 50
+  rtol: 1.0e-4
+  atol: 1.0e-6
+  t_final: 3000
+  report_times: [5, 10, 20, 50, 100, 200, 300, 500, 1000, 2000, 3000]
+  regularisation: 1.0e-6   # delta in sign(gdot) -> gdot / sqrt(gdot^2 + delta^2)
+  stop_at_steady: true
+outputs: {profiles: true, progress: true}

@@ -1,0 +1,330 @@
+"""Scene: what to compute (angle, e_n, parameter source, effects, numerics, outputs), validated.
+
+A scene is a YAML file or a dict. Every check runs before any work, and every error names the
+key and the allowed range. ``--set key=value`` overrides (dotted keys) let one template serve
+every angle and restitution coefficient.
+
+Schema (defaults in brackets)::
+
+    angle: 36                 # degrees, in (0, 90)
+    e_n: 0.5                  # restitution coefficient, in (0, 1]
+    parameters: paper         # 'paper' or a fitted file in the paper_values.yaml schema
+    bed: {h_min: 25, phi: <dilatancy phi_max>}   # layer at rest; phi = constant solids fraction
+    effects:
+      rheology: mk            # linear | jfp | mk
+      n1: true                # normal-stress difference f(I) (Eq. 13) on/off
+      n1_continuous: true     # single-valued I(gdot) (inertial.py) or the literal switch
+      dilatancy: true         # phi(I) (Eq. 10) or constant bed.phi
+      dilation: true          # h(t) = h_min phi_max / phi_avg(t) (Algorithm 1) or h = h_min
+      slip: none              # none | {exponential: {v_ss, t_s}} | {series: {t: [...], v: [...]}}
+    numerics: {elements: 50, rtol: 1e-4, atol: 1e-6, t_final: 1000, report_times: [...],
+               regularisation: 1e-6, dt_initial: 1e-3, steady_tol: 1e-6, stop_at_steady: true,
+               max_steps: 200000, newton_tol: 1e-10, max_newton: 15}
+    outputs: {profiles: true, progress: true}
+"""
+
+from __future__ import annotations
+
+import copy
+import math
+from collections.abc import Iterable, Mapping
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import yaml
+
+from .parameters import ParameterError, load_parameters
+
+RHEOLOGIES = ("linear", "jfp", "mk")
+TOP_KEYS = ("angle", "e_n", "parameters", "bed", "effects", "numerics", "outputs", "name")
+EFFECT_DEFAULTS = {
+    "rheology": "mk",
+    "n1": True,
+    "n1_continuous": True,
+    "dilatancy": True,
+    "dilation": True,
+    "slip": "none",
+}
+NUMERIC_DEFAULTS = {
+    "elements": 50,
+    "rtol": 1e-4,
+    "atol": 1e-6,
+    "t_final": 1000.0,
+    "report_times": None,
+    "regularisation": 1e-6,
+    "dt_initial": 1e-3,
+    "steady_tol": 1e-6,
+    "stop_at_steady": True,
+    "max_steps": 200000,
+    "newton_tol": 1e-10,
+    "max_newton": 15,
+}
+OUTPUT_DEFAULTS = {"profiles": True, "progress": True}
+BED_DEFAULTS = {"h_min": 25.0, "phi": None}
+
+
+class SceneError(ValueError):
+    """Invalid scene: the message names the key and the allowed range."""
+
+
+@dataclass(frozen=True)
+class Slip:
+    """Base slip v(0, t): ``kind`` none | exponential (v_ss, t_s) | series (t, v)."""
+
+    kind: str = "none"
+    v_ss: float = 0.0
+    t_s: float = 1.0
+    t: tuple[float, ...] = ()
+    v: tuple[float, ...] = ()
+
+
+@dataclass(frozen=True)
+class Scene:
+    """A validated scene with its rheology parameters resolved from the parameter source."""
+
+    name: str
+    angle: float
+    e_n: float
+    parameters: str
+    h_min: float
+    phi_constant: float
+    rheology: str
+    n1: bool
+    n1_continuous: bool
+    dilatancy: bool
+    dilation: bool
+    slip: Slip
+    numerics: dict
+    outputs: dict
+    laws: dict = field(default_factory=dict)  # law name -> parameter dict (only switched-on laws)
+
+    @property
+    def mu_params(self) -> dict[str, float]:
+        return self.laws[self.rheology]
+
+    @property
+    def n1_params(self) -> dict | None:
+        """Argument ``n1`` of the inertial-number functions: None when N1 is off."""
+        if not self.n1:
+            return None
+        return dict(self.laws["normal_stress_difference"], continuous=self.n1_continuous)
+
+    @property
+    def phi_max(self) -> float:
+        return self.laws["dilatancy"]["phi_max"] if self.dilatancy else self.phi_constant
+
+
+def parse_override(text: str) -> tuple[str, object]:
+    """``'numerics.elements=100'`` -> ``('numerics.elements', 100)`` (value parsed as YAML)."""
+    if "=" not in text:
+        raise SceneError(f"--set '{text}': expected key=value, e.g. --set angle=36")
+    key, value = text.split("=", 1)
+    key = key.strip()
+    if not key:
+        raise SceneError(f"--set '{text}': empty key")
+    return key, yaml.safe_load(value) if value.strip() else ""
+
+
+def apply_overrides(raw: dict, overrides: Iterable[str | tuple[str, object]]) -> dict:
+    """Return a copy of ``raw`` with dotted-key overrides applied."""
+    out = copy.deepcopy(raw)
+    for item in overrides:
+        key, value = parse_override(item) if isinstance(item, str) else item
+        parts = key.split(".")
+        node = out
+        for part in parts[:-1]:
+            child = node.get(part)
+            if not isinstance(child, dict):
+                child = {} if child in (None, "none") else child
+                if not isinstance(child, dict):
+                    raise SceneError(f"--set {key}: '{part}' is not a mapping")
+                node[part] = child
+            node = child
+        node[parts[-1]] = value
+    return out
+
+
+def load_scene(source: str | Path | Mapping, overrides: Iterable = ()) -> Scene:
+    """Read (YAML path or dict), apply overrides, validate everything, resolve parameters."""
+    if isinstance(source, Mapping):
+        raw = dict(source)
+        name = str(raw.get("name", "scene"))
+    else:
+        path = Path(source)
+        if not path.is_file():
+            raise SceneError(f"scene file '{source}' not found")
+        with path.open() as handle:
+            raw = yaml.safe_load(handle) or {}
+        if not isinstance(raw, dict):
+            raise SceneError(f"scene file '{source}': top level must be a mapping")
+        name = str(raw.get("name", path.stem))
+    raw = apply_overrides(raw, overrides)
+    return validate_scene(raw, name)
+
+
+def _number(raw: Mapping, key: str, where: str, default: object = None) -> float:
+    value = raw.get(key, default)
+    if value is None:
+        raise SceneError(f"{where}{key}: missing (required)")
+    if isinstance(value, bool):
+        raise SceneError(f"{where}{key}: expected a number, got {value!r}")
+    try:
+        out = float(value)
+    except (TypeError, ValueError):
+        raise SceneError(f"{where}{key}: expected a number, got {value!r}") from None
+    if not math.isfinite(out):
+        raise SceneError(f"{where}{key}: must be finite, got {value!r}")
+    return out
+
+
+def _bool(raw: Mapping, key: str, where: str) -> bool:
+    value = raw[key]
+    if not isinstance(value, bool):
+        raise SceneError(f"{where}{key}: expected true or false, got {value!r}")
+    return value
+
+
+def _unknown(raw: Mapping, allowed: Iterable[str], where: str, what: str) -> None:
+    extra = sorted(set(raw) - set(allowed))
+    if extra:
+        raise SceneError(
+            f"{where}{extra[0]}: unknown {what}; allowed: {', '.join(sorted(allowed))}"
+        )
+
+
+def _slip(value: object) -> Slip:
+    if value in (None, "none", False):
+        return Slip()
+    if not isinstance(value, Mapping) or len(value) != 1:
+        raise SceneError(
+            f"effects.slip: got {value!r}; allowed: none | {{exponential: {{v_ss, t_s}}}} | "
+            "{series: {t: [...], v: [...]}}"
+        )
+    (kind, spec), = value.items()
+    where = f"effects.slip.{kind}."
+    if kind == "exponential":
+        _unknown(spec or {}, ("v_ss", "t_s"), where, "slip key")
+        v_ss = _number(spec, "v_ss", where)
+        t_s = _number(spec, "t_s", where)
+        if v_ss < 0:
+            raise SceneError(f"{where}v_ss = {v_ss:g}: must be >= 0")
+        if t_s <= 0:
+            raise SceneError(f"{where}t_s = {t_s:g}: must be > 0")
+        return Slip(kind="exponential", v_ss=v_ss, t_s=t_s)
+    if kind == "series":
+        _unknown(spec or {}, ("t", "v"), where, "slip key")
+        try:
+            t = tuple(float(x) for x in spec["t"])
+            v = tuple(float(x) for x in spec["v"])
+        except (KeyError, TypeError, ValueError):
+            raise SceneError(f"{where}t and {where}v: lists of numbers required") from None
+        if len(t) < 1 or len(t) != len(v):
+            raise SceneError(f"{where}t and v: equal, non-zero lengths required")
+        if any(b <= a for a, b in zip(t, t[1:], strict=False)) or t[0] < 0:
+            raise SceneError(f"{where}t: must be >= 0 and strictly increasing")
+        if not all(math.isfinite(x) for x in t + v):
+            raise SceneError(f"{where}: values must be finite")
+        return Slip(kind="series", t=t, v=v)
+    raise SceneError(f"effects.slip: unknown slip '{kind}'; allowed: none, exponential, series")
+
+
+def validate_scene(raw: Mapping, name: str = "scene") -> Scene:
+    """Check every key and range; resolve the rheology parameters of the switched-on laws."""
+    _unknown(raw, TOP_KEYS, "", "scene key")
+    angle = _number(raw, "angle", "")
+    if not 0.0 < angle < 90.0:
+        raise SceneError(f"angle = {angle:g} deg: must be in (0, 90)")
+    e_n = _number(raw, "e_n", "")
+    if not 0.0 < e_n <= 1.0:
+        raise SceneError(f"e_n = {e_n:g}: must be in (0, 1]")
+    source = str(raw.get("parameters", "paper"))
+
+    effects = dict(EFFECT_DEFAULTS)
+    given = raw.get("effects") or {}
+    if not isinstance(given, Mapping):
+        raise SceneError("effects: must be a mapping")
+    _unknown(given, EFFECT_DEFAULTS, "effects.", "effect")
+    effects.update(given)
+    rheology = str(effects["rheology"])
+    if rheology not in RHEOLOGIES:
+        raise SceneError(f"effects.rheology = '{rheology}': allowed {', '.join(RHEOLOGIES)}")
+    n1 = _bool(effects, "n1", "effects.")
+    n1_continuous = _bool(effects, "n1_continuous", "effects.")
+    dilatancy = _bool(effects, "dilatancy", "effects.")
+    dilation = _bool(effects, "dilation", "effects.")
+    if dilation and not dilatancy:
+        raise SceneError("effects.dilation = true needs effects.dilatancy = true (phi(I))")
+    slip = _slip(effects["slip"])
+
+    numerics = dict(NUMERIC_DEFAULTS)
+    given = raw.get("numerics") or {}
+    _unknown(given, NUMERIC_DEFAULTS, "numerics.", "numerics key")
+    numerics.update(given)
+    elements = numerics["elements"]
+    if isinstance(elements, bool) or not isinstance(elements, int) or elements <= 0:
+        raise SceneError(f"numerics.elements = {elements!r}: must be an integer >= 1")
+    for key in ("rtol", "atol", "t_final", "regularisation", "dt_initial", "steady_tol",
+                "newton_tol"):
+        value = _number(numerics, key, "numerics.")
+        if value <= 0:
+            raise SceneError(f"numerics.{key} = {value:g}: must be > 0")
+        numerics[key] = value
+    if numerics["rtol"] >= 1:
+        raise SceneError(f"numerics.rtol = {numerics['rtol']:g}: must be in (0, 1)")
+    for key in ("max_steps", "max_newton"):
+        value = numerics[key]
+        if isinstance(value, bool) or not isinstance(value, int) or value < 1:
+            raise SceneError(f"numerics.{key} = {value!r}: must be an integer >= 1")
+    numerics["stop_at_steady"] = _bool(numerics, "stop_at_steady", "numerics.")
+    t_final = numerics["t_final"]
+    times = numerics["report_times"]
+    if times is None:
+        times = [t_final * k / 10 for k in range(1, 11)]
+    try:
+        times = sorted(float(t) for t in times)
+    except (TypeError, ValueError):
+        raise SceneError("numerics.report_times: must be a list of numbers") from None
+    for t in times:
+        if not 0.0 <= t <= t_final * (1 + 1e-12):
+            raise SceneError(
+                f"numerics.report_times: {t:g} outside [0, t_final = {t_final:g}]"
+            )
+    numerics["report_times"] = times
+
+    outputs = dict(OUTPUT_DEFAULTS)
+    given = raw.get("outputs") or {}
+    _unknown(given, OUTPUT_DEFAULTS, "outputs.", "output key")
+    outputs.update(given)
+    for key in OUTPUT_DEFAULTS:
+        _bool(outputs, key, "outputs.")
+
+    bed = dict(BED_DEFAULTS)
+    given = raw.get("bed") or {}
+    _unknown(given, BED_DEFAULTS, "bed.", "bed key")
+    bed.update(given)
+    h_min = _number(bed, "h_min", "bed.")
+    if h_min <= 0:
+        raise SceneError(f"bed.h_min = {h_min:g}: must be > 0")
+
+    try:
+        table = load_parameters(source)
+        laws = {rheology: table.law(rheology, e_n)}
+        if n1:
+            laws["normal_stress_difference"] = table.law("normal_stress_difference", e_n)
+        if dilatancy or bed["phi"] is None:
+            laws["dilatancy"] = table.law("dilatancy", e_n)
+    except ParameterError as err:
+        raise SceneError(str(err)) from None
+    phi_constant = (
+        _number(bed, "phi", "bed.") if bed["phi"] is not None else laws["dilatancy"]["phi_max"]
+    )
+    if not 0 < phi_constant <= 1:
+        raise SceneError(f"bed.phi = {phi_constant:g}: must be in (0, 1]")
+    if not dilatancy:
+        laws.pop("dilatancy", None)
+    return Scene(
+        name=name, angle=angle, e_n=e_n, parameters=source, h_min=h_min,
+        phi_constant=phi_constant, rheology=rheology, n1=n1, n1_continuous=n1_continuous,
+        dilatancy=dilatancy, dilation=dilation, slip=slip, numerics=numerics,
+        outputs=outputs, laws=laws,
+    )
