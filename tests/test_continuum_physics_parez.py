@@ -197,3 +197,14 @@ def test_bad_input():
         parez_velocity(H + 1, 1.0, 24.0, **CASE)
     with pytest.raises(ValueError, match="t must be"):
         parez_v_avg(-1.0, 24.0, **CASE)
+
+
+def test_shear_rate_stays_non_negative_the_assumption_of_the_linear_problem():
+    theta = 24.0
+    T1 = parez_time_scales(theta, **CASE, n_terms=1)[0]
+    y = np.linspace(0, H, 301)
+    scale = float(parez_shear_rate(0.0, 1e9, theta, **CASE))
+    for t_over in (1e-3, 1e-2, 0.1, 1.0, 5.0):
+        gd = parez_shear_rate(y, t_over * T1, theta, **CASE, n_terms=200)
+        assert gd.min() >= -1e-12 * scale
+        assert gd[-1] == 0.0  # tau = 0 at the free surface: gdot = 0 there for linear mu
