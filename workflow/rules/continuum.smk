@@ -11,6 +11,8 @@ rule continuum_run:
     params:
         out=subpath(output.timeseries, parent=True),
         parameters=config["continuum"]["parameters"],
+    conda:
+        "../envs/chuteflow.yaml"
     log:
         "results/logs/continuum/{scene}_en{en}_theta{theta}.log",
     shell:
@@ -24,6 +26,8 @@ rule continuum_figure:
         continuum_angles,
     output:
         "results/figures/continuum_{scene}_en{en}.png",
+    conda:
+        "../envs/chuteflow.yaml"
     log:
         "results/logs/continuum/figure_{scene}_en{en}.log",
     shell:
