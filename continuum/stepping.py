@@ -1,0 +1,353 @@
+"""Implicit adaptive time stepping of the P1 system: variable-step BDF2 with Newton.
+
+Each step solves one BDF2 stage (backward Euler for the first step) by damped Newton with the
+exact tridiagonal-plus-border Jacobian (``scipy.linalg.solve_banded`` with two right-hand sides
+and a Schur complement for q = phi_avg). The mass constraint q = average phi is one of the
+Newton equations, so h phi_avg = h_min phi_max holds to round-off after every step. The local
+error (BDF2 truncation error from the third divided difference, see ``Integrator._error``) is
+kept within atol + rtol max|v| and rtol h; dt grows by up to 2x per step (BDF2's
+zero-stability bound is 1 + sqrt(2)) as the flow approaches steady. Report times are hit
+exactly. Newton failure halves dt; if dt collapses a ``SolverError`` names t, dt and the
+residual (no NaN ever leaves).
+Steady state: max|dv/dt| <= steady_tol max|v| (and |dh/dt| <= steady_tol h) on three
+consecutive accepted steps.
+"""
+
+from __future__ import annotations
+
+import math
+import sys
+import time
+from dataclasses import dataclass, field
+
+import numpy as np
+from scipy.linalg import solve_banded
+
+from .closure import Closure, ElementState
+from .dilation import LayerGeometry, mass_integral
+from .fem import Assembled, P1Layer, assemble
+from .scene import Scene
+from .slip import slip_velocity
+
+BULK_REGION = (0.2, 0.8)  # paper_values.yaml continuum.bulk_region
+
+
+class SolverError(RuntimeError):
+    """The solver could not continue (dt collapsed, too many steps)."""
+
+
+class NewtonFailure(RuntimeError):
+    """Newton did not converge in one stage (the step is retried with dt / 2)."""
+
+    def __init__(self, message: str, residual: float) -> None:
+        super().__init__(message)
+        self.residual = residual
+
+
+@dataclass
+class Snapshot:
+    """Solution at one report time."""
+
+    t: float
+    v: np.ndarray
+    q: float
+    h: float
+    state: ElementState
+    gdot: np.ndarray
+    steps: int
+    newton_iterations: int
+
+
+@dataclass
+class RunResult:
+    """Everything a run produced: report snapshots, per-step history, counters."""
+
+    scene: Scene
+    layer: P1Layer
+    snapshots: list[Snapshot]
+    steady: bool
+    t_steady: float | None
+    t_end: float
+    steps: int
+    rejected: int
+    newton_iterations: int
+    wall_time: float
+    history: dict[str, list[float]] = field(default_factory=dict)
+    calls: dict[str, int] = field(default_factory=dict)
+    ill_posed: dict = field(default_factory=dict)
+    delta: float = 0.0
+
+
+def layer_average(layer: P1Layer, v: np.ndarray) -> float:
+    """(1/h) integral v dy = integral_0^1 v dxi (exact for P1)."""
+    return float(np.dot(layer.dxi, 0.5 * (v[:-1] + v[1:])))
+
+
+def bulk_average(layer: P1Layer, values: np.ndarray, region=BULK_REGION) -> float:
+    """Average of an element quantity over the bulk 0.2 h <= y <= 0.8 h (paper's definition)."""
+    inside = (layer.xi_mid >= region[0]) & (layer.xi_mid <= region[1])
+    return float(np.average(values[inside], weights=layer.dxi[inside]))
+
+
+class Integrator:
+    """Solve one scene from rest (v = 0, h = h_min, phi = phi_max) to t_final or steady state."""
+
+    def __init__(
+        self, scene: Scene, elements: int | None = None, delta: float | None = None,
+        rtol: float | None = None, atol: float | None = None,
+    ) -> None:
+        self.scene = scene
+        num = scene.numerics
+        self.layer = P1Layer(elements or num["elements"])
+        self.closure = Closure(scene, delta)
+        theta = math.radians(scene.angle)
+        self.sin = math.sin(theta)
+        self.cos = math.cos(theta)
+        self.geometry = LayerGeometry(scene.h_min, scene.phi_max, self.cos, scene.dilation)
+        self.with_q = scene.dilatancy
+        self.rtol = float(rtol if rtol is not None else num["rtol"])
+        self.atol = float(atol if atol is not None else num["atol"])
+        self.newton_tol = num["newton_tol"]
+        self.max_newton = num["max_newton"]
+        self.newton_iterations = 0
+
+    # ------------------------------------------------------------------ one implicit stage
+    def _assemble(self, v, q, c0, known) -> Assembled:
+        """Stage residual with the discrete rate dv/dt = c0 v + known (BDF form)."""
+        return assemble(
+            self.layer, self.closure, self.geometry, self.sin, v, q,
+            c0 * v + known, c0, self.with_q,
+        )
+
+    def _merit(self, a: Assembled) -> float:
+        scale = self.sin * self.geometry.mass
+        return float(np.max(np.abs(a.residual)) / scale + abs(a.constraint))
+
+    def solve_stage(self, c0, known, t_new, v_guess, q_guess):
+        """Solve one implicit stage by damped Newton; returns (v, q, assembled)."""
+        v = v_guess.copy()
+        v[0] = slip_velocity(self.scene.slip, t_new)
+        q = q_guess if self.with_q else self.scene.phi_constant
+        a = self._assemble(v, q, c0, known)
+        merit = self._merit(a)
+        vscale = max(float(np.max(np.abs(v))), 1.0)
+        for _ in range(self.max_newton):
+            self.newton_iterations += 1
+            if self.with_q:
+                sol = solve_banded((1, 1), a.bands, np.column_stack([a.residual, a.dres_dq]))
+                dq = (a.constraint - a.dcon_dv @ sol[:, 0]) / (a.dcon_dq - a.dcon_dv @ sol[:, 1])
+                dv = sol[:, 0] - sol[:, 1] * dq
+            else:
+                dv = solve_banded((1, 1), a.bands, a.residual)
+                dq = 0.0
+            if not (np.all(np.isfinite(dv)) and math.isfinite(dq)):
+                raise NewtonFailure("non-finite Newton update", merit)
+            lam = 1.0
+            a_try = None
+            for _ls in range(8):
+                v_try = v.copy()
+                v_try[1:] -= lam * dv
+                q_try = q - lam * dq
+                if not self.with_q or 0.0 < q_try <= 1.0:
+                    a_try = self._assemble(v_try, q_try, c0, known)
+                    m_try = self._merit(a_try)
+                    if math.isfinite(m_try) and (m_try < merit or m_try < 1e-13 or lam < 0.02):
+                        break
+                lam *= 0.5
+            else:
+                raise NewtonFailure("line search failed", merit)
+            v, q, a, merit = v_try, q_try, a_try, m_try
+            step = lam * float(np.max(np.abs(dv), initial=0.0))
+            if step <= self.newton_tol * vscale and abs(lam * dq) <= self.newton_tol:
+                return v, q, a
+            if merit < 1e-14:
+                return v, q, a
+        raise NewtonFailure(f"Newton did not converge in {self.max_newton} iterations", merit)
+
+    def project_q(self, v: np.ndarray, q0: float) -> float:
+        """q solving q = average phi(I(v, q)) for given v (mass constraint), by scalar Newton."""
+        if not self.with_q:
+            return self.scene.phi_constant
+        q = q0
+        zero = np.zeros_like(v)
+        for _ in range(50):
+            a = assemble(self.layer, self.closure, self.geometry, self.sin, v, q, zero, 1.0, True)
+            dq = a.constraint / a.dcon_dq
+            q_new = q - dq
+            if not 0.0 < q_new <= 1.0:  # stay admissible: bisect towards the bound
+                q_new = 0.5 * (q + 1.0) if q_new > 1.0 else 0.5 * q
+            q = q_new
+            if abs(dq) <= 1e-15 * max(1.0, abs(q)):
+                return q
+        raise SolverError(f"mass constraint projection did not converge (q = {q})")
+
+    # ------------------------------------------------------------------ the run
+    def run(self, progress: bool | None = None) -> RunResult:
+        """Integrate from rest; variable-step BDF2 (backward Euler for the first step)."""
+        scene, num, layer = self.scene, self.scene.numerics, self.layer
+        progress = scene.outputs["progress"] if progress is None else progress
+        start = time.perf_counter()
+        n = layer.elements + 1
+        t = 0.0
+        v = np.zeros(n)
+        v[0] = slip_velocity(scene.slip, 0.0)
+        q = self.project_q(v, scene.phi_max) if self.with_q else scene.phi_constant
+        dt = num["dt_initial"]
+        t_final = num["t_final"]
+        reports = list(num["report_times"])
+        snapshots: list[Snapshot] = []
+        history: dict[str, list[float]] = {k: [] for k in (
+            "t", "dt", "h", "mass", "v_avg", "v_surface", "newton")}
+        steps = rejected = 0
+        past: list[tuple[float, np.ndarray, float]] = [(t, v.copy(), q)]  # (t, v, q), newest last
+        steady_count = 0
+        steady = False
+        t_steady = None
+        ill = {"first_t": None, "max_fraction": 0.0, "lowest_xi": None, "min_dtau_dgdot": None,
+               "min_mu": math.inf, "mu_negative_first_t": None}
+        a_now = self._assemble(v, q, 0.0, np.zeros(n))
+
+        def record(state_a: Assembled, time_now: float) -> None:
+            snapshots.append(Snapshot(time_now, v.copy(), q, self.geometry.h(q), state_a.state,
+                                      state_a.gdot.copy(), steps, self.newton_iterations))
+            if progress:
+                print(f"[continuum {scene.name}] t = {time_now:.6g}  h = {self.geometry.h(q):.5g}"
+                      f"  v_avg = {layer_average(layer, v):.6g}  steps = {steps}"
+                      f"  newton = {self.newton_iterations}", file=sys.stderr, flush=True)
+
+        while reports and reports[0] <= 0.0:
+            record(a_now, reports.pop(0))
+        while t < t_final * (1 - 1e-14) and not (steady and num["stop_at_steady"]):
+            if steps + rejected >= num["max_steps"]:
+                raise SolverError(f"max_steps = {num['max_steps']} reached at t = {t:g}")
+            target = reports[0] if reports else t_final
+            remaining = target - t
+            hit = False
+            if dt >= remaining * (1 - 1e-12):
+                dt, hit = remaining, True
+            elif 2.0 * dt > remaining:
+                dt = 0.5 * remaining  # two equal steps land on the report time
+            t_new = target if hit else t + dt
+            if len(past) >= 2:  # variable-step BDF2
+                t_prev, v_prev, q_prev = past[-2]
+                omega = dt / (t - t_prev)
+                c0 = (1 + 2 * omega) / ((1 + omega) * dt)
+                known = (-(1 + omega) * v + omega**2 / (1 + omega) * v_prev) / dt
+                guess = v + omega * (v - v_prev)
+                q_guess = q + omega * (q - q_prev)
+            else:  # backward Euler start
+                c0, known, guess, q_guess = 1.0 / dt, -v / dt, v.copy(), q
+            try:
+                v_new, q_new, a_new = self.solve_stage(c0, known, t_new, guess, q_guess)
+            except NewtonFailure as failure:
+                rejected += 1
+                dt *= 0.5
+                if dt < 1e-12 * max(1.0, t):
+                    raise SolverError(
+                        f"time step collapsed at t = {t:.6g}: dt = {dt:.3g}, Newton merit "
+                        f"(scaled residual) = {failure.residual:.3g} ({failure})"
+                    ) from None
+                continue
+            err = self._error(past, t_new, v_new, q_new)
+            if err > 1.0:
+                rejected += 1
+                dt *= max(0.2, 0.9 * err ** (-1.0 / 3.0))
+                if dt < 1e-12 * max(1.0, t):
+                    raise SolverError(f"time step collapsed at t = {t:.6g}: dt = {dt:.3g}, "
+                                      f"error estimate {err:.3g}")
+                continue
+            dt_used = t_new - t
+            rate = (v_new - v) / dt_used
+            h_rate = abs(self.geometry.h(q_new) - self.geometry.h(q)) / dt_used
+            v_norm = max(float(np.max(np.abs(v_new))), self.atol)
+            if (float(np.max(np.abs(rate))) <= num["steady_tol"] * v_norm
+                    and h_rate <= num["steady_tol"] * self.geometry.h(q_new)):
+                steady_count += 1
+            else:
+                steady_count = 0
+            v, q, t, a_now = v_new, q_new, t_new, a_new
+            past = (past + [(t, v.copy(), q)])[-4:]
+            steps += 1
+            history["t"].append(t)
+            history["dt"].append(dt_used)
+            history["h"].append(a_now.h)
+            history["mass"].append(mass_integral(a_now.h, a_now.state.phi, layer.dxi))
+            history["v_avg"].append(layer_average(layer, v))
+            history["v_surface"].append(float(v[-1]))
+            history["newton"].append(self.newton_iterations)
+            self._track_ill_posed(a_now, t, ill)
+            if steady_count >= 3 and not steady:
+                steady, t_steady = True, t
+            if hit and reports:
+                record(a_now, reports.pop(0))
+            # BDF2 zero-stability needs step ratios below 1 + sqrt(2): growth capped at 2
+            dt = dt_used * min(2.0, max(0.2, 0.9 * max(err, 1e-9) ** (-1.0 / 3.0)))
+        t_end = t
+        if steady and num["stop_at_steady"]:
+            for t_report in reports:  # the state no longer changes: report it at each time
+                record(a_now, t_report)
+        return RunResult(
+            scene=scene, layer=layer, snapshots=snapshots, steady=steady, t_steady=t_steady,
+            t_end=t_end, steps=steps, rejected=rejected,
+            newton_iterations=self.newton_iterations, wall_time=time.perf_counter() - start,
+            history=history, calls=dict(self.closure.calls), ill_posed=ill,
+            delta=self.closure.delta,
+        )
+
+    def _error(self, past, t_new: float, v_new: np.ndarray, q_new: float) -> float:
+        """Scaled local-error estimate of the step to t_new (<= 1 accepts).
+
+        BDF2 on variable steps h_n, h_{n-1}: LTE = h_n^2 (h_n + h_{n-1})^2 / (2 h_n + h_{n-1})
+        v'''/6 (the derivative error of the interpolating quadratic over its leading
+        coefficient), with v''' = 6 x the third divided difference of the last four solutions.
+        With three solutions (second step) the backward-Euler-like estimate h^2 v''/2, v'' = 2 x
+        the second divided difference; the first step (dt_initial) is not estimated.
+        """
+        ts = [p[0] for p in past] + [t_new]
+        vs = [p[1] for p in past] + [v_new]
+        hs = [self.geometry.h(p[2]) for p in past] + [self.geometry.h(q_new)]
+        scale_v = self.atol + self.rtol * max(float(np.max(np.abs(v_new))),
+                                              float(np.max(np.abs(vs[-2]))))
+        scale_h = self.atol + self.rtol * hs[-1]
+        hn = ts[-1] - ts[-2]
+        if len(ts) >= 4:
+            hp = ts[-2] - ts[-3]
+            factor = hn**2 * (hn + hp) ** 2 / (2 * hn + hp)
+            dd_v = _divided_difference(ts[-4:], vs[-4:])
+            dd_h = _divided_difference(ts[-4:], hs[-4:])
+        elif len(ts) == 3:
+            factor = hn**2
+            dd_v = _divided_difference(ts, vs)
+            dd_h = _divided_difference(ts, hs)
+        else:
+            return 0.0
+        return max(float(np.max(np.abs(factor * dd_v))) / scale_v,
+                   abs(factor * float(dd_h)) / scale_h)
+
+    def _track_ill_posed(self, a: Assembled, t: float, ill: dict) -> None:
+        """Where the 1D diffusion coefficient d tau / d gdot (unregularised) is <= 0."""
+        d = a.state.dtau_dgdot_physical
+        min_mu = float(a.state.mu.min())
+        ill["min_mu"] = min(ill["min_mu"], min_mu)
+        if min_mu < 0 and ill["mu_negative_first_t"] is None:
+            ill["mu_negative_first_t"] = t
+        flowing = np.abs(a.gdot) > self.closure.delta
+        bad = flowing & (d <= 0)
+        if bad.any():
+            frac = float(np.dot(self.layer.dxi, bad))
+            if ill["first_t"] is None:
+                ill["first_t"] = t
+            ill["max_fraction"] = max(ill["max_fraction"], frac)
+            low = float(self.layer.xi_mid[bad].min())
+            ill["lowest_xi"] = low if ill["lowest_xi"] is None else min(ill["lowest_xi"], low)
+            m = float(d[bad].min())
+            ill["min_dtau_dgdot"] = m if ill["min_dtau_dgdot"] is None else min(
+                ill["min_dtau_dgdot"], m)
+
+
+def _divided_difference(ts: list[float], ys: list) -> np.ndarray:
+    """Highest-order Newton divided difference of the points (ts, ys)."""
+    vals = [np.asarray(y, dtype=float) for y in ys]
+    for level in range(1, len(ts)):
+        vals = [(vals[i + 1] - vals[i]) / (ts[i + level] - ts[i]) for i in range(len(vals) - 1)]
+    return vals[0]
