@@ -1,0 +1,101 @@
+"""Command line: ``python -m lammps_inputs {settle,chute,collide,gamma-n} ...`` (see --help)."""
+
+from __future__ import annotations
+
+import argparse
+import json
+import sys
+
+from . import contact
+from .lmp import LammpsRunError
+from .params import SIZES, DeckInputError
+from .runner import chute, collide, settle
+
+
+def _var(text: str) -> tuple[str, str]:
+    name, sep, value = text.partition("=")
+    if not sep or not name or not value:
+        raise argparse.ArgumentTypeError(f"--var takes name=value, got {text!r}")
+    return name, value
+
+
+def _times(text: str) -> list[float]:
+    try:
+        return [float(t) for t in text.split(",") if t.strip()]
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"--report-times takes numbers like 50,100,200, "
+                                         f"got {text!r}") from None
+
+
+def _parser() -> argparse.ArgumentParser:
+    parser = argparse.ArgumentParser(prog="python -m lammps_inputs", description=__doc__)
+    sub = parser.add_subparsers(dest="command", required=True)
+
+    def common(p: argparse.ArgumentParser) -> None:
+        p.add_argument("--out", required=True, help="output folder (written atomically)")
+        p.add_argument("--np", type=int, default=1, help="MPI ranks (mpirun -np N lmp)")
+        p.add_argument("--var", type=_var, action="append", default=[], metavar="NAME=VALUE",
+                       help="set any deck knob (see the deck's header)")
+        p.add_argument("--quiet", action="store_true", help="no progress on stderr")
+
+    p = sub.add_parser("settle", help="build and settle a bed (settle.in)")
+    p.add_argument("--e-n", type=float, required=True, help="normal restitution, (0, 1]")
+    p.add_argument("--size", choices=sorted(SIZES), default="small",
+                   help="; ".join(f"{k}: L={v['L']}, n_flow={v['n_flow']}"
+                                  for k, v in SIZES.items()))
+    p.add_argument("--seed", type=int, default=1)
+    common(p)
+
+    p = sub.add_parser("chute", help="tilt a settled bed and let it flow (chute.in)")
+    p.add_argument("--bed", required=True, help="a settle output folder")
+    p.add_argument("--theta", type=float, required=True, help="inclination, degrees, (0, 90)")
+    p.add_argument("--t-final", type=float, required=True, help="end time, sqrt(d/g)")
+    p.add_argument("--report-times", type=_times, required=True,
+                   help="comma-separated ends of the dump windows, e.g. 50,100,200")
+    p.add_argument("--stress", action="store_true", help="add contact stress to the dumps")
+    p.add_argument("--chunks", action="store_true", help="write LAMMPS's bin profiles")
+    common(p)
+
+    p = sub.add_parser("collide", help="measure the restitution of head-on collisions")
+    p.add_argument("--e-n", type=float, required=True)
+    p.add_argument("--partner", choices=["mobile", "frozen"], default="mobile")
+    p.add_argument("--dt", type=float, default=1e-4)
+    p.add_argument("--k-n", type=float, default=contact.K_N_PAPER)
+
+    p = sub.add_parser("gamma-n", help="print gamma_n for e_n (for running a deck by hand)")
+    p.add_argument("--e-n", type=float, required=True)
+    p.add_argument("--dt", type=float, default=1e-4)
+    p.add_argument("--k-n", type=float, default=contact.K_N_PAPER)
+    return parser
+
+
+def main(argv: list[str] | None = None) -> int:
+    args = _parser().parse_args(argv)
+    try:
+        if args.command == "settle":
+            info = settle(args.out, args.e_n, args.size, args.seed, np=args.np,
+                          overrides=dict(args.var), progress=not args.quiet)
+            print(json.dumps({"settled": info["settled"], "run": info["run"]}))
+        elif args.command == "chute":
+            info = chute(args.out, args.bed, args.theta, args.t_final, args.report_times,
+                         stress=args.stress, chunks=args.chunks, np=args.np,
+                         overrides=dict(args.var), progress=not args.quiet)
+            print(json.dumps({"run": info["run"]}))
+        elif args.command == "collide":
+            e = collide(args.e_n, args.partner, dt=args.dt, k_n=args.k_n)
+            print(json.dumps({"e_n": args.e_n, "partner": args.partner, "mean": e.mean(),
+                              "min": e.min(), "max": e.max()}))
+        else:
+            vars_ = contact.contact_vars(args.e_n, args.dt, k_n=args.k_n)
+            print(repr(vars_["gamma_n"]))
+    except DeckInputError as err:
+        print(f"error: {err}", file=sys.stderr)
+        return 2
+    except LammpsRunError as err:
+        print(f"error: {err}", file=sys.stderr)
+        return 1
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
