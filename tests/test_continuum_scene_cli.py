@@ -130,3 +130,16 @@ def test_cli_steady_prints_the_exact_state_and_bad_input_fails_cleanly(tmp_path,
     assert proc.returncode == 2
     assert "angle = 120 deg: must be in (0, 90)" in proc.stderr
     assert not (tmp_path / "bad").exists()
+
+
+def test_cli_figure_draws_a_png_from_run_folders_or_their_files(tmp_path):
+    runs = []
+    for angle in (24, 30):
+        out = tmp_path / f"theta{angle}"
+        assert main(["run", str(SCENES / "jfp.yaml"), "--out", str(out), "--set",
+                     f"angle={angle}", "--set", "bed.h_min=8", "--set", "numerics.elements=10",
+                     "--set", "outputs.progress=false"]) == 0
+        runs.append(out)
+    png = tmp_path / "fig" / "jfp.png"
+    assert main(["figure", str(runs[0] / "timeseries.csv"), str(runs[1]), "--out", str(png)]) == 0
+    assert png.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n" and png.stat().st_size > 10_000

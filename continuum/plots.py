@@ -1,0 +1,73 @@
+"""Figures of continuum runs (matplotlib, Agg): v_avg(t), I_bulk(t), h(t), final profiles."""
+
+from __future__ import annotations
+
+import io
+import json
+from pathlib import Path
+
+import matplotlib
+
+matplotlib.use("Agg")
+import matplotlib.pyplot as plt  # noqa: E402
+import numpy as np  # noqa: E402
+import pandas as pd  # noqa: E402
+
+
+def _run_dir(path: str | Path) -> Path:
+    p = Path(path)
+    return p.parent if p.is_file() else p
+
+
+def figure_runs(paths: list[str | Path], out: str | Path) -> Path:
+    """One figure for several runs (e.g. the angles of one scene); exact steady states dashed."""
+    runs = []
+    for path in paths:
+        folder = _run_dir(path)
+        summary = json.loads((folder / "summary.json").read_text())
+        ts = pd.read_csv(folder / "timeseries.csv")
+        prof_path = folder / "profiles.csv"
+        prof = pd.read_csv(prof_path) if prof_path.is_file() else None
+        runs.append((summary, ts, prof))
+    runs.sort(key=lambda r: r[0]["angle"])
+    fig, axes = plt.subplots(2, 2, figsize=(10, 7.5))
+    (ax_v, ax_i), (ax_h, ax_p) = axes
+    colours = plt.cm.viridis(np.linspace(0, 0.9, max(len(runs), 1)))
+    for (summary, ts, prof), colour in zip(runs, colours, strict=True):
+        label = f"{summary['angle']:g} deg"
+        exact = summary.get("exact_steady_state")
+        ax_v.plot(ts["t"], ts["v_avg"], "o-", ms=3, color=colour, label=label)
+        ax_i.plot(ts["t"], ts["I_bulk"], "o-", ms=3, color=colour)
+        ax_h.plot(ts["t"], ts["h"], "o-", ms=3, color=colour)
+        if exact:
+            for ax, key in ((ax_v, "v_avg"), (ax_i, "I"), (ax_h, "h")):
+                ax.axhline(exact[key], color=colour, ls="--", lw=0.8)
+        if prof is not None and len(prof):
+            last = prof[prof["t"] == prof["t"].max()]
+            ax_p.plot(last["v"], last["y"], color=colour)
+            if exact:
+                y = np.linspace(0.0, exact["h"], 100)
+                shape = 1.0 - (1.0 - y / exact["h"]) ** 1.5
+                v = exact["v_slip"] + (exact["v_surface"] - exact["v_slip"]) * shape
+                ax_p.plot(v, y, "--", color=colour, lw=0.8)
+    positive = all((ts["t"] > 0).all() for _, ts, _ in runs)
+    for ax, label in ((ax_v, "v_avg / sqrt(g d)"), (ax_i, "bulk I"), (ax_h, "h / d")):
+        ax.set(xlabel="t / sqrt(d/g)", ylabel=label)
+        if positive:
+            ax.set_xscale("log")
+    ax_p.set(xlabel="v / sqrt(g d) (last report time)", ylabel="y / d")
+    if runs:
+        ax_v.legend(fontsize=8)
+        s = runs[0][0]
+        fig.suptitle(f"continuum {s['scene']}, e_n = {s['e_n']:g} "
+                     "(lines: solver, dashed: exact steady state)")
+    fig.tight_layout()
+    buffer = io.BytesIO()
+    fig.savefig(buffer, format="png", dpi=110)
+    plt.close(fig)
+    out = Path(out)
+    out.parent.mkdir(parents=True, exist_ok=True)
+    tmp = out.with_name(f".{out.name}.tmp")
+    tmp.write_bytes(buffer.getvalue())
+    tmp.replace(out)
+    return out
