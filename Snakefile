@@ -15,9 +15,12 @@ validate(config, "workflow/schemas/config.schema.yaml")
 
 
 include: "workflow/rules/common.smk"
+include: "workflow/rules/dem.smk"
+include: "workflow/rules/analysis.smk"
 include: "workflow/rules/continuum.smk"
 
 
 rule all:
     input:
+        dem_targets(),
         continuum_targets(),

@@ -2,6 +2,18 @@
 # The paper's full grid is config/paper.yaml. Every quantity is dimensionless
 # (d, sqrt(d/g), sqrt(g d), rho_p g d).
 
+# DEM (issue 3) and its analysis (issue 4): one settled bed per e_n, tilted once per angle.
+dem:
+  size: small                  # lammps_inputs bed: tiny | small (L = 20 d, 500 disks) | paper
+  seed: 1
+  t_final: 100                 # sqrt(d/g)
+  report_times: [50, 100]      # each ends a 60-snapshot dump window (6 time units)
+  stress: true                 # dump the per-atom contact stress (needed for mu, P, N1 fits)
+  chunks: false                # LAMMPS's own bin/1d profiles (a cross-check; off by default)
+  cases:
+    - {e_n: 0.5, angles: [20, 24, 28, 32, 36]}
+    - {e_n: 0.1, angles: [24, 32, 40]}
+
 # Continuum predictions (issue 2). Each run names a scene template in config/scenes/,
 # the restitution coefficient whose parameter table it takes, and the angles in degrees.
 continuum:

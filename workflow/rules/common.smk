@@ -34,6 +34,24 @@ def continuum_targets():
     return cases + figures
 
 
+def continuum_parameter_file(wildcards):
+    """The fit file a run depends on when the config asks for this workflow's own fits."""
+    if config["continuum"]["parameters"] == "dem":
+        return [f"results/analysis/en{wildcards.en}/{config['dem']['size']}/fit.yaml"]
+    source = config["continuum"]["parameters"]
+    return [] if source == "paper" else [source]
+
+
+def continuum_parameter_source(wildcards):
+    files = continuum_parameter_file(wildcards)
+    return files[0] if files else "paper"
+
+
+def continuum_overrides():
+    overrides = config["continuum"].get("overrides", {})
+    return " ".join(f"--set {key}={value}" for key, value in sorted(overrides.items()))
+
+
 def continuum_angles(wildcards):
     """The run folders of one (scene, e_n) figure."""
     return [
@@ -43,7 +61,53 @@ def continuum_angles(wildcards):
     ]
 
 
+def dem_cases():
+    """(e_n, angle) pairs of the DEM grid, as canonical wildcard text."""
+    for case in config["dem"]["cases"]:
+        for angle in case["angles"]:
+            yield fmt(case["e_n"]), fmt(angle)
+
+
+def dem_flags():
+    """The chute runner's output switches: only the outputs the config asks for."""
+    dem = config["dem"]
+    switches = (("--stress", dem["stress"]), ("--chunks", dem["chunks"]))
+    return " ".join(flag for flag, on in switches if on)
+
+
+def dem_targets():
+    size = config["dem"]["size"]
+    cases = sorted(set(dem_cases()))
+    steady = [f"results/analysis/en{e}/{size}/theta{a}/steady.csv" for e, a in cases]
+    fits = sorted({f"results/analysis/en{e}/{size}/fit.yaml" for e, _ in cases})
+    return steady + fits
+
+
+def dem_steady_files(wildcards):
+    """The steady.csv of every angle of one e_n: the input of its rheology fit."""
+    return [
+        f"results/analysis/en{e}/{wildcards.size}/theta{a}/steady.csv"
+        for e, a in sorted(set(dem_cases()))
+        if e == wildcards.en
+    ]
+
+
 wildcard_constraints:
     en=r"[0-9.]+",
     theta=r"[0-9.]+",
     scene=r"[A-Za-z0-9_]+",
+    size=r"[a-z]+",
+
+
+def check_dem_config():
+    """Cross-key checks the schema cannot express, before any job starts."""
+    dem = config["dem"]
+    late = [t for t in dem["report_times"] if t > dem["t_final"]]
+    if late:
+        raise ValueError(
+            f"config key dem.report_times: {late} lie beyond dem.t_final = {dem['t_final']}; "
+            "each report time must be in [5.9, t_final]"
+        )
+
+
+check_dem_config()

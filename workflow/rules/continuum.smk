@@ -4,13 +4,15 @@
 rule continuum_run:
     input:
         scene="config/scenes/{scene}.yaml",
+        parameters=continuum_parameter_file,
     output:
         timeseries="results/continuum/{scene}/en{en}/theta{theta}/timeseries.csv",
         profiles="results/continuum/{scene}/en{en}/theta{theta}/profiles.csv",
         summary="results/continuum/{scene}/en{en}/theta{theta}/summary.json",
     params:
         out=subpath(output.timeseries, parent=True),
-        parameters=config["continuum"]["parameters"],
+        parameters=continuum_parameter_source,
+        overrides=continuum_overrides(),
     conda:
         "../envs/chuteflow.yaml"
     log:
@@ -18,7 +20,7 @@ rule continuum_run:
     shell:
         "python -m continuum run {input.scene} --out {params.out}"
         " --set angle={wildcards.theta} --set e_n={wildcards.en}"
-        " --set parameters={params.parameters} 2> {log}"
+        " --set parameters={params.parameters} {params.overrides} 2> {log}"
 
 
 rule continuum_figure:

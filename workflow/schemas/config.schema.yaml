@@ -1,15 +1,57 @@
 $schema: "https://json-schema.org/draft/2020-12/schema"
 description: Workflow configuration (config/config.yaml, config/paper.yaml)
 type: object
-required: [continuum]
+required: [dem, continuum]
 properties:
+  dem:
+    type: object
+    required: [size, seed, t_final, report_times, stress, chunks, cases]
+    additionalProperties: false
+    properties:
+      size:
+        description: bed size of lammps_inputs (tiny, small, paper)
+        enum: [tiny, small, paper]
+      seed: {type: integer, minimum: 1}
+      t_final:
+        description: end of each chute run, in sqrt(d/g)
+        type: number
+        exclusiveMinimum: 0
+      report_times:
+        description: ends of the 60-snapshot dump windows, each in [5.9, t_final]
+        type: array
+        minItems: 1
+        items: {type: number, minimum: 5.9}
+      stress: {type: boolean, description: dump the per-atom contact stress}
+      chunks: {type: boolean, description: also write LAMMPS's own bin/1d profiles}
+      cases:
+        type: array
+        minItems: 1
+        items:
+          type: object
+          required: [e_n, angles]
+          additionalProperties: false
+          properties:
+            e_n:
+              description: normal restitution coefficient, in (0, 1]
+              type: number
+              exclusiveMinimum: 0
+              maximum: 1
+            angles:
+              description: inclination angles in degrees, each in (0, 90)
+              type: array
+              minItems: 1
+              items: {type: number, exclusiveMinimum: 0, exclusiveMaximum: 90}
   continuum:
     type: object
     required: [parameters, runs]
     additionalProperties: false
     properties:
+      overrides:
+        description: scene keys (dotted) set for every continuum run, e.g. bed.h_min
+        type: object
+        additionalProperties: {type: [number, string, boolean]}
       parameters:
-        description: "'paper' or the path of a fitted-parameter YAML in the paper_values schema"
+        description: "'paper', 'dem' (this workflow's own fits) or the path of a fitted-parameter YAML in the paper_values schema"
         type: string
       runs:
         type: array

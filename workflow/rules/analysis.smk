@@ -1,0 +1,32 @@
+"""Analysis of every DEM case, and the rheology fits over the angles of one e_n."""
+
+
+rule analysis_case:
+    input:
+        "results/dem/en{en}/{size}/theta{theta}",
+    output:
+        profiles="results/analysis/en{en}/{size}/theta{theta}/profiles.csv",
+        timeseries="results/analysis/en{en}/{size}/theta{theta}/timeseries.csv",
+        spectrum="results/analysis/en{en}/{size}/theta{theta}/spectrum.csv",
+        steady="results/analysis/en{en}/{size}/theta{theta}/steady.csv",
+    params:
+        out=subpath(output.steady, parent=True),
+    conda:
+        "../envs/chuteflow.yaml"
+    log:
+        "results/logs/analysis/case_en{en}_{size}_theta{theta}.log",
+    shell:
+        "python -m analysis case {input} --out {params.out} 2> {log}"
+
+
+rule analysis_fit:
+    input:
+        dem_steady_files,
+    output:
+        "results/analysis/en{en}/{size}/fit.yaml",
+    conda:
+        "../envs/chuteflow.yaml"
+    log:
+        "results/logs/analysis/fit_en{en}_{size}.log",
+    shell:
+        "python -m analysis fit --e-n {wildcards.en} --out {output} {input} 2> {log}"
