@@ -199,6 +199,11 @@ def read_dump(
         boxes.append(box)
         blocks.append(block)
 
+    if preamble.strip():
+        raise DumpError(
+            f"{path}: snapshot {len(blocks)} is truncated: header starts "
+            f"({preamble.strip().splitlines()[0].decode(errors='replace')}) but no ITEM: TIMESTEP"
+        )
     n_snap = len(blocks)
     if expected_snapshots is not None and n_snap != expected_snapshots:
         raise DumpError(

@@ -25,7 +25,7 @@ import math
 import numpy as np
 import pandas as pd
 
-from .strips import check_strip_geometry, strip_overlaps
+from .strips import check_strip_geometry, overlap_fractions, strip_gather, strip_sums
 
 #: Column order of a profile table (units in analysis/OUTPUTS.md).
 PROFILE_COLUMNS = (
@@ -34,17 +34,6 @@ PROFILE_COLUMNS = (
     "sigma_xx_kinetic", "sigma_yy_kinetic", "tau_yx_kinetic",
     "sigma_xx", "sigma_yy", "tau_yx", "P", "N1", "mu", "I", "eta", "rheology_defined",
 )  # fmt: skip
-
-
-def centre_overlaps(
-    y: np.ndarray, y0: float, thickness: float, n_strips: int
-) -> tuple[np.ndarray, np.ndarray]:
-    """Centre binning (what LAMMPS ``bin/1d`` does): each disk wholly in its centre's strip."""
-    check_strip_geometry(y0, thickness, n_strips)
-    y = np.ascontiguousarray(y, dtype=float).ravel()
-    index = np.floor((y - y0) / thickness).astype(np.intp)
-    inside = (index >= 0) & (index < n_strips)
-    return np.clip(index, 0, n_strips - 1)[:, None], inside.astype(float)[:, None]
 
 
 def n_strips_for(top: float, y0: float, thickness: float) -> int:
@@ -92,44 +81,46 @@ def strip_profile(
     check_strip_geometry(y0, thickness, n_strips)
 
     if centre_binned:
-        index, frac = centre_overlaps(y, y0, thickness, n_strips)
+        first = np.floor((y - y0) / thickness).astype(np.intp)
+        frac = np.ones((y.size, 1))
     else:
-        index, frac = strip_overlaps(y, radius, y0, thickness, n_strips)
-    flat = index.ravel()
+        first, frac = overlap_fractions(y, radius, y0, thickness)
     area = math.pi * radius * radius
     mass = rho_p * area
-
-    def accumulate(per_particle: np.ndarray) -> np.ndarray:
-        weights = (frac * per_particle[:, None]).ravel()
-        return np.bincount(flat, weights=weights, minlength=n_strips)
-
+    # Raw moments about one reference velocity (the window's mass-weighted mean) in a single
+    # pass; the strip-mean part is removed below. Relative round-off of the kinetic stress
+    # is ~1e-16 (dv_strip / v')^2, negligible even for v ~ 1e3 and v' ~ 1.
+    ref_x = float(np.sum(mass * vx) / np.sum(mass))
+    ref_y = float(np.sum(mass * vy) / np.sum(mass))
+    gather = strip_gather(first, frac, n_strips)
+    dvx = vx - ref_x
+    dvy = vy - ref_y
+    mdvx = mass * dvx
+    mdvy = mass * dvy
+    area_k = strip_sums(gather, area)
+    count_k = strip_sums(gather, np.ones_like(area))
+    sum_x, sum_y = strip_sums(gather, mdvx), strip_sums(gather, mdvy)
+    sum_xx, sum_yy = strip_sums(gather, mdvx * dvx), strip_sums(gather, mdvy * dvy)
+    sum_xy = strip_sums(gather, mdvx * dvy)
+    if stress is not None:
+        stress = np.asarray(stress, dtype=float)
+        if stress.shape[-1] != 3 or stress.size != 3 * y.size:
+            raise ValueError(f"stress must be (..., 3) for {y.size} disks, got {stress.shape}")
+        sum_s = [strip_sums(gather, stress[..., k].ravel()) for k in range(3)]
     strip_area = box_length * thickness * n_snap  # strip area x number of snapshots
-    area_k = accumulate(area)
     mass_k = rho_p * area_k
-    count_k = np.bincount(flat, weights=frac.ravel(), minlength=n_strips)
     has_mass = mass_k > 0
     safe_mass = np.where(has_mass, mass_k, 1.0)
-    vx_k = np.where(has_mass, accumulate(mass * vx) / safe_mass, 0.0)
-    vy_k = np.where(has_mass, accumulate(mass * vy) / safe_mass, 0.0)
-
-    # Fluctuations about the strip mean, pair by pair (particle, strip): no cancellation error.
-    dvx = vx[:, None] - vx_k[index]
-    dvy = vy[:, None] - vy_k[index]
-    fm = frac * mass[:, None]
-
-    def accumulate_pairs(values: np.ndarray) -> np.ndarray:
-        return np.bincount(flat, weights=(fm * values).ravel(), minlength=n_strips)
-
-    kin_xx = accumulate_pairs(dvx * dvx) / strip_area
-    kin_yy = accumulate_pairs(dvy * dvy) / strip_area
-    kin_xy = accumulate_pairs(dvx * dvy) / strip_area
+    ux = np.where(has_mass, sum_x / safe_mass, 0.0)  # strip mean minus reference
+    uy = np.where(has_mass, sum_y / safe_mass, 0.0)
+    vx_k = np.where(has_mass, ux + ref_x, 0.0)
+    vy_k = np.where(has_mass, uy + ref_y, 0.0)
+    # sum f m (v - v_k)_a (v - v_k)_b = sum f m dv_a dv_b - M u_a u_b
+    kin_xx = np.clip(sum_xx - mass_k * ux * ux, 0.0, None) / strip_area
+    kin_yy = np.clip(sum_yy - mass_k * uy * uy, 0.0, None) / strip_area
+    kin_xy = (sum_xy - mass_k * ux * uy) / strip_area
     if stress is not None:
-        stress = np.asarray(stress, dtype=float).reshape(-1, 3)
-        if stress.shape[0] != y.size:
-            raise ValueError(f"stress has {stress.shape[0]} rows, positions have {y.size}")
-        con_xx = -accumulate(stress[:, 0]) / strip_area
-        con_yy = -accumulate(stress[:, 1]) / strip_area
-        con_xy = -accumulate(stress[:, 2]) / strip_area
+        con_xx, con_yy, con_xy = (-sk / strip_area for sk in sum_s)
     else:
         con_xx = con_yy = con_xy = np.zeros(n_strips)
     sigma_xx = con_xx + kin_xx

@@ -19,6 +19,7 @@ from __future__ import annotations
 import math
 
 import numpy as np
+from scipy import sparse
 
 _HALF_PI = 0.5 * math.pi
 
@@ -59,6 +60,57 @@ def strip_area_fractions(y: np.ndarray, radius: np.ndarray, edges: np.ndarray) -
     return np.diff(g, axis=-1) / math.pi
 
 
+def overlap_fractions(
+    y: np.ndarray, radius: np.ndarray, y0: float, thickness: float
+) -> tuple[np.ndarray, np.ndarray]:
+    """Partial-area fractions of each disk in the ``m`` consecutive strips it can touch.
+
+    Returns ``(first, fractions)``: ``first[i]`` is the (unbounded) index of the strip holding
+    disk i's lowest point and ``fractions[i, j]`` its area fraction in strip ``first[i] + j``,
+    ``m = ceil(2 r_max / t) + 1``. Rows sum to 1 to round-off.
+    """
+    y = np.ascontiguousarray(y, dtype=float).ravel()
+    radius = np.ascontiguousarray(radius, dtype=float).ravel()
+    if y.shape != radius.shape:
+        raise ValueError(f"y and radius differ in size: {y.size} vs {radius.size}")
+    if y.size == 0:
+        return np.zeros(0, dtype=np.intp), np.zeros((0, 1))
+    r_min = float(radius.min())
+    if not r_min > 0:
+        raise ValueError(f"disk radii must be > 0, smallest is {r_min!r}")
+    m = int(math.ceil(2.0 * float(radius.max()) / thickness)) + 1
+    # (in-place arithmetic throughout: this is the hot loop of every profile)
+    first = y - radius
+    first -= y0
+    first *= 1.0 / thickness
+    np.floor(first, out=first)  # strip holding the disk's lowest point
+    step = thickness / radius  # strip thickness in units of the radius
+    base = first * step  # u = (boundary - y) / r at the lower boundary of strip `first`
+    base += (y0 - y) / radius
+    # g at the lower boundary of strip `first` is -pi/2 (boundary below the disk); the
+    # boundary above strip `first + m - 1` lies above the disk top, g = +pi/2.
+    fractions = np.empty((y.size, m))
+    g_prev = np.full(y.size, -_HALF_PI)
+    u = np.empty(y.size)
+    g = np.empty(y.size)
+    root = np.empty(y.size)
+    for j in range(1, m):  # loop over the <= 3 boundaries a disk can cross, not particles
+        np.add(base, step, out=base)
+        np.clip(base, -1.0, 1.0, out=u)
+        # g = arcsin(u) + u sqrt(1 - u^2)
+        np.multiply(u, u, out=root)
+        np.subtract(1.0, root, out=root)
+        np.sqrt(root, out=root)
+        root *= u
+        np.arcsin(u, out=g)
+        g += root
+        np.subtract(g, g_prev, out=fractions[:, j - 1])
+        g, g_prev = g_prev, g
+    np.subtract(_HALF_PI, g_prev, out=fractions[:, m - 1])
+    fractions *= 1.0 / math.pi
+    return first.astype(np.intp), fractions
+
+
 def strip_overlaps(
     y: np.ndarray, radius: np.ndarray, y0: float, thickness: float, n_strips: int
 ) -> tuple[np.ndarray, np.ndarray]:
@@ -71,37 +123,52 @@ def strip_overlaps(
     (it is not in any strip); callers that need it can compare row sums with 1.
     """
     check_strip_geometry(y0, thickness, n_strips)
-    y = np.ascontiguousarray(y, dtype=float).ravel()
-    radius = np.ascontiguousarray(radius, dtype=float).ravel()
-    if y.shape != radius.shape:
-        raise ValueError(f"y and radius differ in size: {y.size} vs {radius.size}")
-    if y.size == 0:
-        return np.zeros((0, 1), dtype=np.intp), np.zeros((0, 1))
-    r_min = float(radius.min())
-    if not r_min > 0:
-        raise ValueError(f"disk radii must be > 0, smallest is {r_min!r}")
-    r_max = float(radius.max())
-    m = int(math.ceil(2.0 * r_max / thickness)) + 1
-    inv_t = 1.0 / thickness
-    first = np.floor((y - radius - y0) * inv_t)  # strip holding the disk's lowest point
-    inv_r = 1.0 / radius
-    # g at the lower boundary of strip `first` is -pi/2 by construction (boundary below disk);
-    # the boundary above strip `first + m - 1` lies above the disk top, g = +pi/2.
-    g_prev = np.full(y.size, -_HALF_PI)
-    fractions = np.empty((y.size, m))
-    base = (y0 - y) * inv_r + first * (thickness * inv_r)  # u at the lower boundary of `first`
-    step = thickness * inv_r
-    for j in range(1, m):  # loop over the <= 3 boundaries a disk can cross, not particles
-        u = base + j * step
-        np.clip(u, -1.0, 1.0, out=u)
-        g = _segment_g(u)
-        fractions[:, j - 1] = g - g_prev
-        g_prev = g
-    fractions[:, m - 1] = _HALF_PI - g_prev
-    fractions *= 1.0 / math.pi
-    index = first.astype(np.intp)[:, None] + np.arange(m, dtype=np.intp)
+    first, fractions = overlap_fractions(y, radius, y0, thickness)
+    index = first[:, None] + np.arange(fractions.shape[1], dtype=np.intp)
     outside = (index < 0) | (index >= n_strips)
     if outside.any():
         fractions[outside] = 0.0
         np.clip(index, 0, n_strips - 1, out=index)
     return index, fractions
+
+
+def strip_gather(first: np.ndarray, fractions: np.ndarray, n_strips: int) -> sparse.csc_matrix:
+    """Sparse ``(n_strips + padding) x particles`` matrix of the fractions; see strip_sums.
+
+    Built without sorting (one CSC column per disk, ``m`` entries each); disks outside the
+    strip range land in padding rows that :func:`strip_sums` drops.
+    """
+    n_part, m = fractions.shape
+    pad = m  # pad bins below and above so that out-of-range disks need no masking
+    # 32-bit indices halve the index traffic of every mat-vec (fine below 7e8 disks)
+    itype = np.int32 if m * n_part < np.iinfo(np.int32).max else np.int64
+    rows = np.clip(first + pad, 0, n_strips + pad).astype(itype)
+    index = (rows[:, None] + np.arange(m, dtype=itype)).ravel()
+    gather = sparse.csc_matrix(
+        (fractions.ravel(), index, np.arange(0, m * n_part + 1, m, dtype=itype)),
+        shape=(n_strips + 2 * pad + m, n_part),
+        copy=False,
+    )
+    gather.strip_range = (pad, pad + n_strips)  # type: ignore[attr-defined]
+    return gather
+
+
+def strip_sums(gather: sparse.csc_matrix, values: np.ndarray) -> np.ndarray:
+    """``out[k] = sum_i f_ik values[i]`` for one per-disk quantity (one sparse mat-vec)."""
+    lo, hi = gather.strip_range  # type: ignore[attr-defined]
+    return (gather @ np.ascontiguousarray(values, dtype=float))[lo:hi]
+
+
+def accumulate_strips(
+    first: np.ndarray, fractions: np.ndarray, values: np.ndarray, n_strips: int
+) -> np.ndarray:
+    """``out[k, q] = sum_i sum_j [first_i + j == k] fractions[i, j] values[i, q]``.
+
+    Contributions outside ``0 <= k < n_strips`` are dropped.
+    """
+    values = np.asarray(values, dtype=float)
+    if values.ndim == 1:
+        values = values[:, None]
+    if values.shape[0] != fractions.shape[0]:
+        raise ValueError(f"values have {values.shape[0]} rows for {fractions.shape[0]} disks")
+    return strip_sums(strip_gather(first, fractions, n_strips), values)

@@ -45,6 +45,21 @@ def test_lammps_layout_with_trailing_spaces_is_read(tmp_path):
     assert dump.column("vx").tolist() == [[0.1, 0.0]]
 
 
+def test_time_before_timestep_as_lammps_writes_it(tmp_path):
+    snap = ("ITEM: TIME\n{t}\nITEM: TIMESTEP\n{s}\nITEM: NUMBER OF ATOMS\n1\n"
+            "ITEM: BOX BOUNDS pp ff pp\n0 4\n0 9\n-0.5 0.5\nITEM: ATOMS id type radius x y vx vy\n"
+            "1 1 0.5 1 {s} 0.1 0 \n")
+    text = snap.format(t=0.5, s=5) + snap.format(t=0.6, s=6)
+    path = tmp_path / "d.lammpstrj"
+    path.write_text(text)
+    dump = read_dump(path)
+    assert dump.times.tolist() == [0.5, 0.6] and dump.timesteps.tolist() == [5, 6]
+    assert dump.column("y").ravel().tolist() == [5.0, 6.0]
+    path.write_text(text + "ITEM: TIME\n0.7\n")  # cut right after the next snapshot's time
+    with pytest.raises(DumpError, match="snapshot 2 is truncated"):
+        read_dump(path)
+
+
 def test_missing_columns_are_named(tmp_path):
     path, *_ = _dump(tmp_path, columns=("id", "type", "radius", "x", "y", "vx"))
     with pytest.raises(DumpError, match=r"missing column\(s\) vy"):

@@ -34,7 +34,7 @@ def test_linear_shear_and_uniform_stress_are_recovered_exactly():
     np.testing.assert_allclose(inner["I"], gdot / math.sqrt(p), atol=1e-13)
     np.testing.assert_allclose(inner["eta"], tau / gdot, atol=1e-11)
     assert (inner["rheology_defined"] == 1).all()
-    assert inner["sigma_xx_kinetic"].abs().max() < 1e-25  # no fluctuations at all
+    assert inner["sigma_xx_kinetic"].abs().max() < 1e-12  # no fluctuations: round-off only
 
 
 def test_shear_rate_from_a_noisy_random_bed():
