@@ -19,7 +19,7 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 
-from . import layer, series
+from . import chunks, layer, series
 from .atomic_io import write_csv_atomic
 from .dumps import REQUIRED_COLUMNS, STRESS_COLUMNS, DumpError, read_dump
 from .profiles import n_strips_for, strip_profile
@@ -52,6 +52,7 @@ class CaseTables:
     timeseries: pd.DataFrame
     spectrum: pd.DataFrame
     steady: pd.DataFrame
+    chunk_check: pd.DataFrame | None = None  # only when the case has chunks.dat
 
 
 def _run_info(case_dir: Path) -> dict:
@@ -113,8 +114,10 @@ def window_files(case_dir: Path) -> list[tuple[float, Path]]:
     return sorted(found)
 
 
-def window_profile(path: Path, report_time: float, s: CaseSettings) -> tuple[pd.DataFrame, dict]:
-    """Strip profile and layer measures of one dump window."""
+def window_profile(
+    path: Path, report_time: float, s: CaseSettings, with_centre: bool = False
+) -> tuple[pd.DataFrame, dict, pd.DataFrame | None]:
+    """Strip profile and layer measures of one dump window (+ centre-binned table if asked)."""
     dump = read_dump(path, REQUIRED_COLUMNS, expected_snapshots=s.snapshots)
     flowing = dump.column("type")[0] == FLOWING_TYPE
     if not flowing.any():
@@ -172,8 +175,13 @@ def window_profile(path: Path, report_time: float, s: CaseSettings) -> tuple[pd.
         "n_bulk_strips": int(ok.sum()),
         "has_contact_stress": int(stress is not None),
     }
+    centre = None
+    if with_centre:
+        centre = chunks.centre_binned_number_profile(
+            y, radius, dump.column("vx")[pick], box_length, n_strips, s.rho_p
+        )
     prof.insert(0, "t", report_time)
-    return prof, measures
+    return prof, measures, centre
 
 
 def _dense_series(case_dir: Path) -> pd.DataFrame:
@@ -208,11 +216,28 @@ def analyse_case(
     say = progress or (lambda msg: print(msg, file=sys.stderr, flush=True))
     s = resolve_settings(case_dir, settings)
     windows = window_files(case_dir)
-    profiles, measures = [], []
+    profiles, measures, checks = [], [], []
+    chunk_path = case_dir / "chunks.dat"
+    blocks = chunks.read_ave_chunk(chunk_path) if chunk_path.exists() else None
+    if blocks is not None and s.thickness != 1.0:
+        say("[analysis] chunks.dat skipped: LAMMPS bins are 1 d, strips are not")
+        blocks = None
     for k, (report_time, path) in enumerate(windows, 1):
-        prof, meas = window_profile(path, report_time, s)
+        prof, meas, centre = window_profile(path, report_time, s, blocks is not None)
         profiles.append(prof)
         measures.append(meas)
+        if blocks is not None:
+            steps = sorted(blocks)
+            step = (int(round(report_time / s.dt)) if s.dt else None)
+            block = blocks.get(step) if step is not None else None
+            if block is None and len(steps) == len(windows):
+                block = blocks[steps[k - 1]]  # one block per window, in order
+            if block is None:
+                raise ValueError(f"{chunk_path}: no block for the window ending at t = "
+                                 f"{report_time:g}")
+            check = chunks.chunk_check(block, prof, centre)
+            check.insert(0, "t", report_time)
+            checks.append(check)
         say(f"[analysis] window {k}/{len(windows)} t={report_time:g}: "
             f"I_bulk={meas['I_bulk']:.3g} phi_bulk={meas['phi_bulk']:.3g}")
     layer_table = pd.DataFrame(measures)
@@ -266,13 +291,14 @@ def analyse_case(
         timeseries=dense,
         spectrum=spectrum_table,
         steady=pd.DataFrame([row]),
+        chunk_check=pd.concat(checks, ignore_index=True) if checks else None,
     )
 
 
 def write_case(tables: CaseTables, out_dir: str | Path) -> list[Path]:
-    """Write the five CSVs atomically into ``out_dir``."""
+    """Write the five CSVs (and chunk_check.csv when there is one) atomically into out_dir."""
     out_dir = Path(out_dir)
-    return [
-        write_csv_atomic(getattr(tables, name), out_dir / f"{name}.csv")
-        for name in ("profiles", "layer", "timeseries", "spectrum", "steady")
-    ]
+    names = ["profiles", "layer", "timeseries", "spectrum", "steady"]
+    if tables.chunk_check is not None:
+        names.append("chunk_check")
+    return [write_csv_atomic(getattr(tables, name), out_dir / f"{name}.csv") for name in names]
