@@ -157,3 +157,20 @@ def test_gzip_module_is_what_reads_gz(tmp_path):
     gz = tmp_path / "window.lammpstrj.gz"
     gz.write_bytes(gzip.compress(path.read_bytes()))
     np.testing.assert_allclose(read_dump(gz).data, data, rtol=1e-8)
+
+
+def test_ave_chunk_reader_blocks_and_truncation(tmp_path):
+    from analysis.chunks import read_ave_chunk
+
+    head = ("# Chunk-averaged data for fix profile and group flow\n"
+            "# Timestep Number-of-chunks Total-count\n"
+            "# Chunk Coord1 Ncount density/number density/mass vx vy\n")
+    block = "{s} 2 20\n  1 0.5 10 1 0.78 0.1 0\n  2 1.5 10 1 0.77 0.3 0\n"
+    path = tmp_path / "chunks.dat"
+    path.write_text(head + block.format(s=1000) + block.format(s=2000))
+    blocks = read_ave_chunk(path)
+    assert sorted(blocks) == [1000, 2000]
+    assert blocks[2000]["vx"].tolist() == [0.1, 0.3]
+    path.write_text(head + block.format(s=1000) + "2000 2 20\n  1 0.5 10 1 0.78 0.1 0\n")
+    with pytest.raises(ValueError, match="block at step 2000 is truncated"):
+        read_ave_chunk(path)

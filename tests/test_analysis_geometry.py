@@ -4,6 +4,8 @@ import math
 
 import numpy as np
 import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
 from scipy.integrate import quad
 
 from analysis.profiles import strip_profile
@@ -104,3 +106,25 @@ def test_strips_thinner_than_zero_are_rejected():
         strip_area_fractions(1.0, 0.5, [0.0, 1.0, 1.0])
     with pytest.raises(ValueError, match="number of strips"):
         strip_overlaps(np.ones(3), np.full(3, 0.5), 0.0, 1.0, 0)
+
+
+@settings(max_examples=60, deadline=None)
+@given(
+    y=st.lists(st.floats(-3.0, 40.0, allow_nan=False), min_size=1, max_size=40),
+    radius=st.floats(0.05, 1.5),
+    y0=st.floats(-2.0, 2.0),
+    thickness=st.floats(0.2, 3.0),
+)
+def test_fractions_sum_to_the_part_inside_the_strip_range(y, radius, y0, thickness):
+    """Sparse overlaps == dense closed form, and sum over strips == area inside the range."""
+    y = np.asarray(y)
+    r = np.full(y.size, radius)
+    n = 60
+    index, frac = strip_overlaps(y, r, y0, thickness, n)
+    dense = strip_area_fractions(y, r, y0 + thickness * np.arange(n + 1))
+    got = np.zeros_like(dense)
+    np.add.at(got, (np.repeat(np.arange(y.size), index.shape[1]), index.ravel()), frac.ravel())
+    np.testing.assert_allclose(got, dense, atol=1e-13)
+    # area inside [y0, y0 + n t] from the closed form of the two outer cuts
+    inside = strip_area_fractions(y, r, [y0, y0 + n * thickness])[:, 0]
+    np.testing.assert_allclose(got.sum(axis=1), inside, atol=1e-13)
