@@ -49,7 +49,10 @@ def _fit(args: argparse.Namespace) -> int:
         for src in dropped["source"]:
             print(f"[analysis] fit: skipping not-steady case {src}", file=sys.stderr)
         data = data[data["is_steady"] == 1]
-    result = fit_rheology(data, str(args.e_n))
+    result = fit_rheology(data, str(args.e_n), partial=args.partial)
+    for name, entry in result["fit_info"].items():
+        if isinstance(entry, dict) and "skipped" in entry:
+            print(f"[analysis] fit: {name} skipped: {entry['skipped']}", file=sys.stderr)
     result["fit_info"]["sources"] = [str(p) for p in args.steady]
     write_text_atomic(args.out, yaml.safe_dump(result, sort_keys=False))
     print(f"[analysis] wrote {args.out}", file=sys.stderr)
@@ -81,6 +84,8 @@ def build_parser() -> argparse.ArgumentParser:
     fit.add_argument("--e-n", required=True, dest="e_n", help='e.g. 0.5 (YAML key "0.5")')
     fit.add_argument("--out", type=Path, required=True, help="fit_en<e>.yaml")
     fit.add_argument("--include-unsteady", action="store_true", dest="include_unsteady")
+    fit.add_argument("--partial", action="store_true",
+                     help="leave out laws with too few angles instead of failing")
     fit.set_defaults(func=_fit)
     return parser
 

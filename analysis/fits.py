@@ -64,8 +64,40 @@ def _fit(
     )
 
 
-def fit_rheology(frame: pd.DataFrame, e_n: str, i_star: float = laws.I_STAR) -> dict:
-    """All five fits for one restitution coefficient; returns the YAML-ready dict."""
+def _n1_law(inertial, ratio, s_n1, i_star):
+    """N1/P = K below I*, quadratic above (Eq. 12): (values, errors, info)."""
+    sel = None if s_n1 is None else s_n1[inertial > i_star]
+    high = inertial > i_star
+    quad, quad_err, info = _fit(
+        laws.n1_quadratic, inertial[high], ratio[high], sel, [0.1, 0.4, -0.1],
+        ("A", "B", "C"), f"N1/P quadratic (I > {i_star:g})",
+    )
+    below = ~high
+    if below.any():
+        w = None if s_n1 is None else 1.0 / s_n1[below] ** 2
+        k = float(np.average(ratio[below], weights=w))
+        if w is not None:
+            k_err = float(np.sqrt(1.0 / np.sum(w)))
+        elif below.sum() > 1:
+            k_err = float(np.std(ratio[below], ddof=1) / np.sqrt(below.sum()))
+        else:
+            k_err = 0.0
+        info["K_from"] = f"mean of {int(below.sum())} point(s) with I <= {i_star:g}"
+    else:
+        k = float(laws.n1_quadratic(i_star, *quad.values()))
+        k_err = 0.0
+        info["K_from"] = f"no point with I <= {i_star:g}: K set to the quadratic at I*"
+    return {**quad, "K": round(k, 6)}, {**quad_err, "K": round(k_err, 6)}, info
+
+
+def fit_rheology(
+    frame: pd.DataFrame, e_n: str, i_star: float = laws.I_STAR, partial: bool = False
+) -> dict:
+    """All five fits for one restitution coefficient; returns the YAML-ready dict.
+
+    With ``partial=True`` a law that cannot be fitted (too few angles, no convergence) is
+    left out and the reason recorded under ``fit_info``; it is an error if none fits.
+    """
     missing = [c for c in NEEDED if c not in frame.columns]
     if missing:
         raise ValueError(f"steady data lack column(s) {', '.join(missing)}; need {NEEDED}")
@@ -80,59 +112,46 @@ def fit_rheology(frame: pd.DataFrame, e_n: str, i_star: float = laws.I_STAR) -> 
     ratio = frame["N1_over_P_bulk"].to_numpy(dtype=float)
     theta = frame["theta_deg"].to_numpy(dtype=float)
     s_mu, s_phi, s_n1 = (_sigma(frame, c) for c in ("mu_bulk", "phi_bulk", "N1_over_P_bulk"))
-    values: dict = {}
-    errors: dict = {}
     info: dict = {"e_n": e_n, "angles_deg": sorted(float(t) for t in theta)}
-
     low = theta <= LINEAR_MAX_THETA
-    sel = (lambda s, m: None if s is None else s[m])  # noqa: E731
-    values["linear"], errors["linear"], info["linear"] = _fit(
-        laws.mu_linear, inertial[low], mu[low], sel(s_mu, low), [float(mu.min()), 1.0],
-        ("tan_theta_r", "b"), f"linear mu(I) (theta <= {LINEAR_MAX_THETA:g} deg)",
-    )
     mu_lo, mu_hi = float(mu.min()), float(mu.max())
-    values["jfp"], errors["jfp"], info["jfp"] = _fit(
-        laws.mu_jfp, inertial, mu, s_mu, [mu_lo, mu_hi, 0.3], ("mu_s", "mu_m", "I0"), "JFP",
-        bounds=([-np.inf, -np.inf, 1e-6], [np.inf, np.inf, np.inf]),
-    )
-    values["mk"], errors["mk"], info["mk"] = _fit(
-        laws.mu_mk, inertial, mu, s_mu, [mu_lo, mu_hi - mu_lo, 0.1, 0.3],
-        ("mu_s", "c1", "c2", "I0"), "MK",
-        bounds=([-np.inf, -np.inf, -np.inf, 1e-6], [np.inf, np.inf, np.inf, np.inf]),
-    )
-    values["dilatancy"], errors["dilatancy"], info["dilatancy"] = _fit(
-        laws.phi_dilatancy, inertial, phi, s_phi, [float(phi.max()) + 0.01, 0.3, 1.0],
-        ("phi_max", "a", "alpha"), "dilatancy",
-        bounds=([0.0, -np.inf, 1e-3], [1.0, np.inf, 10.0]),
-    )
-    high = inertial > i_star
-    quad, quad_err, info_q = _fit(
-        laws.n1_quadratic, inertial[high], ratio[high], sel(s_n1, high), [0.1, 0.4, -0.1],
-        ("A", "B", "C"), f"N1/P quadratic (I > {i_star:g})",
-    )
-    below = ~high
-    if below.any():
-        w = None if s_n1 is None else 1.0 / s_n1[below] ** 2
-        k = float(np.average(ratio[below], weights=w))
-        if s_n1 is not None:
-            k_err = float(np.sqrt(1.0 / np.sum(w)))
-        elif below.sum() > 1:
-            k_err = float(np.std(ratio[below], ddof=1) / np.sqrt(below.sum()))
-        else:
-            k_err = 0.0
-        info_q["K_from"] = f"mean of {int(below.sum())} point(s) with I <= {i_star:g}"
-    else:
-        k = float(laws.n1_quadratic(i_star, *quad.values()))
-        k_err = 0.0
-        info_q["K_from"] = f"no point with I <= {i_star:g}: K set to the quadratic at I*"
-    values["normal_stress_difference"] = {**quad, "K": round(k, 6)}
-    errors["normal_stress_difference"] = {**quad_err, "K": round(k_err, 6)}
-    info["normal_stress_difference"] = info_q
-
-    rheology = {name: {e_n: v} for name, v in values.items()}
-    rheology["normal_stress_difference"] = {
-        "I_star": i_star,
-        e_n: values["normal_stress_difference"],
+    jobs = {
+        "linear": lambda: _fit(
+            laws.mu_linear, inertial[low], mu[low], None if s_mu is None else s_mu[low],
+            [mu_lo, 1.0], ("tan_theta_r", "b"),
+            f"linear mu(I) (theta <= {LINEAR_MAX_THETA:g} deg)",
+        ),
+        "jfp": lambda: _fit(
+            laws.mu_jfp, inertial, mu, s_mu, [mu_lo, mu_hi, 0.3], ("mu_s", "mu_m", "I0"), "JFP",
+            bounds=([-np.inf, -np.inf, 1e-6], [np.inf, np.inf, np.inf]),
+        ),
+        "mk": lambda: _fit(
+            laws.mu_mk, inertial, mu, s_mu, [mu_lo, mu_hi - mu_lo, 0.1, 0.3],
+            ("mu_s", "c1", "c2", "I0"), "MK",
+            bounds=([-np.inf, -np.inf, -np.inf, 1e-6], [np.inf, np.inf, np.inf, np.inf]),
+        ),
+        "dilatancy": lambda: _fit(
+            laws.phi_dilatancy, inertial, phi, s_phi, [float(phi.max()) + 0.01, 0.3, 1.0],
+            ("phi_max", "a", "alpha"), "dilatancy",
+            bounds=([0.0, -np.inf, 1e-3], [1.0, np.inf, 10.0]),
+        ),
+        "normal_stress_difference": lambda: _n1_law(inertial, ratio, s_n1, i_star),
     }
-    uncertainty = {name: {e_n: v} for name, v in errors.items()}
+    rheology: dict = {}
+    uncertainty: dict = {}
+    for name, job in jobs.items():
+        try:
+            value, error, info[name] = job()
+        except (ValueError, RuntimeError) as exc:
+            if not partial:
+                raise
+            info[name] = {"skipped": str(exc)}
+            continue
+        rheology[name] = {e_n: value}
+        uncertainty[name] = {e_n: error}
+    if not rheology:
+        raise ValueError(f"no law could be fitted: {info}")
+    if "normal_stress_difference" in rheology:
+        rheology["normal_stress_difference"] = {"I_star": i_star, **rheology[
+            "normal_stress_difference"]}
     return {"rheology": rheology, "uncertainty": uncertainty, "fit_info": info}

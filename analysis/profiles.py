@@ -106,7 +106,8 @@ def strip_profile(
         stress = np.asarray(stress, dtype=float)
         if stress.shape[-1] != 3 or stress.size != 3 * y.size:
             raise ValueError(f"stress must be (..., 3) for {y.size} disks, got {stress.shape}")
-        sum_s = [strip_sums(gather, stress[..., k].ravel()) for k in range(3)]
+        sums_s = strip_sums(gather, stress.reshape(-1, 3))  # one pass for the three columns
+        sum_s = [sums_s[:, k] for k in range(3)]
     strip_area = box_length * thickness * n_snap  # strip area x number of snapshots
     mass_k = rho_p * area_k
     has_mass = mass_k > 0

@@ -123,7 +123,13 @@ def test_fit_cli_writes_paper_schema(tmp_path):
     assert not (tmp_path / "x.yaml").exists()
 
 
-def test_too_few_angles_is_a_clear_error():
-    frame = _synthetic_steady("0.5", seed=6).iloc[:3]
+def test_too_few_angles_is_a_clear_error_or_a_partial_fit():
+    frame = _synthetic_steady("0.5", seed=6).iloc[:4]  # 16 .. 22 deg
     with pytest.raises(ValueError, match="fit needs more than"):
         fit_rheology(frame, "0.5")
+    out = fit_rheology(frame, "0.5", partial=True)
+    # 4 points (all I < 0.1): 2- and 3-parameter laws fit; MK (4) and N1 above I* cannot
+    assert set(out["rheology"]) == {"linear", "jfp", "dilatancy"}
+    assert "fit needs more than 4" in out["fit_info"]["mk"]["skipped"]
+    assert "normal_stress_difference" in out["fit_info"]
+    assert "normal_stress_difference" not in out["uncertainty"]
