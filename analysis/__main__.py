@@ -44,12 +44,22 @@ def _fit(args: argparse.Namespace) -> int:
         other = data[abs(data["e_n"] - float(args.e_n)) > 1e-9]
         if len(other):
             raise ValueError(f"steady files with e_n != {args.e_n}: {sorted(set(other['source']))}")
+    used = "all cases (--include-unsteady)" if args.include_unsteady else "steady cases"
     if "is_steady" in data.columns and not args.include_unsteady:
-        dropped = data[data["is_steady"] != 1]
-        for src in dropped["source"]:
-            print(f"[analysis] fit: skipping not-steady case {src}", file=sys.stderr)
-        data = data[data["is_steady"] == 1]
-    result = fit_rheology(data, str(args.e_n), partial=args.partial)
+        steady = data[data["is_steady"] == 1]
+        if len(steady) == 0 and not args.steady_only:
+            print("[analysis] fit: WARNING no case is steady; fitting the last windows of all "
+                  "cases (runs too short for the steady test; --steady-only makes this an error)",
+                  file=sys.stderr)
+            used = "all cases: none was steady"
+        else:
+            for src in data.loc[data["is_steady"] != 1, "source"]:
+                print(f"[analysis] fit: skipping not-steady case {src}", file=sys.stderr)
+            data = steady
+            if len(data) == 0:
+                raise ValueError("no steady case to fit (--steady-only); run longer or drop it")
+    result = fit_rheology(data, str(args.e_n), partial=not args.strict)
+    result["fit_info"]["cases_used"] = used
     for name, entry in result["fit_info"].items():
         if isinstance(entry, dict) and "skipped" in entry:
             print(f"[analysis] fit: {name} skipped: {entry['skipped']}", file=sys.stderr)
@@ -83,9 +93,14 @@ def build_parser() -> argparse.ArgumentParser:
     fit.add_argument("steady", nargs="+", type=Path, help="steady.csv files, one per angle")
     fit.add_argument("--e-n", required=True, dest="e_n", help='e.g. 0.5 (YAML key "0.5")')
     fit.add_argument("--out", type=Path, required=True, help="fit_en<e>.yaml")
-    fit.add_argument("--include-unsteady", action="store_true", dest="include_unsteady")
-    fit.add_argument("--partial", action="store_true",
-                     help="leave out laws with too few angles instead of failing")
+    fit.add_argument("--include-unsteady", action="store_true", dest="include_unsteady",
+                     help="fit not-steady cases too (by default they are left out, unless "
+                     "no case is steady: then all are fitted with a warning)")
+    fit.add_argument("--steady-only", action="store_true", dest="steady_only",
+                     help="error if no case is steady")
+    fit.add_argument("--strict", action="store_true",
+                     help="error if any law has too few angles (default: leave it out and "
+                     "say why in fit_info)")
     fit.set_defaults(func=_fit)
     return parser
 

@@ -105,7 +105,8 @@ def test_fit_cli_writes_paper_schema(tmp_path):
         paths.append(str(path))
     out = tmp_path / "fit_en0.5.yaml"
     proc = subprocess.run([sys.executable, "-m", "analysis", "fit", "--e-n", "0.5", "--out",
-                           str(out), *paths], capture_output=True, text=True, timeout=60)
+                           str(out), "--strict", *paths], capture_output=True, text=True,
+                          timeout=60)
     assert proc.returncode == 0, proc.stderr
     fit = yaml.safe_load(out.read_text())
     for key in ("linear", "jfp", "mk", "dilatancy", "normal_stress_difference"):
@@ -121,6 +122,24 @@ def test_fit_cli_writes_paper_schema(tmp_path):
                           text=True, timeout=60)
     assert proc.returncode == 2 and "steady_bad.csv" in proc.stderr
     assert not (tmp_path / "x.yaml").exists()
+    # a short laptop run: three angles, none steady -> partial fit of all, with a warning
+    few = []
+    for k in range(3):
+        path = tmp_path / f"few_{k}.csv"
+        pd.read_csv(paths[k]).assign(is_steady=0).to_csv(path, index=False)
+        few.append(str(path))
+    out_few = tmp_path / "few.yaml"
+    proc = subprocess.run([sys.executable, "-m", "analysis", "fit", "--e-n", "0.5", "--out",
+                           str(out_few), *few], capture_output=True, text=True, timeout=60)
+    assert proc.returncode == 0, proc.stderr
+    assert "no case is steady" in proc.stderr and "mk skipped" in proc.stderr
+    fit_few = yaml.safe_load(out_few.read_text())
+    assert fit_few["fit_info"]["cases_used"] == "all cases: none was steady"
+    assert "mk" not in fit_few["rheology"] and "linear" in fit_few["rheology"]
+    proc = subprocess.run([sys.executable, "-m", "analysis", "fit", "--e-n", "0.5", "--out",
+                           str(out_few), "--steady-only", *few], capture_output=True,
+                          text=True, timeout=60)
+    assert proc.returncode == 2 and "no steady case" in proc.stderr
 
 
 def test_too_few_angles_is_a_clear_error_or_a_partial_fit():
