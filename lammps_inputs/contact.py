@@ -124,7 +124,10 @@ def gamma_n_for_time_step(e_n: float, k_n: float, m_eff: float, dt: float) -> fl
     while mismatch(upper) > 0.0:
         upper *= 2.0
         if upper > 2.0 * math.sqrt(k_n / m_eff):
-            raise ValueError(f"e_n = {e_n} is not reachable at dt = {dt}, k_n = {k_n}")
+            raise ValueError(
+                f"e_n = {e_n} is not reachable at dt = {dt} with k_n = {k_n}: the time step "
+                f"does not resolve the contact (t_contact / dt = "
+                f"{math.pi / math.sqrt(k_n / m_eff) / dt:.1f}; use dt <~ t_contact / 20)")
     return brentq(mismatch, 0.0, upper, xtol=1e-12 * max(guess, 1.0), rtol=1e-12)
 
 

@@ -10,6 +10,7 @@ from __future__ import annotations
 
 import json
 import math
+import os
 import shutil
 import tempfile
 from collections.abc import Iterable, Mapping, Sequence
@@ -37,7 +38,16 @@ from .params import (
 )
 
 RUN_INFO = "run.json"
-BASE_ORIGIN = "y = 0 is the top of the base: base disk centres on y = -d_base/2"
+#: Profiles start at y = 0, the top of the base, in the dumps' own coordinates.
+Y_ORIGIN = 0.0
+Y_ORIGIN_DEFINITION = "top of the base: base disk centres on y = -d_base/2, radius d_base/2"
+
+
+def _contact_vars(e_n: float, dt: float, **kwargs: float) -> dict[str, float]:
+    try:
+        return contact.contact_vars(e_n, dt, **kwargs)
+    except ValueError as err:
+        raise DeckInputError(str(err)) from None
 
 
 def _knob(values: Mapping[str, object], defaults: Mapping[str, str], key: str) -> float:
@@ -60,6 +70,9 @@ def _keep_failed_log(tmp: Path, out: Path) -> Path | None:
 def _run_into(out: Path, label: str, run) -> dict:
     """Call ``run(tmp)`` inside an atomic directory for ``out``; keep the log if it fails."""
     with atomic_directory(out) as tmp:
+        umask = os.umask(0)
+        os.umask(umask)
+        tmp.chmod(0o777 & ~umask)  # mkdtemp makes it private; results are for everyone
         try:
             return run(tmp)
         except LammpsRunError as err:
@@ -101,7 +114,7 @@ def settle(out: str | Path, e_n: float, size: str = "small", seed: int = 1, *, n
     d_base = _knob(variables, defaults, "d_base")
     if L < 2 * d_base:
         raise DeckInputError(f"L = {L:g} must be at least 2 d_base = {2 * d_base:g}")
-    contact_vars = contact.contact_vars(e_n, dt, k_n=k_n, k_t=k_t, gamma_t=gamma_t)
+    contact_vars = _contact_vars(e_n, dt, k_n=k_n, k_t=k_t, gamma_t=gamma_t)
     contact_vars["friction"] = friction
     variables.update({k: repr(float(v)) for k, v in contact_vars.items()})
     variables.update({"seed": int(seed_value), "deckdir": str(check_path(DECK_DIR, "deckdir")),
@@ -132,7 +145,8 @@ def settle(out: str | Path, e_n: float, size: str = "small", seed: int = 1, *, n
             "n_base": int(math.floor(L / d_base)),
             "d_base": d_base,
             "rho_p": contact.RHO_P,
-            "base_origin": BASE_ORIGIN,
+            "y_origin": Y_ORIGIN,
+            "y_origin_definition": Y_ORIGIN_DEFINITION,
             "variables": {k: str(v) for k, v in variables.items() if k not in ("deckdir", "out")},
             "settled": settled,
             "run": stats.as_dict(),
@@ -207,7 +221,7 @@ def chute(out: str | Path, bed: str | Path, theta: float, t_final: float,
     times = check_report_times(report_times, t_final, n_snap, snap_dt, dt)
     # same contact model as the bed, gamma_n recomputed for this run's time step
     bed_contact = bed_info["contact"]
-    contact_vars = contact.contact_vars(bed_info["e_n"], dt, k_n=bed_contact["k_n"],
+    contact_vars = _contact_vars(bed_info["e_n"], dt, k_n=bed_contact["k_n"],
                                         k_t=bed_contact["k_t"], gamma_t=bed_contact["gamma_t"])
     contact_vars["friction"] = bed_contact["friction"]
     variables.update({k: repr(float(v)) for k, v in contact_vars.items()})
@@ -254,7 +268,8 @@ def chute(out: str | Path, bed: str | Path, theta: float, t_final: float,
             "n_base": bed_info["n_base"],
             "d_base": bed_info["d_base"],
             "rho_p": bed_info["rho_p"],
-            "base_origin": BASE_ORIGIN,
+            "y_origin": Y_ORIGIN,
+            "y_origin_definition": Y_ORIGIN_DEFINITION,
             "variables": {k: (v if isinstance(v, list) else str(v)) for k, v in variables.items()
                           if k not in ("deckdir", "out")},
             "run": stats.as_dict(),
@@ -273,7 +288,7 @@ def collide(e_n: float, partner: str = "mobile", *, dt: float = 1e-4,
     e_n = check_e_n(e_n)
     if partner not in ("mobile", "frozen"):
         raise DeckInputError(f"partner = {partner!r} must be 'mobile' or 'frozen'")
-    contact_vars = contact.contact_vars(e_n, dt, k_n=k_n)
+    contact_vars = _contact_vars(e_n, dt, k_n=k_n)
     if gamma_n is not None:
         contact_vars["gamma_n"] = gamma_n
     variables = {k: repr(float(v)) for k, v in contact_vars.items()}
