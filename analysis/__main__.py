@@ -2,6 +2,13 @@
 
     python -m analysis case CASE_DIR --out OUT_DIR [--theta DEG] [--e-n E] [...]
     python -m analysis fit --e-n 0.5 --out fit_en0.5.yaml STEADY_CSV [STEADY_CSV ...]
+    python -m analysis figure rheology --e-n 0.5 [--fit FIT.yaml] [--no-paper] --out fig.png
+           STEADY_CSV [STEADY_CSV ...]
+    python -m analysis figure case ANALYSIS_DIR --out fig.png
+    python -m analysis figure compare --dem ANALYSIS_DIR... --continuum RUN_DIR... --out fig.png
+    python -m analysis scene --template config/scenes/mk_n1.yaml --dem-case DEM_CASE_DIR
+           --analysis ANALYSIS_DIR --fit FIT.yaml --out scene.yaml
+           [--fallback error|paper] [--h-min mass|settled] [--slip dem|none] [--dense-times 100]
 """
 
 from __future__ import annotations
@@ -69,6 +76,63 @@ def _fit(args: argparse.Namespace) -> int:
     return 0
 
 
+def _figure_rheology(args: argparse.Namespace) -> int:
+    from .figures import save_figure
+    from .figures_io import check_fit_e_n, read_paper, read_rheology_yaml, read_steady_files
+    from .figures_rheology import plot_rheology
+
+    e_n = float(args.e_n)
+    if not 0.0 < e_n <= 1.0:
+        raise ValueError(f"--e-n must be in (0, 1], got {args.e_n}")
+    steady = read_steady_files(args.steady)
+    fit = None
+    if args.fit is not None:
+        data = read_rheology_yaml(args.fit)
+        check_fit_e_n(data, args.fit, e_n)
+        fit = data["rheology"]
+    paper = None if args.no_paper else read_paper()
+    fig = plot_rheology(steady, e_n, fit, paper, fit_name=str(args.fit or "no fit"))
+    print(f"[analysis] wrote {save_figure(fig, args.out)}", file=sys.stderr)
+    return 0
+
+
+def _figure_case(args: argparse.Namespace) -> int:
+    from .figures import save_figure
+    from .figures_case import plot_case
+    from .figures_io import read_case_tables
+
+    t = read_case_tables(args.analysis_dir)
+    fig = plot_case(t.profiles, t.layer, t.timeseries, t.spectrum, t.steady)
+    print(f"[analysis] wrote {save_figure(fig, args.out)}", file=sys.stderr)
+    return 0
+
+
+def _figure_compare(args: argparse.Namespace) -> int:
+    from .figures import save_figure
+    from .figures_compare import match_cases, plot_compare
+    from .figures_io import read_continuum_run, read_dem_case
+
+    dem = [read_dem_case(p) for p in args.dem]
+    runs = [read_continuum_run(p) for p in args.continuum]
+    pairs, unmatched = match_cases(dem, runs)
+    for run in unmatched:
+        print(f"[analysis] compare: WARNING continuum run {run.source} (theta = {run.theta:g}, "
+              f"e_n = {run.e_n:g}) has no DEM case; left out", file=sys.stderr)
+    fig = plot_compare(pairs)
+    print(f"[analysis] wrote {save_figure(fig, args.out)}", file=sys.stderr)
+    return 0
+
+
+def _scene(args: argparse.Namespace) -> int:
+    from .bridge import compose_scene, write_scene
+
+    result = compose_scene(args.template, args.dem_case, args.analysis, args.fit,
+                           fallback=args.fallback, h_min=args.h_min, slip=args.slip,
+                           n_dense=args.dense_times)
+    print(f"[analysis] wrote {write_scene(result, args.out)}", file=sys.stderr)
+    return 0
+
+
 def build_parser() -> argparse.ArgumentParser:
     parser = argparse.ArgumentParser(prog="python -m analysis", description=__doc__,
                                      formatter_class=argparse.RawDescriptionHelpFormatter)
@@ -102,6 +166,49 @@ def build_parser() -> argparse.ArgumentParser:
                      help="error if any law has too few angles (default: leave it out and "
                      "say why in fit_info)")
     fit.set_defaults(func=_fit)
+
+    figure = sub.add_parser("figure", help="PNG figures of DEM analyses and continuum runs")
+    kinds = figure.add_subparsers(dest="figure", required=True)
+    rheo = kinds.add_parser("rheology", help="mu, phi, N1/P vs I: DEM points against fitted "
+                            "and paper laws (one e_n)")
+    rheo.add_argument("steady", nargs="+", type=Path, help="steady.csv files, one per angle")
+    rheo.add_argument("--e-n", required=True, dest="e_n")
+    rheo.add_argument("--fit", type=Path, help="fit_en<e>.yaml of `analysis fit`")
+    rheo.add_argument("--no-paper", action="store_true", dest="no_paper",
+                      help="leave out the paper's laws")
+    rheo.add_argument("--out", type=Path, required=True, help="PNG file")
+    rheo.set_defaults(func=_figure_rheology)
+    one = kinds.add_parser("case", help="one DEM case: profiles, series, spectra")
+    one.add_argument("analysis_dir", type=Path, help="output folder of `analysis case`")
+    one.add_argument("--out", type=Path, required=True, help="PNG file")
+    one.set_defaults(func=_figure_case)
+    comp = kinds.add_parser("compare", help="DEM against continuum v_avg, I, phi, h vs t")
+    comp.add_argument("--dem", nargs="+", type=Path, required=True,
+                      help="analysis folders (or files in them)")
+    comp.add_argument("--continuum", nargs="+", type=Path, required=True,
+                      help="continuum run folders (or files in them)")
+    comp.add_argument("--out", type=Path, required=True, help="PNG file")
+    comp.set_defaults(func=_figure_compare)
+
+    scene = sub.add_parser("scene", help="continuum scene for one DEM case (the bridge)")
+    scene.add_argument("--template", type=Path, required=True, help="config/scenes/*.yaml")
+    scene.add_argument("--dem-case", type=Path, required=True, dest="dem_case",
+                       help="chute folder of `lammps_inputs chute` (run.json)")
+    scene.add_argument("--analysis", type=Path, required=True,
+                       help="its `analysis case` folder (steady.csv, layer.csv)")
+    scene.add_argument("--fit", type=Path, required=True, help="fit_en<e>.yaml")
+    scene.add_argument("--out", type=Path, required=True, help="scene YAML to write")
+    scene.add_argument("--fallback", choices=("error", "paper"), default="error",
+                       help="a law the scene needs is missing from the fit: error (default) "
+                       "or use the paper's table for the whole scene, with a warning")
+    scene.add_argument("--h-min", choices=("mass", "settled"), default="mass", dest="h_min",
+                       help="bed.h_min: DEM mass / phi_max (default) or the settled bed's "
+                       "h_max")
+    scene.add_argument("--slip", choices=("dem", "none"), default="dem",
+                       help="base slip: the DEM's exponential fit (default) or none")
+    scene.add_argument("--dense-times", type=int, default=100, dest="dense_times",
+                       help="evenly spaced report times added to the DEM's")
+    scene.set_defaults(func=_scene)
     return parser
 
 

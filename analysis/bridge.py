@@ -1,0 +1,264 @@
+"""DEM-to-continuum bridge: compose a continuum scene for one DEM case.
+
+Taken from the DEM case (chute ``run.json``) and its analysis (``steady.csv``, ``layer.csv``):
+
+* ``angle`` = run.json ``theta``; ``e_n`` = run.json ``e_n`` (both cross-checked against
+  steady.csv, and e_n against the fit file's ``fit_info.e_n``).
+* ``parameters`` = the fit file (paper_values.yaml schema). The continuum needs, at this e_n,
+  the scene's mu(I) law, ``normal_stress_difference`` if N1 is on, and ``dilatancy`` if
+  dilatancy is on or ``bed.phi`` is not given (continuum/scene.py). A law missing from the fit
+  (a partial fit leaves out laws with too few angles) is an error naming the law and the fit's
+  reason, unless ``fallback="paper"``: then the whole scene takes the paper's table (never a
+  mix of fitted and tabulated laws), with a warning written to stderr and into the scene.
+* ``bed.h_min`` (``h_min="mass"``, default): the DEM layer's mass-equivalent height at rest,
+  ``h_min = M / phi_max`` with ``M = h_bulk phi_bulk`` the solid area per unit width of the
+  flowing disks (layer.csv; ``h_bulk = sum(pi r^2) / (L phi_bulk)`` by its definition, so
+  M = sum(pi r^2) / L at every report time) and phi_max the scene's packing at rest. The
+  continuum then carries exactly the DEM's mass (its h_min phi_max = M), and its
+  h(t) = h_min phi_max / phi_avg(t) is the counterpart of the DEM's h_bulk.
+  ``h_min="settled"``: the settled bed's free surface ``settled.h_max`` from the bed's
+  run.json (max of y + r of the flowing disks at rest; includes the top roughness).
+* ``effects.slip`` = ``{exponential: {v_ss, t_s}}`` from steady.csv's fit of
+  v_slip(t) = v_ss (1 - exp(-t / t_s)) (the paper's BC2 with the DEM slip, Fig. 8) when
+  ``slip_fit_ok = 1`` and v_ss, t_s > 0; otherwise ``none`` with a warning saying why.
+* ``numerics.t_final`` = run.json ``t_final``; ``report_times`` = the DEM report times plus
+  ``n_dense`` evenly spaced times in (0, t_final] (smooth lines in the comparison figure).
+
+Everything else (effects, other numerics, outputs) comes from the template. The scene text
+is loaded back through the continuum's own ``validate_scene`` before it is written atomically.
+"""
+
+from __future__ import annotations
+
+import copy
+import math
+import sys
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import numpy as np
+import pandas as pd
+import yaml
+
+from continuum.parameters import ParameterError, load_parameters
+from continuum.scene import Scene, SceneError, load_scene, validate_scene
+
+from .atomic_io import write_text_atomic
+from .figures import read_csv_checked, read_json_checked
+
+FALLBACKS = ("error", "paper")
+H_MIN_DEFINITIONS = ("mass", "settled")
+SLIP_SOURCES = ("dem", "none")
+MASS_RTOL = 1e-6  # layer.csv rows must agree on h_bulk * phi_bulk (no disk is ever lost)
+
+
+@dataclass
+class BridgeResult:
+    """The composed scene (mapping and YAML text), its validated form and the warnings."""
+
+    raw: dict
+    text: str
+    scene: Scene
+    warnings: list[str] = field(default_factory=list)
+
+
+def _first(info: dict, keys: tuple[str, ...], where: str) -> float:
+    for key in keys:
+        if info.get(key) is not None:
+            return float(info[key])
+    raise ValueError(f"{where}: missing key {' or '.join(keys)}")
+
+
+def mass_per_width(layer: pd.DataFrame, where: str = "layer.csv") -> float:
+    """Solid area per unit width of the flowing disks, h_bulk phi_bulk (same at every row)."""
+    mass = (layer["h_bulk"] * layer["phi_bulk"]).to_numpy(dtype=float)
+    if not np.all(np.isfinite(mass)) or np.any(mass <= 0):
+        raise ValueError(f"{where}: h_bulk * phi_bulk must be finite and > 0")
+    spread = float(mass.max() - mass.min()) / float(mass.mean())
+    if spread > MASS_RTOL:
+        raise ValueError(f"{where}: h_bulk * phi_bulk varies by {spread:.2g} (relative) between "
+                         f"report times; it is the constant disk area per width (tolerance "
+                         f"{MASS_RTOL:g}): were disks lost, or are rows from different cases?")
+    return float(mass.mean())
+
+
+def settled_height(run: dict, case_dir: Path) -> float:
+    """settled.h_max of the bed this case was tilted from (bed run.json)."""
+    if not run.get("bed"):
+        raise ValueError(f"{case_dir / 'run.json'}: no 'bed' key (needed for --h-min settled)")
+    bed = Path(str(run["bed"]))
+    candidates = [bed] if bed.is_absolute() else [bed, case_dir.parent / bed.name]
+    for folder in candidates:
+        if (folder / "run.json").is_file():
+            info = read_json_checked(folder / "run.json")
+            settled = info.get("settled") or {}
+            if settled.get("h_max") is None:
+                raise ValueError(f"{folder / 'run.json'}: missing settled.h_max")
+            return float(settled["h_max"])
+    raise FileNotFoundError(f"bed run.json not found (tried {', '.join(map(str, candidates))})")
+
+
+def report_times(dem_times: list[float], t_final: float, n_dense: int) -> list[float]:
+    """DEM report times plus n_dense evenly spaced times in (0, t_final], sorted, unique."""
+    dense = [t_final * k / n_dense for k in range(1, n_dense + 1)] if n_dense > 0 else []
+    times = sorted({float(f"{t:.6g}") for t in [*dem_times, *dense] if 0 < t <= t_final})
+    return times
+
+
+def _needed_laws(raw: dict) -> list[str]:
+    """The laws a scene reads from its parameter source (mirrors continuum.scene)."""
+    effects = {"rheology": "mk", "n1": True, "dilatancy": True, **(raw.get("effects") or {})}
+    needed = [str(effects["rheology"])]
+    if effects["n1"]:
+        needed.append("normal_stress_difference")
+    if effects["dilatancy"] or (raw.get("bed") or {}).get("phi") is None:
+        needed.append("dilatancy")
+    return needed
+
+
+def _missing_laws(source: str, needed: list[str], e_n: float, fit: dict) -> list[str]:
+    table = load_parameters(source)
+    problems = []
+    for law in needed:
+        try:
+            table.law(law, e_n)
+        except ParameterError as exc:
+            reason = ((fit.get("fit_info") or {}).get(law) or {})
+            why = reason.get("skipped") if isinstance(reason, dict) else None
+            problems.append(f"{law}: {exc}" + (f" (fit: skipped: {why})" if why else ""))
+    return problems
+
+
+def compose_scene(
+    template: str | Path, dem_case: str | Path, analysis: str | Path, fit: str | Path,
+    fallback: str = "error", h_min: str = "mass", slip: str = "dem", n_dense: int = 100,
+) -> BridgeResult:
+    """Build and validate the scene of one DEM case (nothing written); see module docstring."""
+    for name, value, allowed in (("--fallback", fallback, FALLBACKS),
+                                 ("--h-min", h_min, H_MIN_DEFINITIONS),
+                                 ("--slip", slip, SLIP_SOURCES)):
+        if value not in allowed:
+            raise ValueError(f"{name} = {value!r}: allowed {', '.join(allowed)}")
+    if n_dense < 0:
+        raise ValueError(f"--dense-times = {n_dense}: must be >= 0")
+    template, dem_case, analysis, fit = map(Path, (template, dem_case, analysis, fit))
+    if not template.is_file():
+        raise FileNotFoundError(f"{template}: scene template not found")
+    base = yaml.safe_load(template.read_text()) or {}
+    if not isinstance(base, dict):
+        raise ValueError(f"{template}: top level must be a mapping")
+    load_scene(template)  # the template itself must be a valid scene
+    run = read_json_checked(dem_case / "run.json")
+    where = str(dem_case / "run.json")
+    if run.get("kind", "chute") != "chute":
+        raise ValueError(f"{where}: kind = {run['kind']!r}, expected a chute case (not the bed)")
+    theta = _first(run, ("theta", "theta_deg"), where)
+    e_n = _first(run, ("e_n",), where)
+    t_final = _first(run, ("t_final",), where)
+    dem_times = [float(t) for t in run.get("report_times") or []]
+    steady_path = analysis / "steady.csv"
+    steady = read_csv_checked(steady_path, ("theta_deg", "e_n", "slip_fit_ok", "v_ss", "t_s"))
+    row = steady.iloc[0]
+    if not math.isclose(float(row["theta_deg"]), theta, abs_tol=1e-6):
+        raise ValueError(f"{steady_path}: theta_deg = {row['theta_deg']:g} but {where} has "
+                         f"theta = {theta:g}: analysis of another case?")
+    if not math.isclose(float(row["e_n"]), e_n, abs_tol=1e-9):
+        raise ValueError(f"{steady_path}: e_n = {row['e_n']:g} but {where} has e_n = {e_n:g}")
+    layer = read_csv_checked(analysis / "layer.csv", ("t", "h_bulk", "phi_bulk"))
+    mass = mass_per_width(layer, str(analysis / "layer.csv"))
+    if not fit.is_file():
+        raise FileNotFoundError(f"{fit}: fit file not found")
+    fit_data = yaml.safe_load(fit.read_text()) or {}
+    if not isinstance(fit_data, dict) or not isinstance(fit_data.get("rheology"), dict):
+        raise ValueError(f"{fit}: no 'rheology:' mapping (schema of paper_values.yaml)")
+    fit_e_n = (fit_data.get("fit_info") or {}).get("e_n")
+    if fit_e_n is not None and abs(float(fit_e_n) - e_n) > 1e-9:
+        raise ValueError(f"{fit}: fit_info.e_n = {fit_e_n} but the DEM case has e_n = {e_n:g}")
+
+    warnings: list[str] = []
+    raw = {"name": f"{template.stem}_dem_en{e_n:g}_theta{theta:g}",
+           **{k: v for k, v in copy.deepcopy(base).items() if k != "name"}}
+    raw["angle"] = theta
+    raw["e_n"] = e_n
+    source = str(fit)
+    missing = _missing_laws(source, _needed_laws(raw), e_n, fit_data)
+    if missing:
+        if fallback == "error":
+            raise ValueError(f"{fit} lacks what scene {template} needs at e_n = {e_n:g}: "
+                             + "; ".join(missing)
+                             + ". Fit more angles, or pass --fallback paper to use the paper's "
+                             "table for the whole scene")
+        warnings.append(f"WARNING: {fit} lacks {'; '.join(missing)}: the whole scene uses the "
+                        "paper's table (parameters: paper), not the DEM fit")
+        source = "paper"
+    raw["parameters"] = source
+    if slip == "none":
+        raw.setdefault("effects", {})["slip"] = "none"
+        warnings.append("slip: none (--slip none)")
+    else:
+        v_ss, t_s = float(row["v_ss"]), float(row["t_s"])
+        if int(row["slip_fit_ok"]) == 1 and v_ss > 0 and t_s > 0:
+            raw.setdefault("effects", {})["slip"] = {"exponential": {"v_ss": v_ss, "t_s": t_s}}
+        else:
+            raw.setdefault("effects", {})["slip"] = "none"
+            warnings.append(f"WARNING: no usable DEM slip fit in {steady_path} (slip_fit_ok = "
+                            f"{int(row['slip_fit_ok'])}, v_ss = {v_ss:g}, t_s = {t_s:g}): "
+                            "slip none")
+    numerics = dict(raw.get("numerics") or {})
+    numerics["t_final"] = t_final
+    numerics["report_times"] = report_times(dem_times or layer["t"].tolist(), t_final, n_dense)
+    raw["numerics"] = numerics
+    raw["bed"] = dict(raw.get("bed") or {})
+    raw["bed"]["h_min"] = 1.0  # placeholder: phi_max comes from the resolved scene
+    try:
+        phi_max = validate_scene(raw, raw["name"]).phi_max
+        if h_min == "mass":
+            height = mass / phi_max
+            how = (f"mass-equivalent: h_bulk*phi_bulk = {mass:.6g} (layer.csv) / phi_max = "
+                   f"{phi_max:.6g}")
+        else:
+            height = settled_height(run, dem_case)
+            how = (f"settled.h_max of the bed (run.json); mass / phi_max would be "
+                   f"{mass / phi_max:.6g}")
+        raw["bed"]["h_min"] = round(height, 6)
+        text = _scene_text(raw, template, dem_case, analysis, fit, how, warnings)
+        scene = validate_scene(yaml.safe_load(text), raw["name"])
+    except SceneError as exc:
+        raise ValueError(f"composed scene is invalid: {exc}") from None
+    _check_round_trip(scene, raw)
+    return BridgeResult(raw=raw, text=text, scene=scene, warnings=warnings)
+
+
+def _scene_text(raw: dict, template: Path, dem_case: Path, analysis: Path, fit: Path, how: str,
+                warnings: list[str]) -> str:
+    header = [
+        "# Continuum scene composed by `python -m analysis scene` (analysis/bridge.py)",
+        f"# template: {template}",
+        f"# DEM case: {dem_case} (angle, e_n, t_final, report times from run.json)",
+        f"# analysis: {analysis} (slip fit from steady.csv, mass from layer.csv)",
+        f"# parameters: {raw['parameters']} (fit file given: {fit})",
+        f"# bed.h_min: {how}",
+        *[f"# {w}" for w in warnings],
+    ]
+    return "\n".join(header) + "\n" + yaml.safe_dump(raw, sort_keys=False)
+
+
+def _check_round_trip(scene: Scene, raw: dict) -> None:
+    """The loaded scene must carry exactly the composed angle, e_n, h_min and slip."""
+    slip = raw["effects"]["slip"]
+    ok = (scene.angle == raw["angle"] and scene.e_n == raw["e_n"]
+          and scene.h_min == raw["bed"]["h_min"])
+    if isinstance(slip, dict):
+        ok = ok and scene.slip.kind == "exponential" and scene.slip.v_ss == slip[
+            "exponential"]["v_ss"] and scene.slip.t_s == slip["exponential"]["t_s"]
+    else:
+        ok = ok and scene.slip.kind == "none"
+    if not ok:
+        raise ValueError("composed scene did not survive the YAML round trip unchanged")
+
+
+def write_scene(result: BridgeResult, out: str | Path) -> Path:
+    """Write the validated scene text atomically; warnings to stderr."""
+    for warning in result.warnings:
+        print(f"[analysis] scene: {warning}", file=sys.stderr)
+    return write_text_atomic(out, result.text)

@@ -1,0 +1,132 @@
+"""DEM against continuum predictions for the same (e_n, theta): v_avg, I_bulk, phi_bulk, h vs t.
+
+As in the paper's Figs. 10-12 (and 11d-f): DEM symbols at the report times (layer.csv of the
+analysis), continuum lines (timeseries.csv of ``python -m continuum run``; one line style per
+scene, so e.g. MK+N1 solid and JFP dashed). Cases are matched on e_n and theta (steady.csv
+of the DEM analysis, summary.json of the continuum run); a DEM case without a continuum
+partner is an error naming its theta.
+
+For h the DEM gives two heights: h_bulk (filled; mass-equivalent height at the bulk solids
+fraction, the counterpart of the continuum's mass-balance h(t) = h_min phi_max / phi_avg when
+h_min is the DEM's mass-equivalent height, see analysis.bridge) and h_max (open; free surface
+of the topmost disk).
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+import pandas as pd
+
+from .figures import Figure, plt, require_columns
+
+DEM_COLUMNS = ("t", "v_avg", "I_bulk", "phi_bulk", "h_bulk", "h_max")
+CONTINUUM_COLUMNS = ("t", "v_avg", "I_bulk", "phi_bulk", "h")
+LINESTYLES = ("-", "--", "-.", ":")
+MATCH_TOL = 1e-6  # degrees and e_n
+
+
+@dataclass
+class DemCase:
+    """One analysed DEM case: its (e_n, theta) and layer.csv."""
+
+    source: str
+    theta: float
+    e_n: float
+    layer: pd.DataFrame
+
+
+@dataclass
+class ContinuumRun:
+    """One continuum run: its (e_n, angle), scene name and timeseries.csv."""
+
+    source: str
+    theta: float
+    e_n: float
+    scene: str
+    timeseries: pd.DataFrame
+
+
+def match_cases(
+    dem: list[DemCase], runs: list[ContinuumRun]
+) -> tuple[list[tuple[DemCase, list[ContinuumRun]]], list[ContinuumRun]]:
+    """Pair every DEM case with the continuum runs of the same (e_n, theta).
+
+    Returns the pairs (sorted by e_n, theta) and the continuum runs left without a DEM case.
+    A DEM case without any continuum run is an error naming its theta and e_n.
+    """
+    if not dem:
+        raise ValueError("compare: no DEM case given (--dem ANALYSIS_DIR ...)")
+    if not runs:
+        raise ValueError("compare: no continuum run given (--continuum RUN_DIR ...)")
+    pairs, used = [], set()
+    for case in sorted(dem, key=lambda c: (c.e_n, c.theta)):
+        partners = [k for k, run in enumerate(runs)
+                    if math.isclose(run.theta, case.theta, abs_tol=MATCH_TOL)
+                    and math.isclose(run.e_n, case.e_n, abs_tol=MATCH_TOL)]
+        if not partners:
+            have = ", ".join(f"theta = {r.theta:g} (e_n {r.e_n:g})" for r in runs)
+            raise ValueError(
+                f"DEM case theta = {case.theta:g} deg, e_n = {case.e_n:g} ({case.source}) has "
+                f"no continuum run with the same angle and e_n; continuum runs given: {have}"
+            )
+        used.update(partners)
+        pairs.append((case, [runs[k] for k in partners]))
+    unmatched = [run for k, run in enumerate(runs) if k not in used]
+    return pairs, unmatched
+
+
+def _key(theta: float, e_n: float) -> str:
+    return f"theta{theta:g}:en{e_n:g}"
+
+
+def plot_compare(pairs: list[tuple[DemCase, list[ContinuumRun]]]) -> Figure:
+    """Four panels v_avg, I_bulk, phi_bulk, h against t; DEM symbols, continuum lines.
+
+    gids: ``dem:<col>:theta<T>:en<E>`` for col in v_avg, I_bulk, phi_bulk, h_bulk, h_max and
+    ``continuum:<col>:theta<T>:en<E>:<scene>`` for col in v_avg, I_bulk, phi_bulk, h.
+    """
+    if not pairs:
+        raise ValueError("compare: nothing to plot")
+    for case, runs in pairs:
+        require_columns(case.layer, DEM_COLUMNS, f"DEM layer of {case.source}")
+        for run in runs:
+            require_columns(run.timeseries, CONTINUUM_COLUMNS, f"continuum {run.source}")
+    scenes = sorted({run.scene for _, runs in pairs for run in runs})
+    style = {scene: LINESTYLES[k % len(LINESTYLES)] for k, scene in enumerate(scenes)}
+    fig, axes = plt.subplots(2, 2, figsize=(12, 8.5))
+    ax_v, ax_i, ax_phi, ax_h = axes.ravel()
+    colours = plt.cm.plasma(np.linspace(0.0, 0.85, len(pairs)))
+    for (case, runs), colour in zip(pairs, colours, strict=True):
+        key = _key(case.theta, case.e_n)
+        label = f"{case.theta:g} deg, e_n {case.e_n:g}"
+        dem = case.layer.sort_values("t")
+        for ax, column in ((ax_v, "v_avg"), (ax_i, "I_bulk"), (ax_phi, "phi_bulk"),
+                           (ax_h, "h_bulk")):
+            (line,) = ax.plot(dem["t"], dem[column], "o", color=colour, ms=5,
+                              label=f"DEM {label}" if ax is ax_v else None)
+            line.set_gid(f"dem:{column}:{key}")
+        (line,) = ax_h.plot(dem["t"], dem["h_max"], "o", mfc="none", mec=colour, ms=5)
+        line.set_gid(f"dem:h_max:{key}")
+        for run in runs:
+            ts = run.timeseries.sort_values("t")
+            for ax, column in ((ax_v, "v_avg"), (ax_i, "I_bulk"), (ax_phi, "phi_bulk"),
+                               (ax_h, "h")):
+                (line,) = ax.plot(ts["t"], ts[column], style[run.scene], color=colour, lw=1.3,
+                                  label=f"continuum {run.scene}" if ax is ax_i else None)
+                line.set_gid(f"continuum:{column}:{key}:{run.scene}")
+    ax_v.set(xlabel="t / sqrt(d/g)", ylabel="v_avg / sqrt(g d)")
+    ax_i.set(xlabel="t / sqrt(d/g)", ylabel="I (bulk)")
+    ax_phi.set(xlabel="t / sqrt(d/g)", ylabel="phi (bulk)")
+    ax_h.set(xlabel="t / sqrt(d/g)", ylabel="h / d (filled: DEM h_bulk, open: DEM h_max)")
+    ax_v.legend(fontsize=7)
+    handles, labels = ax_i.get_legend_handles_labels()
+    seen = {}
+    for handle, text in zip(handles, labels, strict=True):
+        seen.setdefault(text, handle)
+    ax_i.legend(seen.values(), seen.keys(), fontsize=7)
+    fig.suptitle("DEM (symbols) against continuum (lines; style per scene)", fontsize=11)
+    fig.tight_layout()
+    return fig

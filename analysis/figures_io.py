@@ -1,0 +1,104 @@
+"""Readers for the figure CLI: every input file checked (exists, columns, e_n) before plotting."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from pathlib import Path
+
+import pandas as pd
+import yaml
+
+from continuum.parameters import PAPER_VALUES
+
+from . import figures_case, figures_compare, figures_rheology
+from .figures import read_csv_checked, read_json_checked
+
+
+def folder_of(path: str | Path) -> Path:
+    """A run/analysis folder, or the folder of a file inside it (Snakemake passes files)."""
+    p = Path(path)
+    return p.parent if p.is_file() else p
+
+
+def read_steady_files(paths: list[str | Path]) -> pd.DataFrame:
+    """Concatenate steady.csv files (one per angle), each checked for the needed columns."""
+    frames = []
+    for path in paths:
+        frame = read_csv_checked(path, figures_rheology.STEADY_COLUMNS)
+        frame["source"] = str(path)
+        frames.append(frame)
+    if not frames:
+        raise ValueError("no steady.csv given")
+    return pd.concat(frames, ignore_index=True)
+
+
+def read_rheology_yaml(path: str | Path) -> dict:
+    """The whole YAML of a fit file or of the paper table (needs a ``rheology:`` mapping)."""
+    path = Path(path)
+    if not path.is_file():
+        raise FileNotFoundError(f"{path}: file not found")
+    data = yaml.safe_load(path.read_text()) or {}
+    if not isinstance(data, dict) or not isinstance(data.get("rheology"), dict):
+        raise ValueError(f"{path}: no 'rheology:' mapping (schema of paper_values.yaml)")
+    return data
+
+
+def check_fit_e_n(data: dict, path: str | Path, e_n: float) -> None:
+    """A fit file records its e_n in ``fit_info.e_n``; refuse another one."""
+    info = data.get("fit_info") or {}
+    if "e_n" in info and abs(float(info["e_n"]) - e_n) > 1e-9:
+        raise ValueError(f"{path}: fit_info.e_n = {info['e_n']}, expected e_n = {e_n:g}")
+
+
+def read_paper() -> dict:
+    return read_rheology_yaml(PAPER_VALUES)["rheology"]
+
+
+@dataclass
+class CaseTables:
+    profiles: pd.DataFrame
+    layer: pd.DataFrame
+    timeseries: pd.DataFrame
+    spectrum: pd.DataFrame
+    steady: pd.Series
+
+
+def read_case_tables(analysis_dir: str | Path) -> CaseTables:
+    """The five CSVs of one analysed case (``python -m analysis case`` output)."""
+    folder = folder_of(analysis_dir)
+    if not folder.is_dir():
+        raise FileNotFoundError(f"{folder}: analysis folder not found")
+    steady = read_csv_checked(folder / "steady.csv", figures_case.STEADY_COLUMNS)
+    if len(steady) != 1:
+        raise ValueError(f"{folder / 'steady.csv'}: expected one row, got {len(steady)}")
+    return CaseTables(
+        profiles=read_csv_checked(folder / "profiles.csv", figures_case.PROFILE_COLUMNS),
+        layer=read_csv_checked(folder / "layer.csv", figures_case.LAYER_COLUMNS),
+        timeseries=read_csv_checked(folder / "timeseries.csv", figures_case.SERIES_COLUMNS),
+        spectrum=read_csv_checked(folder / "spectrum.csv", ["f"] + [
+            f"A_{q}" for q in figures_case.SPECTRUM_QUANTITIES]),
+        steady=steady.iloc[0],
+    )
+
+
+def read_dem_case(analysis_dir: str | Path) -> figures_compare.DemCase:
+    """theta and e_n from steady.csv, the time series from layer.csv."""
+    folder = folder_of(analysis_dir)
+    steady = read_csv_checked(folder / "steady.csv", ("theta_deg", "e_n"))
+    layer = read_csv_checked(folder / "layer.csv", figures_compare.DEM_COLUMNS)
+    return figures_compare.DemCase(source=str(folder), theta=float(steady["theta_deg"].iloc[0]),
+                                   e_n=float(steady["e_n"].iloc[0]), layer=layer)
+
+
+def read_continuum_run(run_dir: str | Path) -> figures_compare.ContinuumRun:
+    """angle, e_n and scene from summary.json, the time series from timeseries.csv."""
+    folder = folder_of(run_dir)
+    summary = read_json_checked(folder / "summary.json")
+    missing = [k for k in ("angle", "e_n") if k not in summary]
+    if missing:
+        raise ValueError(f"{folder / 'summary.json'}: missing key(s) {', '.join(missing)}")
+    ts = read_csv_checked(folder / "timeseries.csv", figures_compare.CONTINUUM_COLUMNS)
+    return figures_compare.ContinuumRun(
+        source=str(folder), theta=float(summary["angle"]), e_n=float(summary["e_n"]),
+        scene=str(summary.get("scene", folder.name)), timeseries=ts,
+    )

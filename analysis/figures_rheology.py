@@ -1,0 +1,136 @@
+"""Steady bulk rheology of one e_n: mu(I), phi(I), N1/P(I), DEM points against laws (Figs. 1, 3a).
+
+DEM points are the steady.csv rows of every angle (with their standard errors as error bars
+when the ``*_err`` columns exist); curves are the fitted laws of a fit file and the paper's
+laws (``continuum/data/paper_values.yaml``), both in the ``rheology:`` schema, evaluated with
+the continuum's own functions (Eqs. 8-10; the N1/P law with the paper's literal switch at
+I* as in Eq. 13, which is how the DEM data are binned).
+"""
+
+from __future__ import annotations
+
+import numpy as np
+import pandas as pd
+
+from continuum.parameters import LAW_KEYS, ParameterError, ParameterTable
+
+from . import laws
+from .figures import Figure, plt, require_columns
+
+STEADY_COLUMNS = ("theta_deg", "I_bulk", "mu_bulk", "phi_bulk", "N1_over_P_bulk")
+MU_LAWS = ("linear", "jfp", "mk")
+#: curve style per source: fit solid, paper dashed
+STYLE = {"fit": "-", "paper": "--"}
+COLOURS = {"linear": "tab:red", "jfp": "tab:blue", "mk": "tab:green",
+           "dilatancy": "tab:green", "normal_stress_difference": "tab:green"}
+
+
+def laws_for(rheology: dict, e_n: float, source: str, strict: bool) -> dict[str, dict]:
+    """Parameters of every law in ``rheology`` that has a row for ``e_n``.
+
+    ``strict`` (a fit file): a law present only for other e_n values is an e_n mismatch
+    and an error. Otherwise (the paper table) such a law is just absent.
+    """
+    table = ParameterTable(source=source, rheology=rheology)
+    out: dict[str, dict] = {}
+    for law in LAW_KEYS:
+        if law not in rheology:
+            continue
+        try:
+            out[law] = table.law(law, e_n)
+        except ParameterError as exc:
+            if strict:
+                raise ValueError(f"{source}: {exc}") from None
+    return out
+
+
+def _curve(law: str, inertial: np.ndarray, params: dict) -> np.ndarray:
+    if law == "linear":
+        return laws.mu_linear(inertial, params["tan_theta_r"], params["b"])
+    if law == "jfp":
+        return laws.mu_jfp(inertial, params["mu_s"], params["mu_m"], params["I0"])
+    if law == "mk":
+        return laws.mu_mk(inertial, params["mu_s"], params["c1"], params["c2"], params["I0"])
+    if law == "dilatancy":
+        return laws.phi_dilatancy(inertial, params["phi_max"], params["a"], params["alpha"])
+    if law == "normal_stress_difference":
+        return laws.n1_over_p(inertial, params["A"], params["B"], params["C"], params["K"],
+                              params.get("I_star", laws.I_STAR))
+    raise ValueError(f"unknown law '{law}'")
+
+
+def _points(ax, frame: pd.DataFrame, column: str, gid: str, filled: bool) -> None:
+    if len(frame) == 0:
+        return
+    err = f"{column}_err"
+    yerr = frame[err].to_numpy(dtype=float) if err in frame.columns else None
+    face = "k" if filled else "none"
+    label = "DEM (steady)" if filled else "DEM (not steady: last window)"
+    container = ax.errorbar(frame["I_bulk"], frame[column], yerr=yerr, fmt="o", ms=5,
+                            mfc=face, mec="k", ecolor="0.4", capsize=2, ls="none", label=label)
+    container.lines[0].set_gid(gid)
+
+
+def plot_rheology(
+    steady: pd.DataFrame, e_n: float, fit: dict | None = None, paper: dict | None = None,
+    fit_name: str = "fit", n_curve: int = 300,
+) -> Figure:
+    """Three panels (mu, phi, N1/P against I): DEM points, fitted laws (solid), paper's (dashed).
+
+    ``steady``: one row per angle (steady.csv columns; ``*_err`` optional, ``is_steady``
+    optional: not-steady rows are drawn open). ``fit``/``paper``: ``rheology:`` mappings.
+    gids: ``dem:<col>`` (steady rows), ``dem:<col>:not_steady``, ``fit:<law>``,
+    ``paper:<law>``.
+    """
+    require_columns(steady, STEADY_COLUMNS, "steady data")
+    if len(steady) == 0:
+        raise ValueError("steady data: no rows")
+    if not 0.0 < e_n <= 1.0:
+        raise ValueError(f"e_n must be in (0, 1], got {e_n}")
+    if "e_n" in steady.columns:
+        other = steady[(steady["e_n"] - e_n).abs() > 1e-9]
+        if len(other):
+            raise ValueError(f"steady data contain e_n = {sorted(set(other['e_n']))}, "
+                             f"the figure is for e_n = {e_n:g} only")
+    sources = {}
+    if fit is not None:
+        sources["fit"] = laws_for(fit, e_n, fit_name, strict=True)
+    if paper is not None:
+        sources["paper"] = laws_for(paper, e_n, "paper table", strict=False)
+    frame = steady.sort_values("I_bulk")
+    if "is_steady" in frame.columns:
+        good = frame[frame["is_steady"] == 1]
+        bad = frame[frame["is_steady"] != 1]
+    else:
+        good, bad = frame, frame.iloc[0:0]
+    i_max = float(frame["I_bulk"].max())
+    inertial = np.linspace(0.0, 1.15 * max(i_max, 1e-3), n_curve)
+
+    fig, axes = plt.subplots(1, 3, figsize=(14, 4.4))
+    panels = (
+        (axes[0], "mu_bulk", MU_LAWS, "mu = |tau_yx| / P"),
+        (axes[1], "phi_bulk", ("dilatancy",), "phi (bulk)"),
+        (axes[2], "N1_over_P_bulk", ("normal_stress_difference",), "N1 / P (bulk)"),
+    )
+    for ax, column, law_names, ylabel in panels:
+        _points(ax, good, column, f"dem:{column}", True)
+        _points(ax, bad, column, f"dem:{column}:not_steady", False)
+        for source, found in sources.items():
+            for law in law_names:
+                if law not in found:
+                    continue
+                (line,) = ax.plot(inertial, _curve(law, inertial, found[law]), STYLE[source],
+                                  color=COLOURS[law], lw=1.4, label=f"{law} ({source})")
+                line.set_gid(f"{source}:{law}")
+        ax.set(xlabel="I (bulk)", ylabel=ylabel)
+        ax.legend(fontsize=7)
+    for _, row in frame.iterrows():
+        axes[0].annotate(f"{row['theta_deg']:g}", (row["I_bulk"], row["mu_bulk"]),
+                         textcoords="offset points", xytext=(4, -9), fontsize=6)
+    n_good = len(good)
+    fig.suptitle(f"steady bulk rheology, e_n = {e_n:g}: {len(frame)} angles "
+                 f"({n_good} steady); solid: {fit_name}, dashed: paper "
+                 "(linear law fitted to theta <= 28 deg)", fontsize=10)
+    fig.tight_layout()
+    return fig
+
