@@ -91,7 +91,7 @@ def _figure_rheology(args: argparse.Namespace) -> int:
         check_fit_e_n(data, args.fit, e_n)
         fit = data["rheology"]
     paper = None if args.no_paper else read_paper()
-    fig = plot_rheology(steady, e_n, fit, paper, fit_name=str(args.fit or "no fit"))
+    fig = plot_rheology(steady, e_n, fit, paper, fit_name=args.fit.name if args.fit else "no fit")
     print(f"[analysis] wrote {save_figure(fig, args.out)}", file=sys.stderr)
     return 0
 

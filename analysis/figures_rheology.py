@@ -16,6 +16,7 @@ from continuum.parameters import LAW_KEYS, ParameterError, ParameterTable
 
 from . import laws
 from .figures import Figure, plt, require_columns
+from .fits import LINEAR_MAX_THETA
 
 STEADY_COLUMNS = ("theta_deg", "I_bulk", "mu_bulk", "phi_bulk", "N1_over_P_bulk")
 MU_LAWS = ("linear", "jfp", "mk")
@@ -39,8 +40,13 @@ def laws_for(rheology: dict, e_n: float, source: str, strict: bool) -> dict[str,
         try:
             out[law] = table.law(law, e_n)
         except ParameterError as exc:
-            if strict:
-                raise ValueError(f"{source}: {exc}") from None
+            if not strict:
+                continue
+            known = table.e_n_values(law)
+            if known:
+                raise ValueError(f"{source}: rheology.{law} is for e_n = {', '.join(known)}, "
+                                 f"not e_n = {e_n:g} (a fit of another e_n?)") from None
+            raise ValueError(f"{source}: {exc}") from None
     return out
 
 
@@ -105,6 +111,10 @@ def plot_rheology(
         good, bad = frame, frame.iloc[0:0]
     i_max = float(frame["I_bulk"].max())
     inertial = np.linspace(0.0, 1.15 * max(i_max, 1e-3), n_curve)
+    low = frame[frame["theta_deg"] <= LINEAR_MAX_THETA]["I_bulk"]
+    # the linear law is fitted to theta <= 28 deg only: drawn over that range (Fig. 3a)
+    inertial_linear = (np.linspace(0.0, 1.15 * float(low.max()), n_curve) if len(low) else
+                       inertial)
 
     fig, axes = plt.subplots(1, 3, figsize=(14, 4.4))
     panels = (
@@ -119,7 +129,8 @@ def plot_rheology(
             for law in law_names:
                 if law not in found:
                     continue
-                (line,) = ax.plot(inertial, _curve(law, inertial, found[law]), STYLE[source],
+                grid = inertial_linear if law == "linear" else inertial
+                (line,) = ax.plot(grid, _curve(law, grid, found[law]), STYLE[source],
                                   color=COLOURS[law], lw=1.4, label=f"{law} ({source})")
                 line.set_gid(f"{source}:{law}")
         ax.set(xlabel="I (bulk)", ylabel=ylabel)
@@ -130,7 +141,7 @@ def plot_rheology(
     n_good = len(good)
     fig.suptitle(f"steady bulk rheology, e_n = {e_n:g}: {len(frame)} angles "
                  f"({n_good} steady); solid: {fit_name}, dashed: paper "
-                 "(linear law fitted to theta <= 28 deg)", fontsize=10)
+                 f"(linear law: theta <= {LINEAR_MAX_THETA:g} deg only)", fontsize=10)
     fig.tight_layout()
     return fig
 
