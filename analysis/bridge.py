@@ -141,7 +141,8 @@ def compose_scene(
             raise ValueError(f"{name} = {value!r}: allowed {', '.join(allowed)}")
     if n_dense < 0:
         raise ValueError(f"--dense-times = {n_dense}: must be >= 0")
-    template, dem_case, analysis, fit = map(Path, (template, dem_case, analysis, fit))
+    template, fit = Path(template), Path(fit)
+    dem_case, analysis = (p.parent if p.is_file() else p for p in map(Path, (dem_case, analysis)))
     if not template.is_file():
         raise FileNotFoundError(f"{template}: scene template not found")
     base = yaml.safe_load(template.read_text()) or {}

@@ -26,6 +26,16 @@ DEM_COLUMNS = ("t", "v_avg", "I_bulk", "phi_bulk", "h_bulk", "h_max")
 CONTINUUM_COLUMNS = ("t", "v_avg", "I_bulk", "phi_bulk", "h")
 LINESTYLES = ("-", "--", "-.", ":")
 MATCH_TOL = 1e-6  # degrees and e_n
+NOTES = (
+    "symbols: DEM (analysis layer.csv, 60-snapshot windows)",
+    "lines: continuum (timeseries.csv), one style per scene",
+    "v_avg = (1/h) int_0^h v_x dy, slip included in both",
+    "h: DEM h_bulk = disk area / (L phi_bulk) (filled),",
+    "   DEM h_max = top of the highest disk (open),",
+    "   continuum h = h_min phi_max / phi_avg",
+    "v_slip: DEM = velocity of the first strip (y < 1 d),",
+    "   continuum = v(0, t) of BC2 (the scene's slip)",
+)
 
 
 @dataclass
@@ -83,10 +93,12 @@ def _key(theta: float, e_n: float) -> str:
 
 
 def plot_compare(pairs: list[tuple[DemCase, list[ContinuumRun]]]) -> Figure:
-    """Four panels v_avg, I_bulk, phi_bulk, h against t; DEM symbols, continuum lines.
+    """Panels v_avg, I_bulk, phi_bulk, h (and v_slip) against t; DEM symbols, continuum lines.
 
     gids: ``dem:<col>:theta<T>:en<E>`` for col in v_avg, I_bulk, phi_bulk, h_bulk, h_max and
-    ``continuum:<col>:theta<T>:en<E>:<scene>`` for col in v_avg, I_bulk, phi_bulk, h.
+    ``continuum:<col>:theta<T>:en<E>:<scene>`` for col in v_avg, I_bulk, phi_bulk, h; a fifth
+    panel shows v_slip (gids ``dem:v_slip:...``, ``continuum:v_slip:...``) where the tables
+    have that column.
     """
     if not pairs:
         raise ValueError("compare: nothing to plot")
@@ -96,8 +108,9 @@ def plot_compare(pairs: list[tuple[DemCase, list[ContinuumRun]]]) -> Figure:
             require_columns(run.timeseries, CONTINUUM_COLUMNS, f"continuum {run.source}")
     scenes = sorted({run.scene for _, runs in pairs for run in runs})
     style = {scene: LINESTYLES[k % len(LINESTYLES)] for k, scene in enumerate(scenes)}
-    fig, axes = plt.subplots(2, 2, figsize=(12, 8.5))
-    ax_v, ax_i, ax_phi, ax_h = axes.ravel()
+    fig, axes = plt.subplots(2, 3, figsize=(16, 8.5))
+    ax_v, ax_i, ax_phi, ax_h, ax_slip, ax_note = axes.ravel()
+    ax_note.axis("off")
     colours = plt.cm.plasma(np.linspace(0.0, 0.85, len(pairs)))
     for (case, runs), colour in zip(pairs, colours, strict=True):
         key = _key(case.theta, case.e_n)
@@ -110,6 +123,9 @@ def plot_compare(pairs: list[tuple[DemCase, list[ContinuumRun]]]) -> Figure:
             line.set_gid(f"dem:{column}:{key}")
         (line,) = ax_h.plot(dem["t"], dem["h_max"], "o", mfc="none", mec=colour, ms=5)
         line.set_gid(f"dem:h_max:{key}")
+        if "v_slip" in dem.columns:
+            (line,) = ax_slip.plot(dem["t"], dem["v_slip"], "o", color=colour, ms=5)
+            line.set_gid(f"dem:v_slip:{key}")
         for run in runs:
             ts = run.timeseries.sort_values("t")
             for ax, column in ((ax_v, "v_avg"), (ax_i, "I_bulk"), (ax_phi, "phi_bulk"),
@@ -117,10 +133,16 @@ def plot_compare(pairs: list[tuple[DemCase, list[ContinuumRun]]]) -> Figure:
                 (line,) = ax.plot(ts["t"], ts[column], style[run.scene], color=colour, lw=1.3,
                                   label=f"continuum {run.scene}" if ax is ax_i else None)
                 line.set_gid(f"continuum:{column}:{key}:{run.scene}")
+            if "v_slip" in ts.columns:
+                (line,) = ax_slip.plot(ts["t"], ts["v_slip"], style[run.scene], color=colour,
+                                       lw=1.3)
+                line.set_gid(f"continuum:v_slip:{key}:{run.scene}")
     ax_v.set(xlabel="t / sqrt(d/g)", ylabel="v_avg / sqrt(g d)")
     ax_i.set(xlabel="t / sqrt(d/g)", ylabel="I (bulk)")
     ax_phi.set(xlabel="t / sqrt(d/g)", ylabel="phi (bulk)")
     ax_h.set(xlabel="t / sqrt(d/g)", ylabel="h / d (filled: DEM h_bulk, open: DEM h_max)")
+    ax_slip.set(xlabel="t / sqrt(d/g)", ylabel="v_slip / sqrt(g d)")
+    ax_note.text(0.0, 1.0, "\n".join(NOTES), va="top", fontsize=8)
     ax_v.legend(fontsize=7)
     handles, labels = ax_i.get_legend_handles_labels()
     seen = {}

@@ -258,14 +258,16 @@ def dem_case(theta: float, e_n: float = 0.5, seed: int = 0) -> DemCase:
     t = np.array([50.0, 100.0, 200.0])
     layer = pd.DataFrame({"t": t, "v_avg": theta * t / 100 + rng.normal(0, 0.1, 3),
                           "I_bulk": rng.uniform(0.1, 0.5, 3), "phi_bulk": rng.uniform(0.6, 0.8, 3),
-                          "h_bulk": rng.uniform(20, 30, 3), "h_max": rng.uniform(30, 35, 3)})
+                          "h_bulk": rng.uniform(20, 30, 3), "h_max": rng.uniform(30, 35, 3),
+                          "v_slip": rng.uniform(0, 1, 3)})
     return DemCase(source=f"dem{theta:g}", theta=theta, e_n=e_n, layer=layer)
 
 
 def continuum_run(theta: float, scene: str = "mk_n1", e_n: float = 0.5) -> ContinuumRun:
     t = np.linspace(0.0, 200.0, 41)
     ts = pd.DataFrame({"t": t, "v_avg": np.sqrt(t) * theta / 10, "I_bulk": 1 - np.exp(-t / 50),
-                       "phi_bulk": 0.82 - 0.1 * t / 200, "h": 25 + t / 100})
+                       "phi_bulk": 0.82 - 0.1 * t / 200, "h": 25 + t / 100,
+                       "v_slip": 0.5 * (1 - np.exp(-t / 40))})
     return ContinuumRun(source=f"{scene}{theta:g}", theta=theta, e_n=e_n, scene=scene,
                         timeseries=ts)
 
@@ -281,13 +283,13 @@ def test_compare_matches_by_theta_and_plots_both_exactly():
     fig = plot_compare(pairs)
     for case, partners in pairs:
         key = f"theta{case.theta:g}:en0.5"
-        for column in ("v_avg", "I_bulk", "phi_bulk", "h_bulk", "h_max"):
+        for column in ("v_avg", "I_bulk", "phi_bulk", "h_bulk", "h_max", "v_slip"):
             x, y = xy(fig, f"dem:{column}:{key}")
             np.testing.assert_array_equal(x, case.layer["t"])
             np.testing.assert_array_equal(y, case.layer[column])
             assert one(fig, f"dem:{column}:{key}").get_linestyle() == "None"  # symbols
         for run in partners:
-            for column in ("v_avg", "I_bulk", "phi_bulk", "h"):
+            for column in ("v_avg", "I_bulk", "phi_bulk", "h", "v_slip"):
                 x, y = xy(fig, f"continuum:{column}:{key}:{run.scene}")
                 np.testing.assert_array_equal(x, run.timeseries["t"])
                 np.testing.assert_array_equal(y, run.timeseries[column])
