@@ -14,7 +14,7 @@ import shutil
 import subprocess
 import sys
 import time
-from collections.abc import Callable, Mapping, Sequence
+from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
 
@@ -53,6 +53,7 @@ class RunStats:
     """What a finished LAMMPS run reports about itself."""
 
     wall_s: float
+    cpu_s: float = 0.0
     loop_s: float = 0.0
     steps: int = 0
     atom_steps: float = 0.0
@@ -66,9 +67,16 @@ class RunStats:
         """Atom-steps per second of the time-stepping loops (LAMMPS's 'Loop time')."""
         return self.atom_steps / self.loop_s if self.loop_s > 0 else 0.0
 
+    @property
+    def atom_steps_per_cpu_s(self) -> float:
+        """Atom-steps per CPU second of the whole run (all ranks; robust to a shared machine)."""
+        return self.atom_steps / self.cpu_s if self.cpu_s > 0 else 0.0
+
     def as_dict(self) -> dict[str, float | int | str]:
         return {
             "wall_s": round(self.wall_s, 3),
+            "cpu_s": round(self.cpu_s, 3),
+            "atom_steps_per_cpu_s": round(self.atom_steps_per_cpu_s, 1),
             "loop_s": round(self.loop_s, 3),
             "steps": self.steps,
             "atom_steps_per_s": round(self.atom_steps_per_s, 1),
@@ -131,7 +139,6 @@ def run_lammps(
     t_end: float | None = None,
     progress: bool = True,
     progress_every_s: float = 5.0,
-    on_line: Callable[[str], None] | None = None,
 ) -> tuple[RunStats, list[str]]:
     """Run ``deck`` with ``-var`` settings in ``workdir`` (log: ``workdir/log.lammps``).
 
@@ -167,21 +174,23 @@ def run_lammps(
         for raw in proc.stdout:
             line = raw.rstrip("\n")
             lines.append(line)
-            if on_line is not None:
-                on_line(line)
             if line.startswith("ERROR"):
                 errors.append(line)
             elif m := _THERMO.match(line):
                 stats.last_step, stats.last_time = int(m.group(1)), float(m.group(2))
                 if progress:
-                    shown.update(stats.last_time)
+                    fields = line.split()  # our decks: step time ke ...
+                    shown.update(stats.last_time, f"ke {fields[2]}" if len(fields) > 2 else "")
             elif m := _LOOP.match(line):
                 stats.loop_s += float(m.group(1))
+                stats.procs = int(m.group(2))
                 stats.steps += int(m.group(3))
                 stats.atom_steps += float(m.group(3)) * float(m.group(4))
             elif not stats.lammps_version and (m := _VERSION.match(line)):
                 stats.lammps_version = m.group(1)
-        rc = proc.wait()
+        _, status, usage = os.wait4(proc.pid, 0)  # wait() plus the CPU time of the run
+        rc = proc.returncode = os.waitstatus_to_exitcode(status)
+        stats.cpu_s = usage.ru_utime + usage.ru_stime
     except BaseException:
         proc.kill()
         proc.wait()
@@ -193,6 +202,9 @@ def run_lammps(
             f"LAMMPS run '{label}' failed: {reason}\n"
             f"command: {' '.join(cmd)}\n--- tail of {log.name} ---\n{_tail(log, lines)}"
         )
+    if progress:
+        print(f"[{label}] done: {stats.steps} steps in {_fmt(stats.wall_s)}, "
+              f"{stats.atom_steps_per_s / 1e6:.1f} M atom-steps/s", file=sys.stderr, flush=True)
     return stats, list(lines)
 
 

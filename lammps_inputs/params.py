@@ -29,7 +29,7 @@ POSITIVE = {
 #: Knobs that must be >= 0.
 NON_NEGATIVE = {"gap", "v_init", "t_settle_min", "gamma_t", "friction", "poly"}
 #: Knobs that must be whole numbers.
-INTEGER = {"n_flow", "n_snap", "seed", "stress", "chunks"}
+INTEGER = {"n_flow", "n_snap", "seed", "stress", "chunks", "outputs"}
 #: Contact knobs: fixed by the bed (settle), derived (gamma_n) or set by flags.
 CONTACT = ("k_n", "k_t", "gamma_n", "gamma_t", "friction")
 #: Knobs the runner sets itself from its own arguments.

@@ -232,7 +232,8 @@ def chute(out: str | Path, bed: str | Path, theta: float, t_final: float,
         "report_times": names, "stress": int(stress), "chunks": int(chunks),
     })
     n_flow = int(bed_info["n_flow"])
-    dumps = {name: f"dumps/window_t{name}.lammpstrj" for name in names}
+    with_outputs = int(_knob(variables, defaults, "outputs")) != 0
+    dumps = {name: f"dumps/window_t{name}.lammpstrj" for name in names} if with_outputs else {}
 
     def run(tmp: Path) -> dict:
         (tmp / "dumps").mkdir()
@@ -242,8 +243,9 @@ def chute(out: str | Path, bed: str | Path, theta: float, t_final: float,
         expected = [tmp / "series.dat", *(tmp / p for p in dumps.values())]
         if chunks:
             expected.append(tmp / "chunks.dat")
-        require_outputs(expected, "chute", tmp / "log.lammps")
-        _check_series(tmp / "series.dat", t_final, series_dt, n_flow)
+        if with_outputs:  # outputs = 0 is the bare baseline of benchmarks/dem_cost.py
+            require_outputs(expected, "chute", tmp / "log.lammps")
+            _check_series(tmp / "series.dat", t_final, series_dt, n_flow)
         for name, rel in dumps.items():
             found = _count_snapshots(tmp / rel)
             if found != n_snap:
@@ -261,6 +263,7 @@ def chute(out: str | Path, bed: str | Path, theta: float, t_final: float,
             "n_snap": n_snap,
             "snap_dt": snap_dt,
             "series_dt": series_dt,
+            "outputs": with_outputs,
             "stress": bool(stress),
             "chunks": bool(chunks),
             "L": bed_info["L"],

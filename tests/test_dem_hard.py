@@ -147,3 +147,12 @@ def test_cli_chute_runs_and_records_performance(thin_bed, tmp_path):
     assert info["variables"]["thermo_every"] == "0.5"
     assert info["run"]["steps"] == 60000 and info["run"]["atom_steps_per_s"] > 1e5
     assert json.loads(result.stdout)["run"]["steps"] == 60000
+
+
+@pytest.mark.timeout(120)
+def test_two_mpi_ranks_run_the_same_deck(thin_bed, tmp_path):
+    info = chute(tmp_path / "np2", thin_bed, theta=28, t_final=6, report_times=[6], np=2,
+                 progress=False)
+    assert info["run"]["procs"] == 2  # from LAMMPS's own "Loop time ... on 2 procs"
+    series = read_series(tmp_path / "np2/series.dat", required=("time", "n_flow"))
+    assert len(series) == 61 and (series["n_flow"] == 60).all()

@@ -1,0 +1,150 @@
+"""DEM accuracy against cost (issue 3): prints three tables, measured side by side in one run.
+
+1. Output overhead: atom-steps/s of a bare chute run (no series, dumps or chunks) against the
+   same run with the default outputs and with every output on (stress + chunks).  The run is
+   12 time units with windows ending at 6 and 12, so every step is inside a dump window: the
+   worst case (a real case dumps only 6 of every report interval).
+2. Concurrency on two cores: one case alone, two cases side by side, one case on mpirun -np 2.
+3. Time step (0.5, 1, 2 x 1e-4) and stiffness (k_n = 2e4, 2e5, 2e6, with dt scaled to keep
+   about 50 steps per contact) against the bulk I and phi of the small bed at 28 deg, from the
+   analysis package (analysis.case), and the wall time per simulated time unit.  The small bed
+   is still accelerating at t = 40, so this compares the flow at equal time, not the steady
+   state; a second bed seed shows the realisation-to-realisation spread.
+
+Usage: python benchmarks/dem_cost.py [--workdir DIR] [--quick]   (a few minutes on 2 cores)
+"""
+
+from __future__ import annotations
+
+import argparse
+import statistics
+import sys
+import tempfile
+import time
+from concurrent.futures import ThreadPoolExecutor
+from pathlib import Path
+
+from lammps_inputs.runner import chute, settle
+
+
+def _table(title: str, header: list[str], rows: list[list[object]]) -> None:
+    print(f"\n### {title}\n")
+    print("| " + " | ".join(header) + " |")
+    print("|" + "|".join(" --- " for _ in header) + "|")
+    for row in rows:
+        cells = [f"{c:.4g}" if isinstance(c, float) else str(c) for c in row]
+        print("| " + " | ".join(cells) + " |")
+    sys.stdout.flush()
+
+
+def _chute(out: Path, bed: Path, **kwargs) -> dict:
+    return chute(out, bed, progress=False, **kwargs)
+
+
+def overhead(work: Path, bed: Path, repeats: int) -> None:
+    modes = {
+        "bare (outputs=0)": {"overrides": {"outputs": 0}},
+        "default outputs (series + dumps)": {},
+        "all outputs (+ stress, chunks)": {"stress": True, "chunks": True},
+    }
+    rates: dict[str, list[float]] = {name: [] for name in modes}
+    for k in range(repeats):  # interleaved, so drifting machine load hits every mode alike
+        for i, (name, extra) in enumerate(modes.items()):
+            info = _chute(work / f"overhead_{k}_{i}", bed,
+                          theta=28, t_final=12, report_times=[6, 12], **extra)
+            rates[name].append((info["run"]["atom_steps_per_s"],
+                                info["run"]["atom_steps_per_cpu_s"]))
+    base_wall = statistics.median(r[0] for r in rates["bare (outputs=0)"])
+    base_cpu = statistics.median(r[1] for r in rates["bare (outputs=0)"])
+    rows = []
+    for name, values in rates.items():
+        wall = statistics.median(r[0] for r in values)
+        cpu = statistics.median(r[1] for r in values)
+        rows.append([name, wall / 1e6, f"{100 * (base_wall / wall - 1):+.1f} %", cpu / 1e6,
+                     f"{100 * (base_cpu / cpu - 1):+.1f} %"])
+    _table("1. Output overhead (small bed, 28 deg, 12 time units, all inside dump windows, "
+           f"median of {repeats}; per CPU second is robust to a shared machine)",
+           ["run", "M atom-steps/s (wall)", "cost (wall)", "M atom-steps per CPU s",
+            "cost (CPU)"], rows)
+
+
+def concurrency(work: Path, bed: Path) -> None:
+    args = {"theta": 28, "t_final": 12, "report_times": [6, 12]}
+    start = time.monotonic()
+    alone = _chute(work / "conc_alone", bed, **args)
+    wall_alone = time.monotonic() - start
+    start = time.monotonic()
+    with ThreadPoolExecutor(max_workers=2) as pool:
+        pair = list(pool.map(lambda k: _chute(work / f"conc_pair{k}", bed, **args), (0, 1)))
+    wall_pair = time.monotonic() - start
+    start = time.monotonic()
+    mpi = _chute(work / "conc_np2", bed, np=2, **args)
+    wall_mpi = time.monotonic() - start
+    r_alone = alone["run"]["atom_steps_per_s"] / 1e6
+    r_pair = [p["run"]["atom_steps_per_s"] / 1e6 for p in pair]
+    r_mpi = mpi["run"]["atom_steps_per_s"] / 1e6
+    _table("2. Two cores: one case, two cases side by side, one case on two MPI ranks",
+           ["layout", "wall s", "M atom-steps/s per case", "total M atom-steps/s",
+            "throughput vs one case"],
+           [["1 case, 1 rank", wall_alone, r_alone, r_alone, "1.00x"],
+            ["2 cases, 1 rank each", wall_pair, statistics.mean(r_pair), sum(r_pair),
+             f"{2 * wall_alone / wall_pair:.2f}x"],
+            ["1 case, mpirun -np 2", wall_mpi, r_mpi, r_mpi, f"{wall_alone / wall_mpi:.2f}x"]])
+
+
+def sensitivity(work: Path, beds: dict[tuple[float, int], Path], t_final: float) -> None:
+    from analysis.case import CaseSettings, analyse_case  # the analysis package's own averages
+
+    cases = [  # (label, k_n, bed seed, dt)
+        ("dt = 0.5e-4", 2e5, 1, 5e-5),
+        ("dt = 1e-4 (deck default)", 2e5, 1, 1e-4),
+        ("dt = 2e-4", 2e5, 1, 2e-4),
+        ("k_n = 2e4, dt = 2.5e-4", 2e4, 1, 2.5e-4),
+        ("k_n = 2e6, dt = 2.5e-5", 2e6, 1, 2.5e-5),
+        ("default, other bed seed", 2e5, 2, 1e-4),
+    ]
+    report = [t for t in (t_final - 20, t_final - 10, t_final) if t >= 6]
+    rows = []
+    for label, k_n, seed, dt in cases:
+        out = work / f"sens_k{k_n:g}_s{seed}_dt{dt:g}"
+        info = _chute(out, beds[(k_n, seed)], theta=28, t_final=t_final, report_times=report,
+                      stress=True, overrides={"dt": dt})  # P (so I) needs the contact stress
+        tables = analyse_case(out, CaseSettings(), progress=lambda _msg: None)
+        last = tables.layer.sort_values("t").iloc[-1]
+        rows.append([label, float(last["I_bulk"]), float(last["phi_bulk"]),
+                     float(last["v_avg"]), info["run"]["wall_s"] / t_final,
+                     info["run"]["atom_steps_per_s"] / 1e6])
+    _table(f"3. Time step and stiffness: small bed, e_n = 0.5, 28 deg, window ending at "
+           f"t = {t_final:g} (analysis.case bulk 0.2-0.8 h)",
+           ["case", "I_bulk", "phi_bulk", "v_avg", "wall s per time unit",
+            "M atom-steps/s"], rows)
+
+
+def main() -> int:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--workdir", type=Path, default=None)
+    parser.add_argument("--quick", action="store_true", help="fewer repeats, shorter runs")
+    args = parser.parse_args()
+    with tempfile.TemporaryDirectory(prefix="dem_cost.") as tmp:
+        work = args.workdir or Path(tmp)
+        work.mkdir(parents=True, exist_ok=True)
+        start = time.monotonic()
+        beds = {}
+        for k_n, seed in ((2e5, 1), (2e5, 2), (2e4, 1), (2e6, 1)):
+            dt = {2e4: 2.5e-4, 2e5: 1e-4, 2e6: 2.5e-5}[k_n]
+            out = work / f"bed_k{k_n:g}_s{seed}"
+            info = settle(out, e_n=0.5, size="small", seed=seed, progress=False,
+                          overrides={"k_n": k_n, "dt": dt})
+            beds[(k_n, seed)] = out
+            print(f"settled small bed k_n = {k_n:g}, seed {seed}: t = {info['settled']['time']:g},"
+                  f" h_max = {info['settled']['h_max']:.3g}, wall {info['run']['wall_s']:.1f} s",
+                  file=sys.stderr)
+        overhead(work, beds[(2e5, 1)], repeats=1 if args.quick else 3)
+        concurrency(work, beds[(2e5, 1)])
+        sensitivity(work, beds, t_final=20 if args.quick else 40)
+        print(f"\n(total benchmark wall time {time.monotonic() - start:.0f} s)")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
