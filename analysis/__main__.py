@@ -196,7 +196,8 @@ def build_parser() -> argparse.ArgumentParser:
                        help="chute folder of `lammps_inputs chute` (run.json)")
     scene.add_argument("--analysis", type=Path, required=True,
                        help="its `analysis case` folder (steady.csv, layer.csv)")
-    scene.add_argument("--fit", type=Path, required=True, help="fit_en<e>.yaml")
+    scene.add_argument("--fit", type=Path, required=True,
+                       help="fit_en<e>.yaml, or 'paper' for the paper's table")
     scene.add_argument("--out", type=Path, required=True, help="scene YAML to write")
     scene.add_argument("--fallback", choices=("error", "paper"), default="error",
                        help="a law the scene needs is missing from the fit: error (default) "

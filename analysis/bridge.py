@@ -4,9 +4,10 @@ Taken from the DEM case (chute ``run.json``) and its analysis (``steady.csv``, `
 
 * ``angle`` = run.json ``theta``; ``e_n`` = run.json ``e_n`` (both cross-checked against
   steady.csv, and e_n against the fit file's ``fit_info.e_n``).
-* ``parameters`` = the fit file (paper_values.yaml schema). The continuum needs, at this e_n,
-  the scene's mu(I) law, ``normal_stress_difference`` if N1 is on, and ``dilatancy`` if
-  dilatancy is on or ``bed.phi`` is not given (continuum/scene.py). A law missing from the fit
+* ``parameters`` = the fit file (paper_values.yaml schema), or ``paper`` if ``fit="paper"``.
+  The continuum needs, at this e_n, the scene's mu(I) law, ``normal_stress_difference`` if
+  N1 is on, and ``dilatancy`` if dilatancy is on or ``bed.phi`` is not given
+  (continuum/scene.py). A law missing from the fit
   (a partial fit leaves out laws with too few angles) is an error naming the law and the fit's
   reason, unless ``fallback="paper"``: then the whole scene takes the paper's table (never a
   mix of fitted and tabulated laws), with a warning written to stderr and into the scene.
@@ -167,11 +168,14 @@ def compose_scene(
         raise ValueError(f"{steady_path}: e_n = {row['e_n']:g} but {where} has e_n = {e_n:g}")
     layer = read_csv_checked(analysis / "layer.csv", ("t", "h_bulk", "phi_bulk"))
     mass = mass_per_width(layer, str(analysis / "layer.csv"))
-    if not fit.is_file():
-        raise FileNotFoundError(f"{fit}: fit file not found")
-    fit_data = yaml.safe_load(fit.read_text()) or {}
-    if not isinstance(fit_data, dict) or not isinstance(fit_data.get("rheology"), dict):
-        raise ValueError(f"{fit}: no 'rheology:' mapping (schema of paper_values.yaml)")
+    if str(fit) == "paper":  # the paper's table on purpose (e.g. too few angles to fit)
+        fit_data = {}
+    elif not fit.is_file():
+        raise FileNotFoundError(f"{fit}: fit file not found (or pass --fit paper)")
+    else:
+        fit_data = yaml.safe_load(fit.read_text()) or {}
+        if not isinstance(fit_data, dict) or not isinstance(fit_data.get("rheology"), dict):
+            raise ValueError(f"{fit}: no 'rheology:' mapping (schema of paper_values.yaml)")
     fit_e_n = (fit_data.get("fit_info") or {}).get("e_n")
     if fit_e_n is not None and abs(float(fit_e_n) - e_n) > 1e-9:
         raise ValueError(f"{fit}: fit_info.e_n = {fit_e_n} but the DEM case has e_n = {e_n:g}")
@@ -183,6 +187,9 @@ def compose_scene(
     raw["e_n"] = e_n
     source = str(fit)
     missing = _missing_laws(source, _needed_laws(raw), e_n, fit_data)
+    if missing and source == "paper":
+        raise ValueError(f"the paper's table lacks what scene {template} needs at e_n = "
+                         f"{e_n:g}: " + "; ".join(missing))
     if missing:
         if fallback == "error":
             raise ValueError(f"{fit} lacks what scene {template} needs at e_n = {e_n:g}: "

@@ -149,6 +149,25 @@ def test_settled_height_option_and_no_slip(dem):
     assert result.scene.h_min == 10.37 and result.scene.slip.kind == "none"
 
 
+def test_fit_paper_takes_the_paper_table_and_says_when_it_lacks_a_law(dem, tmp_path):
+    root, case, an, _ = dem
+    scene = compose_scene(TEMPLATE, case, an, "paper").scene
+    assert scene.parameters == "paper" and scene.laws["mk"]["c1"] == 0.68
+    assert scene.h_min == pytest.approx(mass_per_width(pd.read_csv(an / "layer.csv")) / 0.82)
+    linear = tmp_path / "linear.yaml"
+    linear.write_text(TEMPLATE.read_text().replace("rheology: mk", "rheology: linear"))
+    run = json.loads((case / "run.json").read_text())
+    other = tmp_path / "case"
+    other.mkdir()
+    (other / "run.json").write_text(json.dumps({**run, "e_n": 0.1}))
+    other_an = tmp_path / "an"
+    other_an.mkdir()
+    pd.read_csv(an / "steady.csv").assign(e_n=0.1).to_csv(other_an / "steady.csv", index=False)
+    (other_an / "layer.csv").write_text((an / "layer.csv").read_text())
+    with pytest.raises(ValueError, match=r"paper's table lacks .* linear"):
+        compose_scene(linear, other, other_an, "paper")  # linear law only for e_n = 0.5
+
+
 def test_slip_none_with_warning_when_the_dem_slip_fit_failed(dem, tmp_path):
     root, case, an, fit = dem
     bad = tmp_path / "an"
