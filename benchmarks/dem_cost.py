@@ -78,7 +78,7 @@ def concurrency(work: Path, bed: Path) -> None:
         pair = list(pool.map(lambda k: _chute(work / f"conc_pair{k}", bed, **args), (0, 1)))
     wall_pair = time.monotonic() - start
     start = time.monotonic()
-    mpi = _chute(work / "conc_np2", bed, np=2, **args)
+    mpi = _chute(work / "conc_np2", bed, ranks=2, **args)
     wall_mpi = time.monotonic() - start
     r_alone = alone["run"]["atom_steps_per_s"] / 1e6
     r_pair = [p["run"]["atom_steps_per_s"] / 1e6 for p in pair]

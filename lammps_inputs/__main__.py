@@ -73,12 +73,12 @@ def main(argv: list[str] | None = None) -> int:
     args = _parser().parse_args(argv)
     try:
         if args.command == "settle":
-            info = settle(args.out, args.e_n, args.size, args.seed, np=args.np,
+            info = settle(args.out, args.e_n, args.size, args.seed, ranks=args.np,
                           overrides=dict(args.var), progress=not args.quiet)
             print(json.dumps({"settled": info["settled"], "run": info["run"]}))
         elif args.command == "chute":
             info = chute(args.out, args.bed, args.theta, args.t_final, args.report_times,
-                         stress=args.stress, chunks=args.chunks, np=args.np,
+                         stress=args.stress, chunks=args.chunks, ranks=args.np,
                          overrides=dict(args.var), progress=not args.quiet)
             print(json.dumps({"run": info["run"]}))
         elif args.command == "collide":

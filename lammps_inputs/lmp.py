@@ -134,13 +134,14 @@ def run_lammps(
     variables: Mapping[str, object],
     workdir: str | os.PathLike,
     *,
-    np: int = 1,
+    ranks: int = 1,
     label: str = "lammps",
     t_end: float | None = None,
     progress: bool = True,
     progress_every_s: float = 5.0,
 ) -> tuple[RunStats, list[str]]:
-    """Run ``deck`` with ``-var`` settings in ``workdir`` (log: ``workdir/log.lammps``).
+    """Run ``deck`` with ``-var`` settings in ``workdir`` (log: ``workdir/log.lammps``), on
+    ``ranks`` MPI ranks (``mpirun -np ranks lmp``) when more than one.
 
     Returns the run statistics and the screen output lines.  Raises :class:`LammpsRunError`
     on a non-zero exit, on any line starting with ``ERROR`` (which includes LAMMPS's "Lost
@@ -157,12 +158,12 @@ def run_lammps(
             raise ValueError(f"LAMMPS variable {name}={value!r}: values must be non-empty and "
                              "contain no whitespace (LAMMPS splits on it)")
         cmd += ["-var", name, *words]
-    if np > 1:
-        cmd = [find_executable("mpirun"), "-np", str(np), *cmd]
+    if ranks > 1:
+        cmd = [find_executable("mpirun"), "-np", str(ranks), *cmd]
     env = dict(os.environ)
     env.setdefault("OMP_NUM_THREADS", "1")
 
-    stats = RunStats(wall_s=0.0, procs=np)
+    stats = RunStats(wall_s=0.0, procs=ranks)
     shown = _Progress(label, t_end, every_s=progress_every_s)
     lines: collections.deque[str] = collections.deque(maxlen=400)
     errors: list[str] = []

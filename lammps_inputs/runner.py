@@ -50,6 +50,12 @@ def _contact_vars(e_n: float, dt: float, **kwargs: float) -> dict[str, float]:
         raise DeckInputError(str(err)) from None
 
 
+def _check_ranks(ranks: int) -> int:
+    if int(ranks) != ranks or ranks < 1:
+        raise DeckInputError(f"np (MPI ranks) = {ranks} must be a whole number >= 1")
+    return int(ranks)
+
+
 def _knob(values: Mapping[str, object], defaults: Mapping[str, str], key: str) -> float:
     return check_value(key, values.get(key, defaults[key]))
 
@@ -89,7 +95,7 @@ def _settled_line(lines: Sequence[str]) -> dict[str, float]:
     return {}
 
 
-def settle(out: str | Path, e_n: float, size: str = "small", seed: int = 1, *, np: int = 1,
+def settle(out: str | Path, e_n: float, size: str = "small", seed: int = 1, *, ranks: int = 1,
            overrides: Mapping[str, object] | None = None, progress: bool = True) -> dict:
     """Build and settle a bed (settle.in); write ``out/`` = bed.restart, bed.dump, log, run.json.
 
@@ -97,6 +103,7 @@ def settle(out: str | Path, e_n: float, size: str = "small", seed: int = 1, *, n
     ``k_n`` (default 2e5, k_t = 2/7 k_n unless given) and the time step ``dt``.
     """
     out = check_path(Path(out), "out")
+    ranks = _check_ranks(ranks)
     e_n = check_e_n(e_n)
     seed_value = check_value("seed", seed)
     if seed_value < 1:
@@ -122,7 +129,7 @@ def settle(out: str | Path, e_n: float, size: str = "small", seed: int = 1, *, n
     n_flow = int(_knob(variables, defaults, "n_flow"))
 
     def run(tmp: Path) -> dict:
-        stats, lines = run_lammps(DECK_DIR / "settle.in", variables, tmp, np=np,
+        stats, lines = run_lammps(DECK_DIR / "settle.in", variables, tmp, ranks=ranks,
                                   label=f"settle {out.name}", progress=progress)
         require_outputs([tmp / "bed.restart", tmp / "bed.dump"], "settle", tmp / "log.lammps")
         settled = _settled_line(lines)
@@ -189,7 +196,7 @@ def _check_series(path: Path, t_final: float, series_dt: float, n_flow: int) -> 
 
 def chute(out: str | Path, bed: str | Path, theta: float, t_final: float,
           report_times: Iterable[float], *, stress: bool = False, chunks: bool = False,
-          np: int = 1, overrides: Mapping[str, object] | None = None,
+          ranks: int = 1, overrides: Mapping[str, object] | None = None,
           progress: bool = True) -> dict:
     """Tilt the settled ``bed`` (a settle output folder) to ``theta`` and run to ``t_final``.
 
@@ -197,6 +204,7 @@ def chute(out: str | Path, bed: str | Path, theta: float, t_final: float,
     ``chunks``), log.lammps, run.json.  ``stress`` adds the contact stress to the dumps.
     """
     out = check_path(Path(out), "out")
+    ranks = _check_ranks(ranks)
     bed = check_path(Path(bed).resolve(), "bed")
     theta = check_theta(theta)
     t_final = check_value("t_final", t_final)
@@ -238,7 +246,7 @@ def chute(out: str | Path, bed: str | Path, theta: float, t_final: float,
     def run(tmp: Path) -> dict:
         (tmp / "dumps").mkdir()
         stats: RunStats
-        stats, _ = run_lammps(DECK_DIR / "chute.in", variables, tmp, np=np,
+        stats, _ = run_lammps(DECK_DIR / "chute.in", variables, tmp, ranks=ranks,
                               label=f"chute {out.name}", t_end=t_final, progress=progress)
         expected = [tmp / "series.dat", *(tmp / p for p in dumps.values())]
         if chunks:

@@ -115,6 +115,7 @@ def test_bad_chute_input_is_refused_before_lammps(thin_bed, tmp_path, kwargs, me
         ({"overrides": {"n_flow": 10.5}}, r"n_flow = 10.5 must be a whole number"),
         ({"overrides": {"dt": 0}}, r"dt = 0 must be > 0"),
         ({"overrides": {"gamma_n": 10}}, r"gamma_n is set by the runner"),
+        ({"ranks": 0}, r"np \(MPI ranks\) = 0 must be a whole number >= 1"),
     ],
 )
 def test_bad_settle_input_is_refused_before_lammps(tmp_path, kwargs, message):
@@ -151,7 +152,7 @@ def test_cli_chute_runs_and_records_performance(thin_bed, tmp_path):
 
 @pytest.mark.timeout(120)
 def test_two_mpi_ranks_run_the_same_deck(thin_bed, tmp_path):
-    info = chute(tmp_path / "np2", thin_bed, theta=28, t_final=6, report_times=[6], np=2,
+    info = chute(tmp_path / "np2", thin_bed, theta=28, t_final=6, report_times=[6], ranks=2,
                  progress=False)
     assert info["run"]["procs"] == 2  # from LAMMPS's own "Loop time ... on 2 procs"
     series = read_series(tmp_path / "np2/series.dat", required=("time", "n_flow"))
