@@ -23,3 +23,10 @@ def test_failed_directory_leaves_previous_result(tmp_path):
         raise RuntimeError("job died")
     assert (target / "x.txt").read_text() == "good"
     assert [p.name for p in tmp_path.iterdir()] == ["case"]
+
+
+def test_written_files_are_readable_like_plain_writes(tmp_path):
+    path = write_csv_atomic(pd.DataFrame({"a": [1.0]}), tmp_path / "out.csv")
+    plain = tmp_path / "plain.txt"
+    plain.write_text("x")
+    assert path.stat().st_mode & 0o777 == plain.stat().st_mode & 0o777

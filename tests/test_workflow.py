@@ -23,7 +23,7 @@ TINY = {
         "report_times": [12],
         "stress": True,
         "chunks": False,
-        "cases": [{"e_n": 0.5, "angles": [22, 26, 30]}],
+        "cases": [{"e_n": 0.5, "angles": [20, 23, 26, 29, 32]}],
     },
     "continuum": {
         "parameters": "paper",
@@ -57,7 +57,7 @@ def test_tiny_workflow_end_to_end_then_noop(tmp_path):
     run = _snakemake(work)
     assert run.returncode == 0, run.stderr[-4000:]
     results = work / "results"
-    for theta in (22, 26, 30):
+    for theta in (20, 23, 26, 29, 32):
         case = results / "analysis" / "en0.5" / "tiny" / f"theta{theta}"
         for name in ("profiles", "timeseries", "spectrum", "steady"):
             frame = pd.read_csv(case / f"{name}.csv")
@@ -65,16 +65,17 @@ def test_tiny_workflow_end_to_end_then_noop(tmp_path):
             assert frame.select_dtypes("number").notna().all().all(), name
         assert (results / "dem" / "en0.5" / "tiny" / f"theta{theta}" / "series.dat").is_file()
     fit = yaml.safe_load((results / "analysis" / "en0.5" / "tiny" / "fit.yaml").read_text())
-    assert "mk" in fit
+    # Five angles are enough for every mu(I) law (MK has four parameters).
+    assert {"linear", "jfp", "mk"} <= set(fit["rheology"])
     for theta in (28, 36):
         summary = json.loads(
             (results / "continuum" / "mk_n1" / "en0.5" / f"theta{theta}" / "summary.json")
             .read_text())
         assert summary["angle"] == theta
     assert (results / "figures" / "continuum_mk_n1_en0.5.png").stat().st_size > 10_000
-    # The settle step runs once for all three angles.
+    # The settle step runs once for all five angles.
     assert run.stderr.count("rule dem_settle:") == 1
-    assert run.stderr.count("rule dem_chute:") == 3
+    assert run.stderr.count("rule dem_chute:") == 5
 
     again = _snakemake(work, "-n")
     assert again.returncode == 0
