@@ -18,6 +18,7 @@ include: "workflow/rules/common.smk"
 include: "workflow/rules/dem.smk"
 include: "workflow/rules/analysis.smk"
 include: "workflow/rules/continuum.smk"
+include: "workflow/rules/compare.smk"
 
 
 rule all:

@@ -16,6 +16,12 @@ dem:
 
 # Continuum predictions (issue 2). Each run names a scene template in config/scenes/,
 # the restitution coefficient whose parameter table it takes, and the angles in degrees.
+# DEM against continuum: the scene below runs once per DEM case with the DEM's angle,
+# e_n, mass (h_min) and fitted base slip.
+compare:
+  scene: mk_n1
+  parameters: paper            # paper | dem (this workflow's own fits; noisy on short laptop runs)
+
 continuum:
   parameters: paper            # 'paper' = continuum/data/paper_values.yaml
   runs:

@@ -12,6 +12,12 @@ dem:
     - {e_n: 0.5, angles: [16, 18, 20, 22, 24, 26, 28, 30, 32, 34, 36, 38, 40, 42]}
     - {e_n: 0.1, angles: [20, 22, 24, 26, 28, 30, 34, 38, 42]}
 
+# DEM against continuum: the scene below runs once per DEM case with the DEM's angle,
+# e_n, mass (h_min) and fitted base slip.
+compare:
+  scene: mk_n1
+  parameters: paper            # paper | dem (this workflow's own fits; noisy on short laptop runs)
+
 continuum:
   parameters: paper
   overrides: {bed.h_min: 50}      # the paper's settled layer

@@ -25,6 +25,7 @@ TINY = {
         "chunks": False,
         "cases": [{"e_n": 0.5, "angles": [20, 23, 26, 29, 32]}],
     },
+    "compare": {"scene": "mk_n1", "parameters": "dem"},
     "continuum": {
         "parameters": "paper",
         "runs": [{"scene": "mk_n1", "e_n": 0.5, "angles": [28, 36]}],
@@ -72,7 +73,15 @@ def test_tiny_workflow_end_to_end_then_noop(tmp_path):
             (results / "continuum" / "mk_n1" / "en0.5" / f"theta{theta}" / "summary.json")
             .read_text())
         assert summary["angle"] == theta
-    assert (results / "figures" / "continuum_mk_n1_en0.5.png").stat().st_size > 10_000
+    figures = results / "figures"
+    for name in ("continuum_mk_n1_en0.5", "rheology_en0.5_tiny", "compare_mk_n1_en0.5_tiny",
+                 *(f"dem_en0.5_tiny_theta{theta}" for theta in (20, 23, 26, 29, 32))):
+        assert (figures / f"{name}.png").stat().st_size > 10_000, name
+    # The comparison's continuum run carries the DEM case's angle and mass.
+    scene = yaml.safe_load(
+        (results / "compare" / "mk_n1" / "en0.5" / "tiny" / "theta26" / "scene.yaml").read_text())
+    assert scene["angle"] == 26
+    assert 5 < scene["bed"]["h_min"] < 15
     # The settle step runs once for all five angles.
     assert run.stderr.count("rule dem_settle:") == 1
     assert run.stderr.count("rule dem_chute:") == 5

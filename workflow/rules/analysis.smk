@@ -9,6 +9,7 @@ rule analysis_case:
         timeseries="results/analysis/en{en}/{size}/theta{theta}/timeseries.csv",
         spectrum="results/analysis/en{en}/{size}/theta{theta}/spectrum.csv",
         steady="results/analysis/en{en}/{size}/theta{theta}/steady.csv",
+        layer="results/analysis/en{en}/{size}/theta{theta}/layer.csv",
     params:
         out=subpath(output.steady, parent=True),
     conda:
@@ -30,3 +31,31 @@ rule analysis_fit:
         "results/logs/analysis/fit_en{en}_{size}.log",
     shell:
         "python -m analysis fit --e-n {wildcards.en} --out {output} {input} 2> {log}"
+
+
+rule analysis_case_figure:
+    input:
+        "results/analysis/en{en}/{size}/theta{theta}/steady.csv",
+    output:
+        "results/figures/dem_en{en}_{size}_theta{theta}.png",
+    conda:
+        "../envs/chuteflow.yaml"
+    log:
+        "results/logs/figures/dem_en{en}_{size}_theta{theta}.log",
+    shell:
+        "python -m analysis figure case {input} --out {output} 2> {log}"
+
+
+rule analysis_rheology_figure:
+    input:
+        fit="results/analysis/en{en}/{size}/fit.yaml",
+        steady=dem_steady_files,
+    output:
+        "results/figures/rheology_en{en}_{size}.png",
+    conda:
+        "../envs/chuteflow.yaml"
+    log:
+        "results/logs/figures/rheology_en{en}_{size}.log",
+    shell:
+        "python -m analysis figure rheology --e-n {wildcards.en} --fit {input.fit}"
+        " --out {output} {input.steady} 2> {log}"

@@ -34,6 +34,31 @@ def continuum_targets():
     return cases + figures
 
 
+def compare_fit_file(wildcards):
+    """The DEM comparison takes this workflow's own fit when compare.parameters is 'dem'."""
+    if config["compare"]["parameters"] == "dem":
+        return [f"results/analysis/en{wildcards.en}/{wildcards.size}/fit.yaml"]
+    return []
+
+
+def compare_fit_source(wildcards):
+    files = compare_fit_file(wildcards)
+    return files[0] if files else "paper"
+
+
+def compare_dem_files(wildcards):
+    return dem_steady_files(wildcards)
+
+
+def compare_continuum_files(wildcards):
+    root = f"results/compare/{wildcards.scene}/en{wildcards.en}/{wildcards.size}"
+    return [
+        f"{root}/theta{a}/continuum/summary.json"
+        for e, a in sorted(set(dem_cases()))
+        if e == wildcards.en
+    ]
+
+
 def continuum_parameter_file(wildcards):
     """The fit file a run depends on when the config asks for this workflow's own fits."""
     if config["continuum"]["parameters"] == "dem":
@@ -76,11 +101,15 @@ def dem_flags():
 
 
 def dem_targets():
+    """Per DEM case its analysis figure; per e_n the fit, its figure and the comparison."""
     size = config["dem"]["size"]
+    scene = check_scene(config["compare"]["scene"])
     cases = sorted(set(dem_cases()))
-    steady = [f"results/analysis/en{e}/{size}/theta{a}/steady.csv" for e, a in cases]
-    fits = sorted({f"results/analysis/en{e}/{size}/fit.yaml" for e, _ in cases})
-    return steady + fits
+    figures = [f"results/figures/dem_en{e}_{size}_theta{a}.png" for e, a in cases]
+    for e_n in sorted({e for e, _ in cases}):
+        figures.append(f"results/figures/rheology_en{e_n}_{size}.png")
+        figures.append(f"results/figures/compare_{scene}_en{e_n}_{size}.png")
+    return figures
 
 
 def dem_steady_files(wildcards):

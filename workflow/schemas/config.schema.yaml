@@ -1,8 +1,21 @@
 $schema: "https://json-schema.org/draft/2020-12/schema"
 description: Workflow configuration (config/config.yaml, config/paper.yaml)
 type: object
-required: [dem, continuum]
+required: [dem, continuum, compare]
 properties:
+  compare:
+    description: the continuum scene run beside every DEM case (same angle, e_n, mass, slip)
+    type: object
+    required: [scene, parameters]
+    additionalProperties: false
+    properties:
+      scene:
+        description: a template name in config/scenes/ (without .yaml)
+        type: string
+        pattern: "^[A-Za-z0-9_]+$"
+      parameters:
+        description: "'paper' (the paper's tables) or 'dem' (this workflow's own fits, paper where a law could not be fitted)"
+        enum: [paper, dem]
   dem:
     type: object
     required: [size, seed, t_final, report_times, stress, chunks, cases]
