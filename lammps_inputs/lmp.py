@@ -11,6 +11,7 @@ import collections
 import os
 import re
 import shutil
+import signal
 import subprocess
 import sys
 import time
@@ -129,6 +130,20 @@ def _tail(path: Path, lines: Sequence[str], n: int = 25) -> str:
     return "\n".join(text[-n:])
 
 
+def _end_group(proc: subprocess.Popen) -> None:
+    """Stop the run's whole process group (SIGTERM, then SIGKILL after 5 s)."""
+    for sig in (signal.SIGTERM, signal.SIGKILL):
+        try:
+            os.killpg(proc.pid, sig)
+        except ProcessLookupError:
+            break
+        try:
+            proc.wait(timeout=5)
+            break
+        except subprocess.TimeoutExpired:
+            continue
+
+
 def run_lammps(
     deck: str | os.PathLike,
     variables: Mapping[str, object],
@@ -168,8 +183,9 @@ def run_lammps(
     lines: collections.deque[str] = collections.deque(maxlen=400)
     errors: list[str] = []
     start = time.monotonic()
+    # own process group: the launcher, the binary and any MPI ranks end together on abort
     proc = subprocess.Popen(cmd, cwd=workdir, stdout=subprocess.PIPE, stderr=subprocess.STDOUT,
-                            text=True, env=env, bufsize=1)
+                            text=True, env=env, bufsize=1, start_new_session=True)
     assert proc.stdout is not None
     try:
         for raw in proc.stdout:
@@ -193,8 +209,7 @@ def run_lammps(
         rc = proc.returncode = os.waitstatus_to_exitcode(status)
         stats.cpu_s = usage.ru_utime + usage.ru_stime
     except BaseException:
-        proc.kill()
-        proc.wait()
+        _end_group(proc)
         raise
     stats.wall_s = time.monotonic() - start
     if rc != 0 or errors:

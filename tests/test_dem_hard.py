@@ -2,8 +2,11 @@
 that loses atoms, and bad input refused before LAMMPS starts."""
 
 import json
+import signal
 import subprocess
 import sys
+import time
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -157,3 +160,33 @@ def test_two_mpi_ranks_run_the_same_deck(thin_bed, tmp_path):
     assert info["run"]["procs"] == 2  # from LAMMPS's own "Loop time ... on 2 procs"
     series = read_series(tmp_path / "np2/series.dat", required=("time", "n_flow"))
     assert len(series) == 61 and (series["n_flow"] == 60).all()
+
+
+def _processes_mentioning(text: str) -> list[int]:
+    found = []
+    for proc in Path("/proc").iterdir():
+        if not proc.name.isdigit():
+            continue
+        try:
+            cmdline = (proc / "cmdline").read_bytes().decode(errors="replace")
+        except OSError:
+            continue
+        if text in cmdline:
+            found.append(int(proc.name))
+    return found
+
+
+@pytest.mark.timeout(120)
+def test_cancelled_run_stops_lammps_and_leaves_nothing(thin_bed, tmp_path):
+    out = tmp_path / "cancelled"
+    proc = subprocess.Popen(
+        [sys.executable, "-m", "lammps_inputs", "chute", "--bed", str(thin_bed), "--theta", "28",
+         "--t-final", "2000", "--report-times", "2000", "--out", str(out)],
+        stderr=subprocess.PIPE, text=True)
+    assert "[chute cancelled] t = 0" in proc.stderr.readline()  # LAMMPS is running
+    proc.send_signal(signal.SIGTERM)
+    assert proc.wait(timeout=60) == 128 + signal.SIGTERM
+    assert not out.exists()
+    assert [p.name for p in tmp_path.iterdir() if p.name.endswith(".partial")] == []
+    time.sleep(0.5)
+    assert _processes_mentioning(str(thin_bed / "bed.restart")) == []
