@@ -9,8 +9,9 @@ kept within atol + rtol max|v| and rtol h; dt grows by up to 2x per step (BDF2's
 zero-stability bound is 1 + sqrt(2)) as the flow approaches steady. Report times are hit
 exactly. Newton failure halves dt; if dt collapses a ``SolverError`` names t, dt and the
 residual (no NaN ever leaves).
-Steady state: max|dv/dt| <= steady_tol max|v| (and |dh/dt| <= steady_tol h) on three
-consecutive accepted steps.
+Steady state: the change still to come, estimated as |dv/dt| T with the relaxation time T
+from the decay of |dv/dt| between consecutive steps (exact for an exponential approach), is
+below steady_tol max|v| (and steady_tol h for h) on two consecutive accepted steps.
 """
 
 from __future__ import annotations
@@ -201,6 +202,7 @@ class Integrator:
         steps = rejected = 0
         past: list[tuple[float, np.ndarray, float]] = [(t, v.copy(), q)]  # (t, v, q), newest last
         steady_count = 0
+        last_rates = None
         steady = False
         t_steady = None
         ill = {"first_t": None, "max_fraction": 0.0, "lowest_xi": None, "min_dtau_dgdot": None,
@@ -260,8 +262,12 @@ class Integrator:
             rate = (v_new - v) / dt_used
             h_rate = abs(self.geometry.h(q_new) - self.geometry.h(q)) / dt_used
             v_norm = max(float(np.max(np.abs(v_new))), self.atol)
-            if (float(np.max(np.abs(rate))) <= num["steady_tol"] * v_norm
-                    and h_rate <= num["steady_tol"] * self.geometry.h(q_new)):
+            rates = (float(np.max(np.abs(rate))), h_rate, 0.5 * (t + t_new))
+            remaining_v = _remaining_change(last_rates, rates, 0)
+            remaining_h = _remaining_change(last_rates, rates, 1)
+            last_rates = rates
+            if (remaining_v <= num["steady_tol"] * v_norm
+                    and remaining_h <= num["steady_tol"] * self.geometry.h(q_new)):
                 steady_count += 1
             else:
                 steady_count = 0
@@ -276,7 +282,7 @@ class Integrator:
             history["v_surface"].append(float(v[-1]))
             history["newton"].append(self.newton_iterations)
             self._track_ill_posed(a_now, t, ill)
-            if steady_count >= 3 and not steady:
+            if steady_count >= 2 and not steady:
                 steady, t_steady = True, t
             if hit and reports:
                 record(a_now, reports.pop(0))
@@ -351,3 +357,17 @@ def _divided_difference(ts: list[float], ys: list) -> np.ndarray:
     for level in range(1, len(ts)):
         vals = [(vals[i + 1] - vals[i]) / (ts[i + level] - ts[i]) for i in range(len(vals) - 1)]
     return vals[0]
+
+
+def _remaining_change(previous, current, index: int) -> float:
+    """|rate| T, T = -dt / ln(rate_now / rate_before): what an exponential approach has left."""
+    r_now = current[index]
+    if r_now == 0.0:
+        return 0.0
+    if previous is None:
+        return math.inf
+    r_before = previous[index]
+    if not r_before > r_now:
+        return math.inf
+    relax = (current[2] - previous[2]) / math.log(r_before / r_now)
+    return r_now * relax

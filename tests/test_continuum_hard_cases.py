@@ -87,7 +87,7 @@ def test_mk_without_n1_at_42_deg_stays_finite_and_is_flagged_ill_posed():
 
 
 def test_mk_with_n1_at_42_deg_for_e01_reaches_the_exact_steady_state_near_I_1_5():
-    sc = scene(42, e_n=0.1, t_final=8000)
+    sc = scene(42, e_n=0.1, t_final=20000)
     result = Integrator(sc).run()
     exact, _ = exact_steady(sc)
     assert exact.I == pytest.approx(1.5, abs=0.15)

@@ -22,7 +22,7 @@ pytestmark = pytest.mark.timeout(120)
 
 
 def scene(angle, e_n=0.5, rheology="mk", n1=True, dilatancy=True, dilation=None, h_min=10.0,
-          elements=50, t_final=4000.0, report_times=None, slip="none", **numerics):
+          elements=50, t_final=10000.0, report_times=None, slip="none", **numerics):
     raw = {
         "angle": angle, "e_n": e_n, "bed": {"h_min": h_min},
         "effects": {"rheology": rheology, "n1": n1, "dilatancy": dilatancy,

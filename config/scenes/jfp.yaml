@@ -8,8 +8,8 @@ numerics:
   elements: 50
   rtol: 1.0e-4
   atol: 1.0e-6
-  t_final: 3000
-  report_times: [5, 10, 20, 50, 100, 200, 300, 500, 1000, 2000, 3000]
+  t_final: 20000
+  report_times: [5, 10, 20, 50, 100, 200, 300, 500, 1000, 2000, 3000, 5000, 10000, 20000]
   regularisation: 1.0e-6   # delta in sign(gdot) -> gdot / sqrt(gdot^2 + delta^2)
   stop_at_steady: true
 outputs: {profiles: true, progress: true}
