@@ -11,7 +11,8 @@ rtol 1e-8). Methods on the same grid:
   mass constraint inside the right-hand side, and the analytic tridiagonal Jacobian as ``jac``
   (a run over its 60 s budget is reported as failed),
 * ``be0.1``: fixed-step backward Euler with the paper's dt = 0.1 and Algorithm 1's exit
-  criterion ||v_next - v|| < 1e-5 (same Newton solver).
+  criterion ||v_next - v|| < 1e-5 (same Newton solver; a step whose Newton fails is split in
+  halves, counted in ``steps``).
 
 Then the cost of each effect: the same run with effects switched off.
 
@@ -32,7 +33,7 @@ from scipy.sparse import diags
 from continuum.fem import assemble
 from continuum.scene import load_scene
 from continuum.slip import slip_velocity
-from continuum.stepping import Integrator, layer_average
+from continuum.stepping import Integrator, NewtonFailure, layer_average
 
 REPORT_TIMES = [1, 2, 5, 10, 20, 50, 100, 200, 500, 1000, 2000, 5000, 10000]
 T_FINAL = 10000.0
@@ -123,9 +124,21 @@ def run_fixed_be(scene, dt=0.1, eps=1e-5):
     reports = list(REPORT_TIMES)
     curve = []
     start = time.perf_counter()
+    def be_step(v0, q0, t0, step, depth=0):
+        """One backward-Euler step; where Newton fails, two half steps (counted)."""
+        try:
+            v1, q1, _ = integ.solve_stage(1.0 / step, -v0 / step, t0 + step, v0, q0)
+            return v1, q1, 1
+        except NewtonFailure:
+            if depth > 8:
+                raise
+            va, qa, na = be_step(v0, q0, t0, 0.5 * step, depth + 1)
+            vb, qb, nb = be_step(va, qa, t0 + 0.5 * step, 0.5 * step, depth + 1)
+            return vb, qb, na + nb
+
     while reports:
-        v_new, q_new, _ = integ.solve_stage(1.0 / dt, -v / dt, t + dt, v, q)
-        steps += 1
+        v_new, q_new, taken = be_step(v, q, t, dt)
+        steps += taken
         t = round(t + dt, 10)
         done = np.linalg.norm(v_new - v) < eps
         v, q = v_new, q_new

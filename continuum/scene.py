@@ -19,7 +19,7 @@ Schema (defaults in brackets)::
       slip: none              # none | {exponential: {v_ss, t_s}} | {series: {t: [...], v: [...]}}
     numerics: {elements: 50, rtol: 1e-4, atol: 1e-6, t_final: 1000, report_times: [...],
                regularisation: 1e-6, dt_initial: 1e-3, steady_tol: 1e-5, stop_at_steady: true,
-               max_steps: 200000, newton_tol: 1e-10, max_newton: 15}
+               max_steps: 20000, newton_tol: 1e-10, max_newton: 15}
     outputs: {profiles: true, progress: true}
 """
 
@@ -55,7 +55,7 @@ NUMERIC_DEFAULTS = {
     "dt_initial": 1e-3,
     "steady_tol": 1e-5,
     "stop_at_steady": True,
-    "max_steps": 200000,
+    "max_steps": 20000,
     "newton_tol": 1e-10,
     "max_newton": 15,
 }

@@ -221,7 +221,13 @@ class Integrator:
             record(a_now, reports.pop(0))
         while t < t_final * (1 - 1e-14) and not (steady and num["stop_at_steady"]):
             if steps + rejected >= num["max_steps"]:
-                raise SolverError(f"max_steps = {num['max_steps']} reached at t = {t:g}")
+                hint = ""
+                if scene.n1 and not scene.n1_continuous:
+                    hint = (" (effects.n1_continuous = false is the paper's literal f(I) switch:"
+                            " I(gdot) jumps at I* and stalls implicit steps near it; the"
+                            " default continuous switch does not)")
+                raise SolverError(f"numerics.max_steps = {num['max_steps']} reached at "
+                                  f"t = {t:g}, dt = {dt:.3g}{hint}")
             target = reports[0] if reports else t_final
             remaining = target - t
             hit = False

@@ -10,6 +10,7 @@ from test_continuum_solver import final_bulk, scene
 from continuum import inertial, rheology
 from continuum.outputs import profiles_frame, summary_dict, timeseries_frame
 from continuum.references import exact_steady
+from continuum.scene import load_scene
 from continuum.stepping import Integrator, layer_average
 
 pytestmark = pytest.mark.timeout(120)
@@ -144,3 +145,16 @@ def test_dilation_off_keeps_h_exactly_with_dilatancy_on():
     assert result.calls["dilatancy"] > 0
     assert set(result.history["h"]) == {sc.h_min}
     assert result.snapshots[-1].state.phi.max() < 0.8  # phi did change, h did not
+
+
+def test_literal_n1_switch_runs_where_the_bulk_avoids_the_jump():
+    """The paper's discontinuous f(I) switch (n1_continuous: false) at 30 deg: the start-up
+    crosses I* quickly and the steady state (bulk I = 0.43 > I*) is the exact one."""
+    sc = load_scene({"angle": 30, "e_n": 0.5, "bed": {"h_min": 10.0},
+                     "effects": {"rheology": "mk", "n1": True, "n1_continuous": False},
+                     "numerics": {"t_final": 10000, "report_times": [10000]},
+                     "outputs": {"progress": False}})
+    result = Integrator(sc).run()
+    exact, _ = exact_steady(sc)
+    assert result.steady
+    assert final_bulk(result)["I"] == pytest.approx(exact.I, rel=1e-3)
