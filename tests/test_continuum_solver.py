@@ -127,8 +127,9 @@ def test_long_time_solution_is_the_exact_steady_state(angle, e_n, effects):
 
 
 def test_steady_error_falls_with_refinement_at_measured_order():
-    """v_avg error vs the exact Bagnold state: order ~1.5 (the sqrt(depth) shear at the surface
-    is integrated by the one-point rule in the top element); I is exact to solver tolerance."""
+    """v_avg error vs the exact Bagnold state falls at second order (measured 1.96-1.98 over
+    8-64 elements: 2.2e-3, 5.7e-4, 1.5e-4, 3.7e-5); the one-point flux rule makes the discrete
+    steady stress exact at the element midpoints, so bulk I is exact to solver tolerance."""
     errors = []
     grids = (8, 16, 32, 64)
     for n in grids:
@@ -138,8 +139,8 @@ def test_steady_error_falls_with_refinement_at_measured_order():
         exact, _ = exact_steady(sc)
         errors.append(abs(final_bulk(result)["v_avg"] / exact.v_avg - 1.0))
     orders = np.log2(np.array(errors[:-1]) / np.array(errors[1:]))
-    assert np.all(orders > 1.3), (errors, orders)
-    assert np.all(orders < 2.1), (errors, orders)
+    assert np.all(orders > 1.8), (errors, orders)
+    assert np.all(orders < 2.2), (errors, orders)
 
 
 # ----------------------------------------------------------------------------- Parez
@@ -147,8 +148,10 @@ def test_steady_error_falls_with_refinement_at_measured_order():
 
 def test_parez_start_up_series_at_all_times():
     """Linear mu, constant phi and h, no N1, no slip: v_avg(t) and v(y, t) follow the series
-    (200 terms: truncation far below the tolerance) within 2e-3 of the steady v_avg at every
-    report time, early ones included; the budget is the P1 error near the surface, O(N^-1.5)."""
+    (200 terms: truncation far below the tolerance) within 1e-4 of the steady v_avg at every
+    report time, early ones included (measured 1.8e-5 at 100 elements: the P1 error,
+    O(N^-2), with rtol 1e-6); for comparison the paper's 3-term series is 3.8e-4 off the
+    200-term one at t = 0.5, so it would not pass this test early on."""
     times = [0.5, 1, 2, 5, 10, 20, 50, 100, 200]
     sc = scene(24, rheology="linear", n1=False, dilatancy=False, elements=100, t_final=200,
                report_times=times, rtol=1e-6, atol=1e-9)
@@ -158,10 +161,10 @@ def test_parez_start_up_series_at_all_times():
     v_steady = parez_v_avg(1e9, *args, n_terms=1)
     for snap in result.snapshots:
         ref = parez_v_avg(snap.t, *args, n_terms=200)
-        assert layer_average(result.layer, snap.v) == pytest.approx(ref, abs=2e-3 * v_steady)
+        assert layer_average(result.layer, snap.v) == pytest.approx(ref, abs=1e-4 * v_steady)
         y = result.layer.nodes * sc.h_min
         profile = parez_velocity(y, snap.t, *args, n_terms=200)
-        assert np.max(np.abs(snap.v - profile)) < 3e-3 * v_steady * 5 / 3, snap.t
+        assert np.max(np.abs(snap.v - profile)) < 5e-4 * v_steady, snap.t
 
 
 def test_parez_one_term_form_at_late_times():
