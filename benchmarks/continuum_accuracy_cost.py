@@ -5,7 +5,7 @@ h_min = 25, started from rest and run to its steady state (t ~ 8000). Error: the
 relative deviation of v_avg(t) over the report times from a fine reference (800 elements,
 rtol 1e-8). Methods on the same grid:
 
-* ``bdf2``: this package (variable-step BDF2, exact bordered Jacobian, error control),
+* ``bdf``: this package (variable-step BDF order <= 3, exact bordered Jacobian, error control),
 * ``ivp``: scipy ``solve_ivp`` BDF method of lines (the MATLAB pdepe analogue) on the same P1
   discretisation with the mass lumped (so that it is an ODE), q = phi_avg projected onto the
   mass constraint inside the right-hand side, and the analytic tridiagonal Jacobian as ``jac``
@@ -51,7 +51,7 @@ def make_scene(elements=50, rtol=1e-4, atol=1e-6, stop=True, **effects):
     })
 
 
-def run_bdf2(scene):
+def run_bdf(scene):
     start = time.perf_counter()
     result = Integrator(scene).run()
     wall = time.perf_counter() - start
@@ -172,7 +172,7 @@ def main() -> None:
     tols = [1e-3, 1e-4, 1e-5] if args.quick else [1e-3, 1e-4, 1e-5, 1e-6]
 
     print("reference: 800 elements, rtol 1e-8, atol 1e-10 ...", flush=True)
-    ref, ref_wall, _ = run_bdf2(make_scene(800, 1e-8, 1e-10, stop=False))
+    ref, ref_wall, _ = run_bdf(make_scene(800, 1e-8, 1e-10, stop=False))
     print(f"  done in {ref_wall:.2f} s; v_avg at t = {REPORT_TIMES[-1]:g}: {ref[-1]:.6g}\n")
 
     rows = []
@@ -181,8 +181,8 @@ def main() -> None:
     print("-" * len(header))
     for n in grids:
         for tol in tols:
-            for name, fn in (("bdf2", run_bdf2), ("ivp", run_ivp)):
-                repeats = 2 if name == "bdf2" else 1
+            for name, fn in (("bdf", run_bdf), ("ivp", run_ivp)):
+                repeats = 2 if name == "bdf" else 1
                 curve, wall, info = best_time(fn, make_scene(n, tol, tol * 1e-2), repeats)
                 err = error(curve, ref) if curve is not None else math.nan
                 rows.append((name, n, tol, err, wall))
@@ -195,15 +195,15 @@ def main() -> None:
             print(f"{'be0.1':8s} {n:4d} {'dt=0.1':>7s} {err:9.2e} {wall:8.3f}  {info}",
                   flush=True)
 
-    print("\nspeed-up at equal or better error (same grid): cheapest bdf2 run with error <= the")
+    print("\nspeed-up at equal or better error (same grid): cheapest bdf run with error <= the")
     print("ivp run's error, against that ivp run")
     for name, n, tol, err, wall in rows:
         if name != "ivp" or not math.isfinite(err):
             continue
-        mine = [r for r in rows if r[0] == "bdf2" and r[1] == n and r[3] <= err * 1.0001]
+        mine = [r for r in rows if r[0] == "bdf" and r[1] == n and r[3] <= err * 1.0001]
         if mine:
             best = min(mine, key=lambda r: r[4])
-            print(f"  N = {n:4d}, ivp rtol {tol:.0e} (error {err:.2e}, {wall:.3f} s) vs bdf2 "
+            print(f"  N = {n:4d}, ivp rtol {tol:.0e} (error {err:.2e}, {wall:.3f} s) vs bdf "
                   f"rtol {best[2]:.0e} (error {best[3]:.2e}, {best[4]:.3f} s): "
                   f"{wall / best[4]:.1f}x")
 
@@ -219,7 +219,7 @@ def main() -> None:
     ]
     print(f"  {'variant':40s} {'wall s':>8s} {'steps':>6s} {'newton':>7s} {'us/newton':>10s}")
     for label, eff in variants:
-        curve, wall, info = best_time(run_bdf2, make_scene(50, 1e-4, 1e-6, **eff), 3)
+        curve, wall, info = best_time(run_bdf, make_scene(50, 1e-4, 1e-6, **eff), 3)
         assert curve is not None
         print(f"  {label:40s} {wall:8.3f} {info['steps']:6d} {info['newton']:7d} "
               f"{1e6 * wall / info['newton']:10.1f}")
@@ -230,9 +230,9 @@ def main() -> None:
     import matplotlib.pyplot as plt
 
     fig, ax = plt.subplots(figsize=(7, 5))
-    markers = {"bdf2": "o-", "ivp": "s--", "be0.1": "k*"}
+    markers = {"bdf": "o-", "ivp": "s--", "be0.1": "k*"}
     colours = plt.cm.viridis(np.linspace(0, 0.9, len(grids)))
-    for name in ("bdf2", "ivp"):
+    for name in ("bdf", "ivp"):
         for n, colour in zip(grids, colours, strict=True):
             pts = [(r[4], r[3]) for r in rows if r[0] == name and r[1] == n
                    and math.isfinite(r[3])]

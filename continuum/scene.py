@@ -19,7 +19,8 @@ Schema (defaults in brackets)::
       slip: none              # none | {exponential: {v_ss, t_s}} | {series: {t: [...], v: [...]}}
     numerics: {elements: 50, rtol: 1e-4, atol: 1e-6, t_final: 1000, report_times: [...],
                regularisation: 1e-6, dt_initial: 1e-3, steady_tol: 1e-5, stop_at_steady: true,
-               max_steps: 20000, newton_tol: 1e-10, max_newton: 15}
+               max_steps: 20000, newton_tol: 1e-10, max_newton: 15,
+               order: 3}   # BDF order <= 3
     outputs: {profiles: true, progress: true}
 """
 
@@ -58,6 +59,7 @@ NUMERIC_DEFAULTS = {
     "max_steps": 20000,
     "newton_tol": 1e-10,
     "max_newton": 15,
+    "order": 3,
 }
 OUTPUT_DEFAULTS = {"profiles": True, "progress": True}
 BED_DEFAULTS = {"h_min": 25.0, "phi": None}
@@ -271,6 +273,8 @@ def validate_scene(raw: Mapping, name: str = "scene") -> Scene:
         numerics[key] = value
     if numerics["rtol"] >= 1:
         raise SceneError(f"numerics.rtol = {numerics['rtol']:g}: must be in (0, 1)")
+    if numerics["order"] not in (1, 2, 3) or isinstance(numerics["order"], bool):
+        raise SceneError(f"numerics.order = {numerics['order']!r}: allowed 1, 2, 3 (BDF order)")
     for key in ("max_steps", "max_newton"):
         value = numerics[key]
         if isinstance(value, bool) or not isinstance(value, int) or value < 1:

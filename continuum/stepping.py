@@ -1,14 +1,16 @@
-"""Implicit adaptive time stepping of the P1 system: variable-step BDF2 with Newton.
+"""Implicit adaptive time stepping of the P1 system: variable-step, variable-order BDF + Newton.
 
-Each step solves one BDF2 stage (backward Euler for the first step) by damped Newton with the
-exact tridiagonal-plus-border Jacobian (``scipy.linalg.solve_banded`` with two right-hand sides
-and a Schur complement for q = phi_avg). The mass constraint q = average phi is one of the
-Newton equations, so h phi_avg = h_min phi_max holds to round-off after every step. The local
-error (BDF2 truncation error from the third divided difference, see ``Integrator._error``) is
-kept within atol + rtol max|v| and rtol h; dt grows by up to 2x per step (BDF2's
-zero-stability bound is 1 + sqrt(2)) as the flow approaches steady. Report times are hit
-exactly. Newton failure halves dt; if dt collapses a ``SolverError`` names t, dt and the
-residual (no NaN ever leaves).
+Each step solves one BDF stage of order k <= ``numerics.order`` (default 3; backward Euler for
+the first step, the order rises by one every three accepted steps and drops after a rejection)
+by damped Newton with the exact tridiagonal-plus-border Jacobian (``scipy.linalg.solve_banded``
+with two right-hand sides and a Schur complement for q = phi_avg). The BDF weights come from
+the derivative of the interpolant through the last k + 1 (unequally spaced) solutions. The mass
+constraint q = average phi is one of the Newton equations, so h phi_avg = h_min phi_max holds to
+round-off after every step. The local error (from the (k+1)-th divided difference, see
+``Integrator._error``) is kept within atol + rtol max|v| and rtol h; dt grows by up to 2x
+(order <= 2) or 1.5x (order 3) per step for zero-stability, as the flow approaches steady.
+Report times are hit exactly. Newton failure halves dt; if dt collapses a ``SolverError``
+names t, dt and the residual (no NaN ever leaves).
 Steady state: the change still to come, estimated as |dv/dt| T with the relaxation time T
 from the decay of |dv/dt| between consecutive steps (exact for an exponential approach), is
 below steady_tol max|v| (and steady_tol h for h) on two consecutive accepted steps.
@@ -95,7 +97,7 @@ class Integrator:
 
     def __init__(
         self, scene: Scene, elements: int | None = None, delta: float | None = None,
-        rtol: float | None = None, atol: float | None = None,
+        rtol: float | None = None, atol: float | None = None, order: int | None = None,
     ) -> None:
         self.scene = scene
         num = scene.numerics
@@ -110,6 +112,7 @@ class Integrator:
         self.atol = float(atol if atol is not None else num["atol"])
         self.newton_tol = num["newton_tol"]
         self.max_newton = num["max_newton"]
+        self.max_order = int(num["order"] if order is None else order)
         self.newton_iterations = 0
 
     # ------------------------------------------------------------------ one implicit stage
@@ -135,11 +138,12 @@ class Integrator:
         for _ in range(self.max_newton):
             self.newton_iterations += 1
             if self.with_q:
-                sol = solve_banded((1, 1), a.bands, np.column_stack([a.residual, a.dres_dq]))
+                sol = solve_banded((1, 1), a.bands, np.column_stack([a.residual, a.dres_dq]),
+                                  check_finite=False)
                 dq = (a.constraint - a.dcon_dv @ sol[:, 0]) / (a.dcon_dq - a.dcon_dv @ sol[:, 1])
                 dv = sol[:, 0] - sol[:, 1] * dq
             else:
-                dv = solve_banded((1, 1), a.bands, a.residual)
+                dv = solve_banded((1, 1), a.bands, a.residual, check_finite=False)
                 dq = 0.0
             if not (np.all(np.isfinite(dv)) and math.isfinite(dq)):
                 raise NewtonFailure("non-finite Newton update", merit)
@@ -203,6 +207,7 @@ class Integrator:
         past: list[tuple[float, np.ndarray, float]] = [(t, v.copy(), q)]  # (t, v, q), newest last
         steady_count = 0
         last_rates = None
+        order_cap, accepted_since = self.max_order, 0  # order drops after a rejection
         steady = False
         t_steady = None
         ill = {"first_t": None, "max_fraction": 0.0, "lowest_xi": None, "min_dtau_dgdot": None,
@@ -236,19 +241,23 @@ class Integrator:
             elif 2.0 * dt > remaining:
                 dt = 0.5 * remaining  # two equal steps land on the report time
             t_new = target if hit else t + dt
-            if len(past) >= 2:  # variable-step BDF2
-                t_prev, v_prev, q_prev = past[-2]
-                omega = dt / (t - t_prev)
-                c0 = (1 + 2 * omega) / ((1 + omega) * dt)
-                known = (-(1 + omega) * v + omega**2 / (1 + omega) * v_prev) / dt
-                guess = v + omega * (v - v_prev)
-                q_guess = q + omega * (q - q_prev)
-            else:  # backward Euler start
-                c0, known, guess, q_guess = 1.0 / dt, -v / dt, v.copy(), q
+            # variable-step BDF of order k: one point more is kept than the formula needs,
+            # so that every step but the first has an error estimate
+            k = min(order_cap, max(1, len(past) - 1))
+            nodes = [t_new] + [p[0] for p in past[::-1][:k]]
+            alpha = _derivative_weights(nodes)
+            c0 = alpha[0]
+            known = sum(a * p[1] for a, p in zip(alpha[1:], past[::-1], strict=False))
+            lagrange = _extrapolation_weights(nodes[1:], t_new)
+            guess = sum(w * p[1] for w, p in zip(lagrange, past[::-1], strict=False))
+            q_guess = float(sum(w * p[2] for w, p in zip(lagrange, past[::-1], strict=False)))
+            if self.with_q and not 0.0 < q_guess <= 1.0:
+                q_guess = q
             try:
                 v_new, q_new, a_new = self.solve_stage(c0, known, t_new, guess, q_guess)
             except NewtonFailure as failure:
                 rejected += 1
+                order_cap, accepted_since = 1, 0
                 dt *= 0.5
                 if dt < 1e-12 * max(1.0, t):
                     raise SolverError(
@@ -256,15 +265,19 @@ class Integrator:
                         f"(scaled residual) = {failure.residual:.3g} ({failure})"
                     ) from None
                 continue
-            err = self._error(past, t_new, v_new, q_new)
+            err = self._error(past, t_new, v_new, q_new, k)
             if err > 1.0:
                 rejected += 1
-                dt *= max(0.2, 0.9 * err ** (-1.0 / 3.0))
+                order_cap, accepted_since = max(1, k - 1), 0
+                dt *= max(0.2, 0.9 * err ** (-1.0 / (k + 1)))
                 if dt < 1e-12 * max(1.0, t):
                     raise SolverError(f"time step collapsed at t = {t:.6g}: dt = {dt:.3g}, "
                                       f"error estimate {err:.3g}")
                 continue
             dt_used = t_new - t
+            accepted_since += 1
+            if accepted_since >= 3 and order_cap < self.max_order:
+                order_cap, accepted_since = order_cap + 1, 0
             rate = (v_new - v) / dt_used
             h_rate = abs(self.geometry.h(q_new) - self.geometry.h(q)) / dt_used
             v_norm = max(float(np.max(np.abs(v_new))), self.atol)
@@ -278,7 +291,7 @@ class Integrator:
             else:
                 steady_count = 0
             v, q, t, a_now = v_new, q_new, t_new, a_new
-            past = (past + [(t, v.copy(), q)])[-4:]
+            past = (past + [(t, v.copy(), q)])[-(self.max_order + 1):]
             steps += 1
             history["t"].append(t)
             history["dt"].append(dt_used)
@@ -292,8 +305,10 @@ class Integrator:
                 steady, t_steady = True, t
             if hit and reports:
                 record(a_now, reports.pop(0))
-            # BDF2 zero-stability needs step ratios below 1 + sqrt(2): growth capped at 2
-            dt = dt_used * min(2.0, max(0.2, 0.9 * max(err, 1e-9) ** (-1.0 / 3.0)))
+            # zero-stability of variable-step BDF: ratios below 1 + sqrt(2) for order 2,
+            # kept below 1.5 for order 3
+            growth = 2.0 if k <= 2 else 1.5
+            dt = dt_used * min(growth, max(0.2, 0.9 * max(err, 1e-9) ** (-1.0 / (k + 1))))
         t_end = t
         if steady and num["stop_at_steady"]:
             for t_report in reports:  # the state no longer changes: report it at each time
@@ -306,33 +321,30 @@ class Integrator:
             delta=self.closure.delta,
         )
 
-    def _error(self, past, t_new: float, v_new: np.ndarray, q_new: float) -> float:
-        """Scaled local-error estimate of the step to t_new (<= 1 accepts).
+    def _error(self, past, t_new: float, v_new: np.ndarray, q_new: float, k: int) -> float:
+        """Scaled local-error estimate of a BDF-k step to t_new (<= 1 accepts).
 
-        BDF2 on variable steps h_n, h_{n-1}: LTE = h_n^2 (h_n + h_{n-1})^2 / (2 h_n + h_{n-1})
-        v'''/6 (the derivative error of the interpolating quadratic over its leading
-        coefficient), with v''' = 6 x the third divided difference of the last four solutions.
-        With three solutions (second step) the backward-Euler-like estimate h^2 v''/2, v'' = 2 x
-        the second divided difference; the first step (dt_initial) is not estimated.
+        The BDF-k solution satisfies p'(t_new) = f with p the interpolant of degree k; for the
+        exact solution the interpolation error gives p' - y' = y^(k+1)/(k+1)! prod_j (t_new -
+        t_j), and dividing by the weight alpha_0 of y_new gives the local error. y^(k+1)/(k+1)!
+        is the (k+1)-th divided difference of the last k + 2 solutions. (For k = 2 this is
+        h_n^2 (h_n + h_{n-1})^2 / (2 h_n + h_{n-1}) y^(3)/6, and 2/9 h^3 y^(3) on equal steps.)
+        The first step (dt_initial, backward Euler) is not estimated.
         """
         ts = [p[0] for p in past] + [t_new]
-        vs = [p[1] for p in past] + [v_new]
-        hs = [self.geometry.h(p[2]) for p in past] + [self.geometry.h(q_new)]
+        if len(ts) < k + 2:
+            return 0.0
+        ts = ts[-(k + 2):]
+        vs = ([p[1] for p in past] + [v_new])[-(k + 2):]
+        hs = ([self.geometry.h(p[2]) for p in past] + [self.geometry.h(q_new)])[-(k + 2):]
+        nodes = ts[::-1][: k + 1]
+        alpha0 = _derivative_weights(nodes)[0]
+        factor = float(np.prod([t_new - tj for tj in nodes[1:]])) / alpha0
         scale_v = self.atol + self.rtol * max(float(np.max(np.abs(v_new))),
                                               float(np.max(np.abs(vs[-2]))))
         scale_h = self.atol + self.rtol * hs[-1]
-        hn = ts[-1] - ts[-2]
-        if len(ts) >= 4:
-            hp = ts[-2] - ts[-3]
-            factor = hn**2 * (hn + hp) ** 2 / (2 * hn + hp)
-            dd_v = _divided_difference(ts[-4:], vs[-4:])
-            dd_h = _divided_difference(ts[-4:], hs[-4:])
-        elif len(ts) == 3:
-            factor = hn**2
-            dd_v = _divided_difference(ts, vs)
-            dd_h = _divided_difference(ts, hs)
-        else:
-            return 0.0
+        dd_v = _divided_difference(ts, vs)
+        dd_h = _divided_difference(ts, hs)
         return max(float(np.max(np.abs(factor * dd_v))) / scale_v,
                    abs(factor * float(dd_h)) / scale_h)
 
@@ -377,3 +389,32 @@ def _remaining_change(previous, current, index: int) -> float:
         return math.inf
     relax = (current[2] - previous[2]) / math.log(r_before / r_now)
     return r_now * relax
+
+
+def _derivative_weights(nodes: list[float]) -> list[float]:
+    """Weights a_j with p'(nodes[0]) = sum_j a_j y_j for the interpolant through the nodes."""
+    t0 = nodes[0]
+    out = [sum(1.0 / (t0 - tm) for tm in nodes[1:])]
+    for j in range(1, len(nodes)):
+        num = 1.0
+        for m in range(1, len(nodes)):
+            if m != j:
+                num *= t0 - nodes[m]
+        den = 1.0
+        for m in range(len(nodes)):
+            if m != j:
+                den *= nodes[j] - nodes[m]
+        out.append(num / den)
+    return out
+
+
+def _extrapolation_weights(nodes: list[float], t: float) -> list[float]:
+    """Lagrange weights of the interpolant through ``nodes`` evaluated at ``t``."""
+    out = []
+    for j, tj in enumerate(nodes):
+        w = 1.0
+        for m, tm in enumerate(nodes):
+            if m != j:
+                w *= (t - tm) / (tj - tm)
+        out.append(w)
+    return out

@@ -245,3 +245,24 @@ def test_exponential_slip_is_the_base_velocity_and_enters_the_steady_state():
     exact, _ = exact_steady(sc)
     assert exact.v_slip == 4.0
     assert final_bulk(result)["v_avg"] == pytest.approx(exact.v_avg, rel=1e-3)
+
+
+def test_bdf_weights_are_the_textbook_coefficients_on_equal_steps():
+    from continuum.stepping import _derivative_weights, _extrapolation_weights
+
+    h = 0.3
+    nodes = [3 * h, 2 * h, h, 0.0]
+    np.testing.assert_allclose(np.array(_derivative_weights(nodes)) * h,
+                               [11 / 6, -3, 1.5, -1 / 3], rtol=1e-12)
+    np.testing.assert_allclose(np.array(_derivative_weights(nodes[:3])) * h, [1.5, -2, 0.5],
+                               rtol=1e-12)
+    np.testing.assert_allclose(_extrapolation_weights(nodes[1:], 3 * h), [3, -3, 1], rtol=1e-12)
+
+
+@pytest.mark.parametrize("order", [1, 2, 3])
+def test_every_bdf_order_reaches_the_same_steady_state(order):
+    sc = scene(30, order=order)
+    result = Integrator(sc).run()
+    exact, _ = exact_steady(sc)
+    assert result.steady
+    assert final_bulk(result)["v_avg"] == pytest.approx(exact.v_avg, rel=1e-3)
