@@ -8,6 +8,7 @@ from functools import partial
 
 import numpy as np
 import pytest
+from paper_tables import JFP05, MK01, MK05, N1_01, N1_05
 
 from continuum.inertial import inertial_number, pressure
 from continuum.rheology import (
@@ -22,12 +23,6 @@ from continuum.wellposedness import (
     dtau_dgdot,
     ill_posed_region,
 )
-
-JFP05 = dict(mu_s=0.23, mu_m=0.69, I0=0.20)
-MK05 = dict(mu_s=0.24, c1=0.68, c2=0.22, I0=0.39)
-MK01 = dict(mu_s=0.26, c1=0.92, c2=0.36, I0=0.69)
-N1_05 = dict(A=0.10, B=0.43, C=-0.1, K=-0.06)
-N1_01 = dict(A=0.16, B=0.39, C=-0.1, K=-0.06)
 
 CASES = {
     "jfp05": (mu_jfp, dmu_jfp_dI, JFP05, None),
