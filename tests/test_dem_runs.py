@@ -78,7 +78,7 @@ def test_tilted_bed_flows_and_writes_documented_outputs(bed, flow28):
     assert series["ke"].iloc[0] < 1e-6  # tilted from rest
     late = series[series["time"] >= 10]
     assert late["vcom_x"].min() > 0.2 and late["ke"].min() > 1e-2  # it flows down +x
-    np.testing.assert_allclose(series["ke"] >= series["ke_rot"], True)
+    assert (series["ke"] >= series["ke_rot"]).all()
 
     bed_dump = _bed_dump(bed)
     base = bed_dump.column("type")[0] == 2
