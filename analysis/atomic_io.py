@@ -32,11 +32,15 @@ def _check_finite(frame: pd.DataFrame, path: Path) -> None:
         )
 
 
-def _umask_mode() -> int:
-    """The mode a plain ``open(path, "w")`` would give (mkstemp alone gives 0600)."""
+def _umask_mask() -> int:
     mask = os.umask(0)
     os.umask(mask)
-    return 0o666 & ~mask
+    return mask
+
+
+def _umask_mode() -> int:
+    """The mode a plain ``open(path, "w")`` would give (mkstemp alone gives 0600)."""
+    return 0o666 & ~_umask_mask()
 
 
 def write_text_atomic(path: str | os.PathLike, text: str) -> Path:
@@ -76,6 +80,7 @@ def atomic_directory(path: str | os.PathLike) -> Iterator[Path]:
     path = Path(path)
     path.parent.mkdir(parents=True, exist_ok=True)
     tmp = Path(tempfile.mkdtemp(prefix=f".{path.name}.", suffix=".partial", dir=path.parent))
+    tmp.chmod(0o777 & ~_umask_mask())  # as mkdir would make it (mkdtemp alone gives 0700)
     try:
         yield tmp
     except BaseException:

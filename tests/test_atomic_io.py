@@ -30,3 +30,11 @@ def test_written_files_are_readable_like_plain_writes(tmp_path):
     plain = tmp_path / "plain.txt"
     plain.write_text("x")
     assert path.stat().st_mode & 0o777 == plain.stat().st_mode & 0o777
+
+
+def test_directories_are_readable_like_plain_mkdir(tmp_path):
+    with atomic_directory(tmp_path / "case") as tmp:
+        (tmp / "x.txt").write_text("x")
+    plain = tmp_path / "plain"
+    plain.mkdir()
+    assert (tmp_path / "case").stat().st_mode & 0o777 == plain.stat().st_mode & 0o777
