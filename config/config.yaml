@@ -6,22 +6,22 @@
 dem:
   size: small                  # lammps_inputs bed: tiny | small (L = 20 d, 500 disks) | paper
   seed: 1
-  t_final: 100                 # sqrt(d/g)
-  report_times: [50, 100]      # each ends a 60-snapshot dump window (6 time units)
+  t_final: 300                 # sqrt(d/g); about 0.25 s of one core per time unit per case
+  report_times: [100, 200, 300]  # each ends a 60-snapshot dump window (6 time units)
   stress: true                 # dump the per-atom contact stress (needed for mu, P, N1 fits)
   chunks: false                # LAMMPS's own bin/1d profiles (a cross-check; off by default)
   cases:
-    - {e_n: 0.5, angles: [20, 24, 28, 32, 36]}
-    - {e_n: 0.1, angles: [24, 32, 40]}
+    - {e_n: 0.5, angles: [20, 24, 28, 32, 36]}   # five angles: enough to fit every mu(I) law
+    - {e_n: 0.1, angles: [20, 26, 32, 38, 42]}
 
-# Continuum predictions (issue 2). Each run names a scene template in config/scenes/,
-# the restitution coefficient whose parameter table it takes, and the angles in degrees.
 # DEM against continuum: the scene below runs once per DEM case with the DEM's angle,
 # e_n, mass (h_min) and fitted base slip.
 compare:
   scene: mk_n1
   parameters: paper            # paper | dem (this workflow's own fits; noisy on short laptop runs)
 
+# Continuum predictions (issue 2). Each run names a scene template in config/scenes/,
+# the restitution coefficient whose parameter table it takes, and the angles in degrees.
 continuum:
   parameters: paper            # 'paper' = continuum/data/paper_values.yaml
   runs:
