@@ -5,7 +5,8 @@ h_min = 25, started from rest and run to its steady state (t ~ 8000). Error: the
 relative deviation of v_avg(t) over the report times from a fine reference (800 elements,
 rtol 1e-8). Methods on the same grid:
 
-* ``bdf``: this package (variable-step BDF order <= 3, exact bordered Jacobian, error control),
+* ``bdf3``: this package as configured by default (variable-step BDF of order <= 3, exact
+  bordered Jacobian, error control); ``bdf5``: the same with ``numerics.order: 5``,
 * ``ivp``: scipy ``solve_ivp`` BDF method of lines (the MATLAB pdepe analogue) on the same P1
   discretisation with the mass lumped (so that it is an ODE), q = phi_avg projected onto the
   mass constraint inside the right-hand side, and the analytic tridiagonal Jacobian as ``jac``
@@ -39,14 +40,15 @@ REPORT_TIMES = [1, 2, 5, 10, 20, 50, 100, 200, 500, 1000, 2000, 5000, 10000]
 T_FINAL = 10000.0
 
 
-def make_scene(elements=50, rtol=1e-4, atol=1e-6, stop=True, **effects):
+def make_scene(elements=50, rtol=1e-4, atol=1e-6, stop=True, angle=36, order=3, **effects):
     eff = {"rheology": "mk", "n1": True, "dilatancy": True, "dilation": True,
            "slip": {"exponential": {"v_ss": 10.0, "t_s": 50.0}}}
     eff.update(effects)
     return load_scene({
-        "name": "bench36", "angle": 36, "e_n": 0.5, "bed": {"h_min": 25}, "effects": eff,
+        "name": f"bench{angle}", "angle": angle, "e_n": 0.5, "bed": {"h_min": 25},
+        "effects": eff,
         "numerics": {"elements": elements, "rtol": rtol, "atol": atol, "t_final": T_FINAL,
-                     "report_times": REPORT_TIMES, "stop_at_steady": stop},
+                     "report_times": REPORT_TIMES, "stop_at_steady": stop, "order": order},
         "outputs": {"progress": False},
     })
 
@@ -181,9 +183,11 @@ def main() -> None:
     print("-" * len(header))
     for n in grids:
         for tol in tols:
-            for name, fn in (("bdf", run_bdf), ("ivp", run_ivp)):
-                repeats = 2 if name == "bdf" else 1
-                curve, wall, info = best_time(fn, make_scene(n, tol, tol * 1e-2), repeats)
+            for name, fn, order in (("bdf3", run_bdf, 3), ("bdf5", run_bdf, 5),
+                                    ("ivp", run_ivp, 3)):
+                repeats = 1 if name == "ivp" else 2
+                scene = make_scene(n, tol, tol * 1e-2, order=order)
+                curve, wall, info = best_time(fn, scene, repeats)
                 err = error(curve, ref) if curve is not None else math.nan
                 rows.append((name, n, tol, err, wall))
                 print(f"{name:8s} {n:4d} {tol:7.0e} {err:9.2e} {wall:8.3f}  {info}", flush=True)
@@ -195,19 +199,24 @@ def main() -> None:
             print(f"{'be0.1':8s} {n:4d} {'dt=0.1':>7s} {err:9.2e} {wall:8.3f}  {info}",
                   flush=True)
 
-    print("\nspeed-up at equal or better error (same grid): cheapest bdf run with error <= the")
-    print("ivp run's error, against that ivp run")
-    for name, n, tol, err, wall in rows:
-        if name != "ivp" or not math.isfinite(err):
-            continue
-        mine = [r for r in rows if r[0] == "bdf" and r[1] == n and r[3] <= err * 1.0001]
-        if mine:
-            best = min(mine, key=lambda r: r[4])
-            print(f"  N = {n:4d}, ivp rtol {tol:.0e} (error {err:.2e}, {wall:.3f} s) vs bdf "
-                  f"rtol {best[2]:.0e} (error {best[3]:.2e}, {best[4]:.3f} s): "
-                  f"{wall / best[4]:.1f}x")
+    for method in ("bdf3", "bdf5"):
+        print(f"\nspeed-up at equal or better error (same grid): cheapest {method} run with "
+              "error <= the ivp run's error, against that ivp run")
+        for name, n, tol, err, wall in rows:
+            if name != "ivp" or not math.isfinite(err):
+                continue
+            mine = [r for r in rows if r[0] == method and r[1] == n and r[3] <= err * 1.0001]
+            if mine:
+                best = min(mine, key=lambda r: r[4])
+                print(f"  N = {n:4d}, ivp rtol {tol:.0e} (error {err:.2e}, {wall:.3f} s) vs "
+                      f"{method} rtol {best[2]:.0e} (error {best[3]:.2e}, {best[4]:.3f} s): "
+                      f"{wall / best[4]:.1f}x")
+            else:
+                print(f"  N = {n:4d}, ivp rtol {tol:.0e} (error {err:.2e}): no {method} run "
+                      "as accurate")
 
-    print("\ncost of the effects (50 elements, rtol 1e-4, run to steady state, best of 3)")
+    print("\ncost of the effects (28 deg, where every variant has a steady state and is "
+          "well-posed;\n50 elements, rtol 1e-4, default order, best of 3)")
     variants = [
         ("full: mk+N1+dilatancy+dilation+slip", {}),
         ("no slip", {"slip": "none"}),
@@ -219,7 +228,7 @@ def main() -> None:
     ]
     print(f"  {'variant':40s} {'wall s':>8s} {'steps':>6s} {'newton':>7s} {'us/newton':>10s}")
     for label, eff in variants:
-        curve, wall, info = best_time(run_bdf, make_scene(50, 1e-4, 1e-6, **eff), 3)
+        curve, wall, info = best_time(run_bdf, make_scene(50, 1e-4, 1e-6, angle=28, **eff), 3)
         assert curve is not None
         print(f"  {label:40s} {wall:8.3f} {info['steps']:6d} {info['newton']:7d} "
               f"{1e6 * wall / info['newton']:10.1f}")
@@ -230,9 +239,9 @@ def main() -> None:
     import matplotlib.pyplot as plt
 
     fig, ax = plt.subplots(figsize=(7, 5))
-    markers = {"bdf": "o-", "ivp": "s--", "be0.1": "k*"}
+    markers = {"bdf3": "o-", "bdf5": "^-", "ivp": "s--", "be0.1": "k*"}
     colours = plt.cm.viridis(np.linspace(0, 0.9, len(grids)))
-    for name in ("bdf", "ivp"):
+    for name in ("bdf3", "bdf5", "ivp"):
         for n, colour in zip(grids, colours, strict=True):
             pts = [(r[4], r[3]) for r in rows if r[0] == name and r[1] == n
                    and math.isfinite(r[3])]

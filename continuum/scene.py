@@ -20,7 +20,8 @@ Schema (defaults in brackets)::
     numerics: {elements: 50, rtol: 1e-4, atol: 1e-6, t_final: 1000, report_times: [...],
                regularisation: 1e-6, dt_initial: 1e-3, steady_tol: 1e-5, stop_at_steady: true,
                max_steps: 20000, newton_tol: 1e-10, max_newton: 15,
-               order: 3}   # BDF order <= 3
+               order: 3}   # largest BDF order 1-5 (4-5: faster on smooth runs, stall on the
+               # literal N1 switch; see benchmarks/continuum_accuracy_cost.py)
     outputs: {profiles: true, progress: true}
 """
 
@@ -273,8 +274,8 @@ def validate_scene(raw: Mapping, name: str = "scene") -> Scene:
         numerics[key] = value
     if numerics["rtol"] >= 1:
         raise SceneError(f"numerics.rtol = {numerics['rtol']:g}: must be in (0, 1)")
-    if numerics["order"] not in (1, 2, 3) or isinstance(numerics["order"], bool):
-        raise SceneError(f"numerics.order = {numerics['order']!r}: allowed 1, 2, 3 (BDF order)")
+    if numerics["order"] not in (1, 2, 3, 4, 5) or isinstance(numerics["order"], bool):
+        raise SceneError(f"numerics.order = {numerics['order']!r}: allowed 1 to 5 (BDF order)")
     for key in ("max_steps", "max_newton"):
         value = numerics[key]
         if isinstance(value, bool) or not isinstance(value, int) or value < 1:

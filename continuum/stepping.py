@@ -307,7 +307,7 @@ class Integrator:
                 record(a_now, reports.pop(0))
             # zero-stability of variable-step BDF: ratios below 1 + sqrt(2) for order 2,
             # kept below 1.5 for order 3
-            growth = 2.0 if k <= 2 else 1.5
+            growth = {1: 2.0, 2: 2.0, 3: 1.5}.get(k, 1.2)
             dt = dt_used * min(growth, max(0.2, 0.9 * max(err, 1e-9) ** (-1.0 / (k + 1))))
         t_end = t
         if steady and num["stop_at_steady"]:
