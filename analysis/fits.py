@@ -16,6 +16,8 @@ import numpy as np
 import pandas as pd
 from scipy.optimize import curve_fit
 
+from continuum.rheology import validate_n1_parameters
+
 from . import laws
 
 LINEAR_MAX_THETA = 28.0  # the paper fits the linear law to theta <= 28 deg only (Fig. 3a)
@@ -90,6 +92,35 @@ def _n1_law(inertial, ratio, s_n1, i_star):
     return {**quad, "K": round(k, 6)}, {**quad_err, "K": round(k_err, 6)}, info
 
 
+def _require(condition: bool, law: str, what: str, value: dict) -> None:
+    if not condition:
+        raise ValueError(f"fitted {law} parameters {value} are outside the law's domain: {what}")
+
+
+def check_admissible(name: str, value: dict, i_star: float = laws.I_STAR) -> None:
+    """Refuse fitted parameters the continuum model cannot use (Eqs. 8-10, 13).
+
+    A least-squares fit over a handful of angles can wander off (mu_s < 0, a friction that
+    falls from I = 0, an N1 law that never reaches 2): such a law is reported, not written.
+    """
+    if name == "linear":
+        _require(value["b"] > 0, "linear", "b > 0", value)
+    elif name == "jfp":
+        _require(0 <= value["mu_s"] < value["mu_m"] and value["I0"] > 0, "JFP",
+                 "0 <= mu_s < mu_m, I0 > 0", value)
+    elif name == "mk":
+        _require(value["mu_s"] >= 0 and value["c1"] > 0 and value["I0"] > 0, "MK",
+                 "mu_s >= 0, c1 > 0, I0 > 0", value)
+    elif name == "dilatancy":
+        _require(0 < value["phi_max"] <= 1 and value["a"] > 0 and value["alpha"] > 0,
+                 "dilatancy", "0 < phi_max <= 1, a > 0, alpha > 0", value)
+    elif name == "normal_stress_difference":
+        try:
+            validate_n1_parameters(value["A"], value["B"], value["C"], value["K"], i_star)
+        except ValueError as exc:
+            raise ValueError(f"fitted N1 law {value} is outside its domain: {exc}") from None
+
+
 def fit_rheology(
     frame: pd.DataFrame, e_n: str, i_star: float = laws.I_STAR, partial: bool = False
 ) -> dict:
@@ -142,6 +173,7 @@ def fit_rheology(
     for name, job in jobs.items():
         try:
             value, error, info[name] = job()
+            check_admissible(name, value, i_star)
         except (ValueError, RuntimeError) as exc:
             if not partial:
                 raise

@@ -152,3 +152,18 @@ def test_too_few_angles_is_a_clear_error_or_a_partial_fit():
     assert "fit needs more than 4" in out["fit_info"]["mk"]["skipped"]
     assert "normal_stress_difference" in out["fit_info"]
     assert "normal_stress_difference" not in out["uncertainty"]
+
+
+def test_a_fit_outside_the_laws_domain_is_reported_not_written():
+    frame = _synthetic_steady("0.5", seed=7)
+    # an N1/P that bends down above I*: the fitted quadratic has A < 0, which never reaches
+    # f = 2 and would make the continuum's I(gdot) unbounded at the free surface
+    high = frame["I_bulk"] > 0.1
+    frame.loc[high, "N1_over_P_bulk"] = 0.4 * frame.loc[high, "I_bulk"] - 0.3 * frame.loc[
+        high, "I_bulk"] ** 2
+    with pytest.raises(ValueError, match="outside its domain"):
+        fit_rheology(frame, "0.5")
+    out = fit_rheology(frame, "0.5", partial=True)
+    assert "normal_stress_difference" not in out["rheology"]
+    assert "A > 0" in out["fit_info"]["normal_stress_difference"]["skipped"]
+    assert {"linear", "jfp", "mk", "dilatancy"} <= set(out["rheology"])
