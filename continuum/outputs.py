@@ -83,6 +83,9 @@ def summary_dict(result: RunResult) -> dict:
         "elements": layer.elements, "rtol": scene.numerics["rtol"],
         "atol": scene.numerics["atol"], "regularisation_delta": result.delta,
         "steady_reached": result.steady, "t_steady": result.t_steady, "t_end": result.t_end,
+        "reports_after_steady": [snap.t for snap in result.snapshots if snap.t > result.t_end],
+        "reports_after_steady_note": "the steady state, reported unchanged (integration stops"
+                                     " at steady state when numerics.stop_at_steady is true)",
         "verdict": ("steady state reached" if result.steady else
                     ("no steady state" if exact is None else "not steady by t_final")),
         "exact_steady_state": steady_dict(exact), "exact_steady_reason": reason,
