@@ -55,6 +55,10 @@ def _fit(
     resid = (y - law(x, *params)) / (sigma if sigma is not None else 1.0)
     dof = max(x.size - len(p0), 1)
     info: dict = {"n_points": int(x.size)}
+    loose = [n for n, v, e in zip(names, params, err, strict=True) if not e < abs(v)]
+    if loose:
+        # 1-sigma at least the value itself: these data do not determine the parameter
+        info["poorly_determined"] = loose
     if sigma is not None:
         info["chi2_per_dof"] = float(np.sum(resid**2) / dof)
     else:

@@ -167,3 +167,15 @@ def test_a_fit_outside_the_laws_domain_is_reported_not_written():
     assert "normal_stress_difference" not in out["rheology"]
     assert "A > 0" in out["fit_info"]["normal_stress_difference"]["skipped"]
     assert {"linear", "jfp", "mk", "dilatancy"} <= set(out["rheology"])
+
+
+def test_parameters_the_data_do_not_determine_are_flagged():
+    good = fit_rheology(_synthetic_steady("0.5", seed=8), "0.5")
+    assert "poorly_determined" not in good["fit_info"]["mk"]
+    # five angles, all at small I: MK's c2 and I0 trade off against each other
+    few = _synthetic_steady("0.5", seed=8).iloc[:5]
+    out = fit_rheology(few, "0.5", partial=True)
+    flagged = out["fit_info"]["mk"].get("poorly_determined", [])
+    assert flagged, out["fit_info"]["mk"]
+    for name in flagged:
+        assert out["uncertainty"]["mk"]["0.5"][name] >= abs(out["rheology"]["mk"]["0.5"][name])
