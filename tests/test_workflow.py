@@ -13,6 +13,8 @@ import pandas as pd
 import pytest
 import yaml
 
+from analysis.fits import check_admissible
+
 REPO = Path(__file__).resolve().parents[1]
 
 TINY = {
@@ -66,8 +68,14 @@ def test_tiny_workflow_end_to_end_then_noop(tmp_path):
             assert frame.select_dtypes("number").notna().all().all(), name
         assert (results / "dem" / "en0.5" / "tiny" / f"theta{theta}" / "series.dat").is_file()
     fit = yaml.safe_load((results / "analysis" / "en0.5" / "tiny" / "fit.yaml").read_text())
-    # Five angles are enough for every mu(I) law (MK has four parameters).
-    assert {"linear", "jfp", "mk"} <= set(fit["rheology"])
+    # Twelve time units on a tiny bed barely start the flow: every law is either fitted
+    # (and admissible for the continuum) or left out with its reason, never written broken.
+    assert fit["rheology"], fit["fit_info"]
+    for law in ("linear", "jfp", "mk", "dilatancy", "normal_stress_difference"):
+        if law in fit["rheology"]:
+            check_admissible(law, fit["rheology"][law]["0.5"])
+        else:
+            assert fit["fit_info"][law]["skipped"]
     for theta in (28, 36):
         summary = json.loads(
             (results / "continuum" / "mk_n1" / "en0.5" / f"theta{theta}" / "summary.json")
