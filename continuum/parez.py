@@ -172,6 +172,17 @@ def _depth(y: ArrayLike, h: float) -> FloatArray:
     return np.clip(h - yy, 0.0, h)
 
 
+def _transient(
+    modes, y: ArrayLike, t: ArrayLike, theta_deg: float, tan_theta_r: float, b: float,
+    phi: float, h: float, n_terms: int,
+) -> tuple[FloatArray, FloatArray]:
+    """Depth z and sum_n a_n modes_n(z) exp(-t / T_n): the decaying part of the series."""
+    z, tt = np.broadcast_arrays(_depth(y, h), _times(t))
+    a = parez_coefficients(h, n_terms).reshape((-1,) + (1,) * z.ndim)
+    T = parez_time_scales(theta_deg, tan_theta_r, b, phi, h, n_terms).reshape(a.shape)
+    return z, np.sum(a * modes(z, h, n_terms) * np.exp(-tt / T), axis=0)
+
+
 def parez_velocity(
     y: ArrayLike,
     t: ArrayLike,
@@ -184,12 +195,7 @@ def parez_velocity(
 ) -> FloatArray:
     """v(y, t) from the n-term series; ``y`` and ``t`` broadcast together (y above the base)."""
     scale = _velocity_scale(theta_deg, tan_theta_r, b, phi, h)
-    z = _depth(y, h)
-    tt = _times(t)
-    z, tt = np.broadcast_arrays(z, tt)
-    a = parez_coefficients(h, n_terms).reshape((-1,) + (1,) * z.ndim)
-    T = parez_time_scales(theta_deg, tan_theta_r, b, phi, h, n_terms).reshape(a.shape)
-    series = np.sum(a * parez_modes(z, h, n_terms) * np.exp(-tt / T), axis=0)
+    z, series = _transient(parez_modes, y, t, theta_deg, tan_theta_r, b, phi, h, n_terms)
     return scale * (h**1.5 - z**1.5 - series)
 
 
@@ -205,12 +211,9 @@ def parez_shear_rate(
 ) -> FloatArray:
     """dv/dy from the n-term series (= -dv/dz)."""
     scale = _velocity_scale(theta_deg, tan_theta_r, b, phi, h)
-    z = _depth(y, h)
-    tt = _times(t)
-    z, tt = np.broadcast_arrays(z, tt)
-    a = parez_coefficients(h, n_terms).reshape((-1,) + (1,) * z.ndim)
-    T = parez_time_scales(theta_deg, tan_theta_r, b, phi, h, n_terms).reshape(a.shape)
-    series = np.sum(a * parez_mode_derivatives(z, h, n_terms) * np.exp(-tt / T), axis=0)
+    z, series = _transient(
+        parez_mode_derivatives, y, t, theta_deg, tan_theta_r, b, phi, h, n_terms
+    )
     return scale * (1.5 * np.sqrt(z) + series)
 
 
