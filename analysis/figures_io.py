@@ -55,7 +55,9 @@ def read_paper() -> dict:
 
 
 @dataclass
-class CaseTables:
+class CaseCsvs:
+    """One analysed case read back from its CSVs (steady.csv as its single row)."""
+
     profiles: pd.DataFrame
     layer: pd.DataFrame
     timeseries: pd.DataFrame
@@ -63,7 +65,7 @@ class CaseTables:
     steady: pd.Series
 
 
-def read_case_tables(analysis_dir: str | Path) -> CaseTables:
+def read_case_tables(analysis_dir: str | Path) -> CaseCsvs:
     """The five CSVs of one analysed case (``python -m analysis case`` output)."""
     folder = folder_of(analysis_dir)
     if not folder.is_dir():
@@ -71,7 +73,7 @@ def read_case_tables(analysis_dir: str | Path) -> CaseTables:
     steady = read_csv_checked(folder / "steady.csv", figures_case.STEADY_COLUMNS)
     if len(steady) != 1:
         raise ValueError(f"{folder / 'steady.csv'}: expected one row, got {len(steady)}")
-    return CaseTables(
+    return CaseCsvs(
         profiles=read_csv_checked(folder / "profiles.csv", figures_case.PROFILE_COLUMNS),
         layer=read_csv_checked(folder / "layer.csv", figures_case.LAYER_COLUMNS),
         timeseries=read_csv_checked(folder / "timeseries.csv", figures_case.SERIES_COLUMNS),
