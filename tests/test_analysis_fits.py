@@ -154,6 +154,7 @@ def test_too_few_angles_is_a_clear_error_or_a_partial_fit():
     assert "normal_stress_difference" not in out["uncertainty"]
 
 
+@pytest.mark.filterwarnings("ignore::scipy.optimize.OptimizeWarning")  # the bent N1 data
 def test_a_fit_outside_the_laws_domain_is_reported_not_written():
     frame = _synthetic_steady("0.5", seed=7)
     # an N1/P that bends down above I*: the fitted quadratic has A < 0, which never reaches
