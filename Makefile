@@ -19,7 +19,7 @@ venv: $(STAMP)
 export PATH := $(abspath $(BIN)):$(PATH)
 
 results: $(STAMP)
-	snakemake --cores $(CORES)
+	snakemake --cores $(CORES) --workflow-profile workflow/profiles/default
 
 test: $(STAMP)
 	ruff check .
