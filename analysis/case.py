@@ -19,7 +19,7 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 
-from . import chunks, layer, series
+from . import bulk_series, chunks, layer, series
 from .atomic_io import write_csv_atomic
 from .dumps import REQUIRED_COLUMNS, STRESS_COLUMNS, DumpError, read_dump
 from .profiles import n_strips_for, strip_profile
@@ -175,6 +175,7 @@ def window_profile(
         "n_bulk_strips": int(ok.sum()),
         "has_contact_stress": int(stress is not None),
     }
+    measures["area_per_length"] = total_area / box_length  # popped: for h_bulk(t), not a column
     centre = None
     if with_centre:
         centre = chunks.centre_binned_number_profile(
@@ -184,15 +185,20 @@ def window_profile(
     return prof, measures, centre
 
 
-def _dense_series(case_dir: Path) -> pd.DataFrame:
+def _dense_series(case_dir: Path, area_per_length: float,
+                  bulk: tuple[float, float] = layer.BULK_RANGE) -> pd.DataFrame:
+    """series.dat with h_bulk(t): from density_series.dat when the case has it, else 2 com_y."""
     frame = series.read_series(case_dir / "series.dat", ("time", "ke", "com_y", "h_max"))
     out = pd.DataFrame({"t": frame["time"], "ke": frame["ke"], "com_y": frame["com_y"],
                         "h_max": frame["h_max"]})
-    if "h_bulk" in frame.columns:
-        out["h_bulk"] = frame["h_bulk"]
-        source = "series.dat"
-    else:
-        out["h_bulk"] = 2.0 * frame["com_y"]  # uniform-layer equivalent height, see OUTPUTS.md
+    two_com_y = 2.0 * frame["com_y"].to_numpy()  # uniform-layer equivalent height
+    dense = bulk_series.h_bulk_series(case_dir, area_per_length, two_com_y, len(frame), bulk)
+    if dense is not None:
+        out["h_bulk"] = dense.h_bulk
+        out["phi_bulk"] = dense.phi_bulk
+        source = bulk_series.DENSITY_FILE
+    else:  # old case folders: no dense profile, the proxy (com/h_bulk ratio 1/2 by design)
+        out["h_bulk"] = two_com_y
         source = "2*com_y"
     for extra in ("vcom_x", "n_flow"):
         if extra in frame.columns:
@@ -240,8 +246,12 @@ def analyse_case(
             checks.append(check)
         say(f"[analysis] window {k}/{len(windows)} t={report_time:g}: "
             f"I_bulk={meas['I_bulk']:.3g} phi_bulk={meas['phi_bulk']:.3g}")
+    area_per_length = measures[0]["area_per_length"]
+    for meas in measures:
+        meas.pop("area_per_length")
     layer_table = pd.DataFrame(measures)
-    dense = _dense_series(case_dir)
+    dense = _dense_series(case_dir, area_per_length, s.bulk)
+    say(f"[analysis] h_bulk(t) from {dense.attrs['h_bulk_source']}")
     t = dense["t"].to_numpy()
     dt_series = float(np.median(np.diff(t)))
     steady = series.detect_steady(t, dense["ke"].to_numpy(), s.steady_block, s.steady_tol)

@@ -38,6 +38,8 @@ from .params import (
 )
 
 RUN_INFO = "run.json"
+#: Solids-fraction profile every series_dt (density_series.in), written with series.dat.
+DENSITY_SERIES = "density_series.dat"
 #: Profiles start at y = 0, the top of the base, in the dumps' own coordinates.
 Y_ORIGIN = 0.0
 Y_ORIGIN_DEFINITION = "top of the base: base disk centres on y = -d_base/2, radius d_base/2"
@@ -194,14 +196,31 @@ def _check_series(path: Path, t_final: float, series_dt: float, n_flow: int) -> 
         raise LammpsRunError(f"{path.name}: " + "; ".join(problems))
 
 
+def _check_density_series(path: Path, t_final: float, series_dt: float, n_flow: int) -> None:
+    """One ave/chunk block per series row, each counting every flowing disk."""
+    heads = [line.split() for line in path.read_text().splitlines()
+             if line and not line.startswith(("#", " "))]
+    n_expected = int(round(t_final / series_dt)) + 1
+    problems = []
+    if len(heads) != n_expected:
+        problems.append(f"{len(heads)} profiles instead of {n_expected}")
+    lost = [h[0] for h in heads if len(h) != 3 or float(h[2]) != n_flow]
+    if lost:
+        problems.append(f"{len(lost)} profiles (first at step {lost[0]}) do not count all "
+                        f"{n_flow} flowing disks: raise density_ymax")
+    if problems:
+        raise LammpsRunError(f"{path.name}: " + "; ".join(problems))
+
+
 def chute(out: str | Path, bed: str | Path, theta: float, t_final: float,
           report_times: Iterable[float], *, stress: bool = False, chunks: bool = False,
           ranks: int = 1, overrides: Mapping[str, object] | None = None,
           progress: bool = True) -> dict:
     """Tilt the settled ``bed`` (a settle output folder) to ``theta`` and run to ``t_final``.
 
-    Writes ``out/`` = series.dat, dumps/window_t<T>.lammpstrj per report time, chunks.dat (if
-    ``chunks``), log.lammps, run.json.  ``stress`` adds the contact stress to the dumps.
+    Writes ``out/`` = series.dat, density_series.dat, dumps/window_t<T>.lammpstrj per report
+    time, chunks.dat (if ``chunks``), log.lammps, run.json.  ``stress`` adds the contact
+    stress to the dumps.
     """
     out = check_path(Path(out), "out")
     ranks = _check_ranks(ranks)
@@ -248,12 +267,13 @@ def chute(out: str | Path, bed: str | Path, theta: float, t_final: float,
         stats: RunStats
         stats, _ = run_lammps(DECK_DIR / "chute.in", variables, tmp, ranks=ranks,
                               label=f"chute {out.name}", t_end=t_final, progress=progress)
-        expected = [tmp / "series.dat", *(tmp / p for p in dumps.values())]
+        expected = [tmp / "series.dat", tmp / DENSITY_SERIES, *(tmp / p for p in dumps.values())]
         if chunks:
             expected.append(tmp / "chunks.dat")
         if with_outputs:  # outputs = 0 is the bare baseline of benchmarks/dem_cost.py
             require_outputs(expected, "chute", tmp / "log.lammps")
             _check_series(tmp / "series.dat", t_final, series_dt, n_flow)
+            _check_density_series(tmp / DENSITY_SERIES, t_final, series_dt, n_flow)
         for name, rel in dumps.items():
             found = _count_snapshots(tmp / rel)
             if found != n_snap:
@@ -268,6 +288,7 @@ def chute(out: str | Path, bed: str | Path, theta: float, t_final: float,
             "t_final": t_final,
             "report_times": times,
             "dumps": dumps,
+            "density_series": DENSITY_SERIES if with_outputs else None,
             "n_snap": n_snap,
             "snap_dt": snap_dt,
             "series_dt": series_dt,

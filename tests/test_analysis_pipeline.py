@@ -17,7 +17,15 @@ import numpy as np
 import pandas as pd
 import pytest
 
+from analysis.bulk_series import bulk_height_series, read_density_series
+
 THETA = 28.0
+# dense h_bulk vs layer.csv on this tiny bed (h ~ 10 d, 6 bins in the bulk), measured 0.9 %
+# and 1.3 % with the same band (centre-binned vs partial-area phi), 0.8 % and 3.1 % with
+# the band from h_bulk instead of h_max (one dilute top bin in or out of 6 moves phi_bulk
+# by up to ~5 %); the tolerances leave room for other seeds / LAMMPS builds
+TOL_WEIGHTING = 0.02
+TOL_BAND = 0.05
 
 
 def _run(args, timeout):
@@ -38,12 +46,12 @@ def analysed(tmp_path_factory):
           "--out", str(case), "--quiet"], timeout=180)
     proc = _run(["-m", "analysis", "case", str(case), "--out", str(out),
                  "--steady-block", "2"], timeout=120)
-    return out, proc.stderr
+    return out, proc.stderr, case
 
 
 @pytest.mark.timeout(400)
 def test_real_dem_case_produces_every_table(analysed):
-    out, log = analysed
+    out, log, _ = analysed
     for name in ("profiles", "layer", "timeseries", "spectrum", "steady", "chunk_check"):
         frame = pd.read_csv(out / f"{name}.csv")
         assert len(frame) > 0, name
@@ -57,7 +65,7 @@ def test_real_dem_case_produces_every_table(analysed):
 
 @pytest.mark.timeout(400)
 def test_lammps_chunks_equal_our_centre_binning_partial_areas_differ(analysed):
-    out, _ = analysed
+    out, _, _ = analysed
     check = pd.read_csv(out / "chunk_check.csv")
     occupied = check["n_disks_lammps"] > 0
     # chunks.dat prints 6 significant digits
@@ -75,7 +83,7 @@ def test_lammps_chunks_equal_our_centre_binning_partial_areas_differ(analysed):
 
 @pytest.mark.timeout(400)
 def test_contact_stress_obeys_the_y_momentum_balance(analysed):
-    out, _ = analysed
+    out, _, _ = analysed
     prof = pd.read_csv(out / "profiles.csv")
     ratios = []
     for _, q in prof.groupby("t"):
@@ -88,3 +96,33 @@ def test_contact_stress_obeys_the_y_momentum_balance(analysed):
     # a sign error, a missing 1/area or a factor 2 in the virial would miss this by >= 2x;
     # a tiny bed over 6-time-unit windows oscillates vertically by ~10-20 %
     assert 0.7 < ratio < 1.3
+
+
+@pytest.mark.timeout(400)
+def test_dense_h_bulk_agrees_with_the_window_averages_of_layer_csv(analysed):
+    out, _, case = analysed
+    steady = pd.read_csv(out / "steady.csv").iloc[0]
+    assert steady["h_bulk_series_source"] == "density_series.dat"
+    layer = pd.read_csv(out / "layer.csv")
+    series = pd.read_csv(out / "timeseries.csv")
+    check = pd.read_csv(out / "chunk_check.csv")
+    dens = read_density_series(case / "density_series.dat")
+    area_per_length = float(dens.phi[0].sum())  # all disks binned (the DEM test checks it)
+    for _, row in layer.iterrows():
+        in_window = (series["t"] > row["t"] - 5.95).to_numpy() & (series["t"] <= row["t"] + 1e-9)
+        assert in_window.sum() == 60  # the dump window's own 60 snapshot times
+        # 1. the same 60 profiles as chunks.dat (same bins, same snapshots): window mean equal
+        mean_phi = dens.phi[in_window].mean(axis=0)
+        lammps = check.loc[check["t"] == row["t"], "density_mass_lammps"].to_numpy()
+        n = min(lammps.size, mean_phi.size)
+        np.testing.assert_allclose(mean_phi[:n], lammps[:n], rtol=2e-6, atol=1e-7)
+        # 2. same band as layer.csv (h = h_max): only centre vs partial-area weighting differ
+        same_band = bulk_height_series(mean_phi[None, :], dens.y_mid, area_per_length,
+                                       np.array([row["h_max"]]),
+                                       band_height=np.array([row["h_max"]])).h_bulk[0]
+        # 3. the dense series itself (band from h_bulk, per snapshot), averaged over the window
+        dense = float(series.loc[in_window, "h_bulk"].mean())
+        print(f"\nt = {row['t']:g}: layer.csv h_bulk {row['h_bulk']:.4f}, dense profile with "
+              f"h_max band {same_band:.4f}, dense series mean {dense:.4f}")
+        assert same_band == pytest.approx(row["h_bulk"], rel=TOL_WEIGHTING)
+        assert dense == pytest.approx(row["h_bulk"], rel=TOL_BAND)

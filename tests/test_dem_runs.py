@@ -7,6 +7,7 @@ import re
 import numpy as np
 import pytest
 
+from analysis.bulk_series import read_density_series
 from analysis.dumps import read_dump
 from analysis.series import read_series
 from lammps_inputs.runner import chute, settle
@@ -27,6 +28,14 @@ def bed(tmp_path_factory):
 def flow28(bed):
     out = bed.parent / "theta28"
     chute(out, bed, theta=28, t_final=12, report_times=[6, 12], stress=True, chunks=True,
+          progress=False)
+    return out
+
+
+@pytest.fixture(scope="module")
+def flow28_no_outputs(bed):
+    out = bed.parent / "theta28_no_outputs"
+    chute(out, bed, theta=28, t_final=6, report_times=[6], overrides={"outputs": 0},
           progress=False)
     return out
 
@@ -103,6 +112,20 @@ def test_tilted_bed_flows_and_writes_documented_outputs(bed, flow28):
         syy = dump.column("syy")[:, flow]
         assert np.isfinite(syy).all() and syy.sum(axis=1).max() < 0
 
+    # density_series.dat: solids-fraction profile every 0.1 from t = 0, all disks binned;
+    # density/mass in 2D is mass per bin area L x 1 and a disk's mass is pi r^2, so the bins
+    # add up to the flowing area per length (to the printed 8 digits) at every time
+    assert info["density_series"] == "density_series.dat"
+    dens = read_density_series(flow28 / "density_series.dat")
+    np.testing.assert_array_equal(dens.steps, np.arange(121) * 1000)
+    assert (dens.count == 100).all()
+    flow_radius = bed_dump.column("radius")[0][~base]
+    area_per_length = np.pi * np.sum(flow_radius**2) / 10.0
+    np.testing.assert_allclose(dens.phi.sum(axis=1), area_per_length, rtol=1e-7)
+    # the settled bed at t = 0 (random close packing of disks): phi ~ 0.8 in its bulk
+    settled = dens.phi[0, 2:8]
+    assert 0.75 < settled.mean() < 0.87 and settled.max() < 0.907  # < hexagonal packing
+
     # chunks.dat: LAMMPS's own bins, one block per window, all 100 disks counted
     text = (flow28 / "chunks.dat").read_text()
     blocks = re.findall(r"^(\d+) (\d+) ([0-9.e+-]+)$", text, flags=re.M)
@@ -119,8 +142,12 @@ def test_stress_off_means_no_stress_anywhere(flow28_bare):
     dump = read_dump(flow28_bare / "dumps/window_t12.lammpstrj", expected_snapshots=60)
     assert list(dump.columns) == DUMP_COLUMNS
     log = (flow28_bare / "log.lammps").read_text()
-    for command in ("stress/atom", "chunk/atom", "ave/chunk"):
-        assert command not in log
+    assert "stress/atom" not in log
+    # only the density series' own bins: not those of chunks.dat
+    chunk_commands = [line.split()[:2] for line in log.splitlines()
+                      if "chunk/atom" in line or "ave/chunk" in line]
+    assert chunk_commands and all(c in (["compute", "density_bins"], ["fix", "density_series"])
+                                  for c in chunk_commands)
     assert not (flow28_bare / "chunks.dat").exists()
     info = json.loads((flow28_bare / "run.json").read_text())
     assert info["stress"] is False and info["chunks"] is False
@@ -136,3 +163,15 @@ def test_below_angle_of_repose_bed_stays_at_rest(bed):
     assert late["vcom_x"].abs().max() < 1e-3
     assert np.ptp(late["com_x"]) < 1e-3  # no creep downhill
     assert series["com_x"].iloc[-1] - series["com_x"].iloc[0] < 0.5  # only a small slump
+
+
+@pytest.mark.timeout(120)
+def test_series_off_means_no_density_series(flow28_no_outputs):
+    assert not (flow28_no_outputs / "density_series.dat").exists()
+    assert not (flow28_no_outputs / "series.dat").exists()
+    log = (flow28_no_outputs / "log.lammps").read_text().splitlines()
+    commands = "\n".join(line for line in log if not line.lstrip().startswith("#"))
+    for command in ("chunk/atom", "ave/chunk", "ave/time"):
+        assert command not in commands
+    info = json.loads((flow28_no_outputs / "run.json").read_text())
+    assert info["outputs"] is False and info["density_series"] is None
