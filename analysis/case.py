@@ -1,6 +1,7 @@
 """Analysis of one DEM case folder (one bed, one angle): the I/O glue between the modules.
 
-Reads ``dumps/window_t<T>.lammpstrj[.gz]``, ``series.dat`` and ``run.json`` (data contract in
+Reads ``dumps/window_t<T>.lammpstrj[.gz]``, ``series.dat``, ``density_series.dat`` (if there:
+the dense h_bulk(t), see bulk_series.py) and ``run.json`` (data contract in
 lammps_inputs/OUTPUTS.md) and builds five tables: profiles, layer, timeseries, spectrum,
 steady (columns documented in analysis/OUTPUTS.md). Nothing is written until every table is
 computed, and every file goes through ``write_csv_atomic``.

@@ -1,7 +1,8 @@
 """DEM accuracy against cost (issue 3): prints three tables, measured side by side in one run.
 
 1. Output overhead: atom-steps/s of a bare chute run (no series, dumps or chunks) against the
-   same run with the default outputs and with every output on (stress + chunks).  The run is
+   same run with the default outputs, without the dense density profile (density_series.dat,
+   for h_bulk(t)) and with every output on (stress + chunks).  The run is
    12 time units with windows ending at 6 and 12, so every step is inside a dump window: the
    worst case (a real case dumps only 6 of every report interval).
 2. Concurrency on two cores: one case alone, two cases side by side, one case on mpirun -np 2.
@@ -44,7 +45,8 @@ def _chute(out: Path, bed: Path, **kwargs) -> dict:
 def overhead(work: Path, bed: Path, repeats: int) -> None:
     modes = {
         "bare (outputs=0)": {"overrides": {"outputs": 0}},
-        "default outputs (series + dumps)": {},
+        "series + dumps, no density_series": {"overrides": {"density_series": 0}},
+        "default outputs (series + density_series + dumps)": {},
         "all outputs (+ stress, chunks)": {"stress": True, "chunks": True},
     }
     rates: dict[str, list[float]] = {name: [] for name in modes}
@@ -57,11 +59,17 @@ def overhead(work: Path, bed: Path, repeats: int) -> None:
     base_wall = statistics.median(r[0] for r in rates["bare (outputs=0)"])
     base_cpu = statistics.median(r[1] for r in rates["bare (outputs=0)"])
     rows = []
+    no_density = rates["series + dumps, no density_series"]
     for name, values in rates.items():
         wall = statistics.median(r[0] for r in values)
         cpu = statistics.median(r[1] for r in values)
         rows.append([name, wall / 1e6, f"{100 * (base_wall / wall - 1):+.1f} %", cpu / 1e6,
                      f"{100 * (base_cpu / cpu - 1):+.1f} %"])
+    # the density profile alone: paired ratio, run k with and without it back to back
+    default = rates["default outputs (series + density_series + dumps)"]
+    paired = [a[1] / b[1] - 1 for a, b in zip(no_density, default, strict=True)]
+    rows.append(["density_series alone (CPU, paired median)", "", "", "",
+                 f"{100 * statistics.median(paired):+.1f} %"])
     _table("1. Output overhead (small bed, 28 deg, 12 time units, all inside dump windows, "
            f"median of {repeats}; per CPU second is robust to a shared machine)",
            ["run", "M atom-steps/s (wall)", "cost (wall)", "M atom-steps per CPU s",

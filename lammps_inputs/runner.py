@@ -260,6 +260,7 @@ def chute(out: str | Path, bed: str | Path, theta: float, t_final: float,
     })
     n_flow = int(bed_info["n_flow"])
     with_outputs = int(_knob(variables, defaults, "outputs")) != 0
+    with_density = with_outputs and int(_knob(variables, defaults, "density_series")) != 0
     dumps = {name: f"dumps/window_t{name}.lammpstrj" for name in names} if with_outputs else {}
 
     def run(tmp: Path) -> dict:
@@ -267,13 +268,16 @@ def chute(out: str | Path, bed: str | Path, theta: float, t_final: float,
         stats: RunStats
         stats, _ = run_lammps(DECK_DIR / "chute.in", variables, tmp, ranks=ranks,
                               label=f"chute {out.name}", t_end=t_final, progress=progress)
-        expected = [tmp / "series.dat", tmp / DENSITY_SERIES, *(tmp / p for p in dumps.values())]
+        expected = [tmp / "series.dat", *(tmp / p for p in dumps.values())]
+        if with_density:
+            expected.append(tmp / DENSITY_SERIES)
         if chunks:
             expected.append(tmp / "chunks.dat")
         if with_outputs:  # outputs = 0 is the bare baseline of benchmarks/dem_cost.py
             require_outputs(expected, "chute", tmp / "log.lammps")
             _check_series(tmp / "series.dat", t_final, series_dt, n_flow)
-            _check_density_series(tmp / DENSITY_SERIES, t_final, series_dt, n_flow)
+            if with_density:
+                _check_density_series(tmp / DENSITY_SERIES, t_final, series_dt, n_flow)
         for name, rel in dumps.items():
             found = _count_snapshots(tmp / rel)
             if found != n_snap:
@@ -288,7 +292,7 @@ def chute(out: str | Path, bed: str | Path, theta: float, t_final: float,
             "t_final": t_final,
             "report_times": times,
             "dumps": dumps,
-            "density_series": DENSITY_SERIES if with_outputs else None,
+            "density_series": DENSITY_SERIES if with_density else None,
             "n_snap": n_snap,
             "snap_dt": snap_dt,
             "series_dt": series_dt,
