@@ -132,3 +132,12 @@ def test_case_uses_density_series_and_old_folders_fall_back_to_2_com_y(tmp_path)
     write_density_file(short, [0, 1000], uniform_layer(a, phi_b[:2], 30))
     with pytest.raises(ValueError, match="2 profiles but series.dat has"):
         analyse_case(case, CaseSettings(), **quiet)
+
+
+def test_a_band_flipping_between_two_bin_sets_gives_the_mean_of_the_two_heights():
+    # a dilute bin at y = 1.5 next to the base: h = 7 takes it in (phi_bulk 0.7, h -> 8),
+    # h = 8 leaves it out (phi_bulk 0.8, h -> 7); no h is a fixed point between them
+    phi = np.array([[0.8, 0.3, 0.8, 0.8, 0.8, 0.8, 0.8, 0.8, 0.8, 0.1]] * 2)
+    got = bulk_height_series(phi, np.arange(10) + 0.5, 5.6, np.array([7.0, 12.0]))
+    assert got.n_two_cycles == 2
+    np.testing.assert_allclose(got.h_bulk, 7.5, rtol=1e-14)

@@ -175,3 +175,12 @@ def test_series_off_means_no_density_series(flow28_no_outputs):
         assert command not in commands
     info = json.loads((flow28_no_outputs / "run.json").read_text())
     assert info["outputs"] is False and info["density_series"] is None
+
+
+@pytest.mark.timeout(120)
+def test_density_series_can_be_left_out_alone(bed):
+    out = bed.parent / "theta28_no_density"
+    chute(out, bed, theta=28, t_final=6, report_times=[6], overrides={"density_series": 0},
+          progress=False)
+    assert (out / "series.dat").is_file() and not (out / "density_series.dat").exists()
+    assert json.loads((out / "run.json").read_text())["density_series"] is None
