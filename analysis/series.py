@@ -4,7 +4,8 @@
   block from which every later block mean stays within ``tol`` (relative) of the mean of the
   last quarter of the series. If the last half still drifts (linear trend over it larger
   than ``tol`` of the mean) the series is declared not steady.
-* Amplitude spectrum: single-sided ``A(f) = 2 |FFT(x - mean)| / n`` (a sinusoid of
+* Amplitude spectrum: single-sided ``A(f) = 2 |FFT(x - trend)| / n``, the least-squares
+  straight line removed (a sinusoid of
   amplitude a at a bin frequency shows A = a).
 * Dominant peak: the largest non-zero-frequency bin, refined by a least-squares sinusoid fit
   within one bin; it is *dominant* only if its power exceeds the white-noise false-alarm
@@ -95,14 +96,27 @@ def detect_steady(
     return Steady(True, t_start, float(np.mean(ke[t >= t_start])), "KE block means within tol")
 
 
+def detrended(x: np.ndarray) -> np.ndarray:
+    """``x`` less its least-squares straight line in the sample index.
+
+    A series that still drifts (a window that is not quite steady) would otherwise put its
+    trend into the lowest bins as a spurious 'dominant peak'; a steady oscillation keeps
+    its frequency and amplitude (its own best-fit line is nearly flat).
+    """
+    x = np.asarray(x, dtype=float)
+    n = np.arange(x.size, dtype=float)
+    slope, intercept = np.polyfit(n, x, 1)
+    return x - (slope * n + intercept)
+
+
 def amplitude_spectrum(x: np.ndarray, dt: float) -> tuple[np.ndarray, np.ndarray]:
-    """Single-sided amplitude spectrum of ``x`` sampled every ``dt`` (mean removed)."""
+    """Single-sided amplitude spectrum of ``x`` sampled every ``dt`` (linear trend removed)."""
     x = np.asarray(x, dtype=float)
     if x.size < 4:
         raise ValueError(f"spectrum needs at least 4 samples, got {x.size}")
     if not dt > 0:
         raise ValueError(f"sampling interval must be > 0, got {dt}")
-    amp = 2.0 * np.abs(np.fft.rfft(x - x.mean())) / x.size
+    amp = 2.0 * np.abs(np.fft.rfft(detrended(x))) / x.size
     return np.fft.rfftfreq(x.size, dt), amp
 
 
@@ -133,7 +147,7 @@ def dominant_peak(x: np.ndarray, dt: float, p_false: float = 1e-3) -> Peak:
     threshold = noise * math.log(m_bins / p_false)
     ratio = float(power[k] / threshold) if threshold > 0 else math.inf
     t = np.arange(np.asarray(x).size) * dt
-    xc = np.asarray(x, dtype=float) - np.mean(x)
+    xc = detrended(x)
     df = freq[1] - freq[0]
     f0 = float(freq[k + 1])
     best = minimize_scalar(

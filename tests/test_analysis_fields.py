@@ -82,6 +82,22 @@ def test_sinusoid_plus_noise_gives_back_frequency_and_amplitude():
     assert freq[np.argmax(amp)] == pytest.approx(f0, abs=1.0 / (n * dt))
 
 
+@pytest.mark.parametrize("seed", range(5))
+def test_a_drift_is_not_a_peak_and_does_not_hide_one(seed):
+    """A window that still drifts (not quite steady) must not report its trend as a peak."""
+    rng = np.random.default_rng(200 + seed)
+    dt, n = 0.1, 3000
+    t = np.arange(n) * dt
+    ramp = 20.0 * t / t[-1]  # a drift 40x the noise over the window
+    assert series.dominant_peak(ramp + rng.normal(0.0, 0.5, n), dt).verdict == series.NO_PEAK
+    f0, a0 = 0.0613, 0.6
+    peak = series.dominant_peak(ramp + a0 * np.sin(2 * np.pi * f0 * t)
+                                + rng.normal(0.0, 0.5, n), dt)
+    assert peak.verdict == series.PEAK
+    assert peak.frequency == pytest.approx(f0, abs=0.1 / (n * dt))
+    assert peak.amplitude == pytest.approx(a0, abs=0.06)
+
+
 @pytest.mark.parametrize("seed", range(10))
 def test_white_noise_gives_no_dominant_peak(seed):
     x = np.random.default_rng(100 + seed).normal(0.0, 1.0, 3000)
