@@ -8,21 +8,31 @@ def fmt(value):
     return f"{float(value):g}"
 
 
-def check_scene(name):
+def check_scene(name, key):
+    """``name`` if config/scenes/<name>.yaml exists, else an error naming the config ``key``."""
     path = Path("config/scenes") / f"{name}.yaml"
     if not path.is_file():
         known = sorted(p.stem for p in Path("config/scenes").glob("*.yaml"))
         raise ValueError(
-            f"config key continuum.runs[].scene: unknown scene '{name}'; "
-            f"known scenes: {', '.join(known)}"
+            f"config key {key}: unknown scene '{name}'; known scenes: {', '.join(known)}"
         )
     return name
+
+
+def fit_file(e_n, size):
+    """This workflow's own rheology fit of one (e_n, bed size)."""
+    return f"results/analysis/en{e_n}/{size}/fit.yaml"
+
+
+def first_or_paper(files):
+    """The parameter source a run is given: its one input file, or the paper's tables."""
+    return files[0] if files else "paper"
 
 
 def continuum_runs():
     """(scene, e_n, angle) triples of the config, scenes checked before any job starts."""
     for run in config["continuum"]["runs"]:
-        scene = check_scene(run["scene"])
+        scene = check_scene(run["scene"], "continuum.runs[].scene")
         for angle in run["angles"]:
             yield scene, fmt(run["e_n"]), fmt(angle)
 
@@ -37,17 +47,12 @@ def continuum_targets():
 def compare_fit_file(wildcards):
     """The DEM comparison takes this workflow's own fit when compare.parameters is 'dem'."""
     if config["compare"]["parameters"] == "dem":
-        return [f"results/analysis/en{wildcards.en}/{wildcards.size}/fit.yaml"]
+        return [fit_file(wildcards.en, wildcards.size)]
     return []
 
 
 def compare_fit_source(wildcards):
-    files = compare_fit_file(wildcards)
-    return files[0] if files else "paper"
-
-
-def compare_dem_files(wildcards):
-    return dem_steady_files(wildcards)
+    return first_or_paper(compare_fit_file(wildcards))
 
 
 def compare_continuum_files(wildcards):
@@ -61,15 +66,14 @@ def compare_continuum_files(wildcards):
 
 def continuum_parameter_file(wildcards):
     """The fit file a run depends on when the config asks for this workflow's own fits."""
-    if config["continuum"]["parameters"] == "dem":
-        return [f"results/analysis/en{wildcards.en}/{config['dem']['size']}/fit.yaml"]
     source = config["continuum"]["parameters"]
+    if source == "dem":
+        return [fit_file(wildcards.en, config["dem"]["size"])]
     return [] if source == "paper" else [source]
 
 
 def continuum_parameter_source(wildcards):
-    files = continuum_parameter_file(wildcards)
-    return files[0] if files else "paper"
+    return first_or_paper(continuum_parameter_file(wildcards))
 
 
 def continuum_overrides():
@@ -103,7 +107,7 @@ def dem_flags():
 def dem_targets():
     """Per DEM case its analysis figure; per e_n the fit, its figure and the comparison."""
     size = config["dem"]["size"]
-    scene = check_scene(config["compare"]["scene"])
+    scene = check_scene(config["compare"]["scene"], "compare.scene")
     cases = sorted(set(dem_cases()))
     figures = [f"results/figures/dem_en{e}_{size}_theta{a}.png" for e, a in cases]
     for e_n in sorted({e for e, _ in cases}):

@@ -39,7 +39,7 @@ rule compare_continuum:
 
 rule compare_figure:
     input:
-        dem=compare_dem_files,
+        dem=dem_steady_files,
         continuum=compare_continuum_files,
     output:
         "results/figures/compare_{scene}_en{en}_{size}.png",
