@@ -157,18 +157,3 @@ def strip_sums(gather: sparse.csc_matrix, values: np.ndarray) -> np.ndarray:
     """``out[k] = sum_i f_ik values[i]`` for one per-disk quantity (one sparse mat-vec)."""
     lo, hi = gather.strip_range  # type: ignore[attr-defined]
     return (gather @ np.ascontiguousarray(values, dtype=float))[lo:hi]
-
-
-def accumulate_strips(
-    first: np.ndarray, fractions: np.ndarray, values: np.ndarray, n_strips: int
-) -> np.ndarray:
-    """``out[k, q] = sum_i sum_j [first_i + j == k] fractions[i, j] values[i, q]``.
-
-    Contributions outside ``0 <= k < n_strips`` are dropped.
-    """
-    values = np.asarray(values, dtype=float)
-    if values.ndim == 1:
-        values = values[:, None]
-    if values.shape[0] != fractions.shape[0]:
-        raise ValueError(f"values have {values.shape[0]} rows for {fractions.shape[0]} disks")
-    return strip_sums(strip_gather(first, fractions, n_strips), values)
