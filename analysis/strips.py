@@ -11,7 +11,8 @@ Two entry points:
   edges; simple, used by tests and small problems.
 * :func:`strip_overlaps` -- sparse form for uniform strips: for each disk only the few strips
   it can touch, as ``(strip index, fraction)`` arrays of shape ``(P, m)``; this is what the
-  profile code accumulates with ``np.bincount`` (no Python loop over particles).
+  profile code sums with one sparse gather (``strip_gather``, ``strip_sums``; no Python loop
+  over particles).
 """
 
 from __future__ import annotations
