@@ -28,6 +28,34 @@ MU_LAWS = {
 }
 
 
+def scene_laws(scene: Scene):
+    """(mu, dmu, f, phi) callables of I for the switched-on effects (f, phi None when off)."""
+    name, dname = MU_LAWS[scene.rheology]
+    params = scene.mu_params
+
+    def mu(I):
+        return getattr(rheology, name)(I, **params)
+
+    def dmu(I):
+        return getattr(rheology, dname)(I, **params)
+
+    f = None
+    if scene.n1:
+        n1 = scene.n1_params
+
+        def f(I):
+            return rheology.n1_ratio(I, **n1)
+
+    phi = None
+    if scene.dilatancy:
+        dil = scene.laws["dilatancy"]
+
+        def phi(I):
+            return rheology.phi_dilatancy(I, **dil)
+
+    return mu, dmu, f, phi
+
+
 @dataclass
 class ElementState:
     """Per-element constitutive state and its derivatives (arrays over elements)."""
@@ -56,31 +84,10 @@ class Closure:
     def __init__(self, scene: Scene, delta: float | None = None) -> None:
         self.scene = scene
         self.delta = float(scene.numerics["regularisation"] if delta is None else delta)
-        name, dname = MU_LAWS[scene.rheology]
-        self._mu_params = scene.mu_params
-        self._mu_name, self._dmu_name = name, dname
+        self.mu, self.dmu, _, _ = scene_laws(scene)
         self.n1 = scene.n1_params
         self.dilatancy = scene.laws.get("dilatancy") if scene.dilatancy else None
         self.calls: Counter[str] = Counter()
-
-    def mu(self, I: np.ndarray) -> np.ndarray:
-        return getattr(rheology, self._mu_name)(I, **self._mu_params)
-
-    def dmu(self, I: np.ndarray) -> np.ndarray:
-        return getattr(rheology, self._dmu_name)(I, **self._mu_params)
-
-    def f(self, I: np.ndarray) -> np.ndarray | None:
-        """N1 / P (Eq. 13) or None when N1 is off."""
-        if self.n1 is None:
-            return None
-        self.calls["n1"] += 1
-        return rheology.n1_ratio(I, **self.n1)
-
-    def phi(self, I: np.ndarray) -> np.ndarray:
-        if self.dilatancy is None:
-            return np.full_like(I, self.scene.phi_constant)
-        self.calls["dilatancy"] += 1
-        return rheology.phi_dilatancy(I, **self.dilatancy)
 
     def evaluate(self, gdot: np.ndarray, hydrostatic: np.ndarray) -> ElementState:
         """State at signed shear rate ``gdot`` and sigma_yy ``hydrostatic`` (Eqs. 5, 11-15)."""

@@ -6,40 +6,11 @@ import math
 
 import numpy as np
 
-from . import rheology
-from .closure import MU_LAWS
+from .closure import scene_laws
 from .scene import Scene
 from .slip import steady_slip_velocity
 from .steady import NoSteadyState, SteadyState, steady_state
 from .wellposedness import ill_posed_region
-
-
-def scene_laws(scene: Scene):
-    """(mu, dmu, f, phi) callables of I for the switched-on effects (f, phi None when off)."""
-    name, dname = MU_LAWS[scene.rheology]
-    params = scene.mu_params
-
-    def mu(I):  # noqa: E741 - I is the paper's inertial number
-        return getattr(rheology, name)(I, **params)
-
-    def dmu(I):  # noqa: E741
-        return getattr(rheology, dname)(I, **params)
-
-    f = None
-    if scene.n1:
-        n1 = scene.n1_params
-
-        def f(I):  # noqa: E741
-            return rheology.n1_ratio(I, **n1)
-
-    phi = None
-    if scene.dilatancy:
-        dil = scene.laws["dilatancy"]
-
-        def phi(I):  # noqa: E741
-            return rheology.phi_dilatancy(I, **dil)
-
-    return mu, dmu, f, phi
 
 
 def exact_steady(scene: Scene) -> tuple[SteadyState | None, str]:
