@@ -2,7 +2,9 @@
 ETA, and turn every failure into :class:`LammpsRunError` quoting the log's tail.
 
 ``import lammps`` in-process needs the MPICH loader path that the pip wheel's ``lmp`` launcher
-sets up, so LAMMPS always runs as ``lmp`` (or ``mpirun -np N lmp``) in a child process.
+sets up, so LAMMPS always runs as ``lmp`` (or ``mpirun -np N lmp``) in a child process, started
+through :mod:`lammps_inputs.guard` so that it ends with this process even when this process is
+killed with SIGKILL.
 """
 
 from __future__ import annotations
@@ -20,6 +22,8 @@ from dataclasses import dataclass, field
 from pathlib import Path
 
 DECK_DIR = Path(__file__).resolve().parent
+#: Runs LAMMPS in its process group and ends the group when the runner dies (guard.py).
+GUARD = DECK_DIR / "guard.py"
 
 #: A thermo line of our decks starts with the step and the time (``thermo_style custom step time``).
 _THERMO = re.compile(r"^\s*(\d+)\s+([-+0-9.eE]+)\s")
@@ -183,9 +187,12 @@ def run_lammps(
     lines: collections.deque[str] = collections.deque(maxlen=400)
     errors: list[str] = []
     start = time.monotonic()
-    # own process group: the launcher, the binary and any MPI ranks end together on abort
-    proc = subprocess.Popen(cmd, cwd=workdir, stdout=subprocess.PIPE, stderr=subprocess.STDOUT,
-                            text=True, env=env, bufsize=1, start_new_session=True)
+    # own process group, led by the guard: the launcher, the binary and mpirun (which ends its
+    # ranks) stop together on abort, and on the runner's death (the guard's parent-death signal)
+    guarded = [sys.executable, "-I", "-S", str(GUARD), str(os.getpid()), *cmd]
+    proc = subprocess.Popen(guarded, cwd=workdir, stdout=subprocess.PIPE,
+                            stderr=subprocess.STDOUT, text=True, env=env, bufsize=1,
+                            start_new_session=True)
     assert proc.stdout is not None
     try:
         for raw in proc.stdout:
