@@ -24,12 +24,17 @@ SIZES: dict[str, dict[str, int]] = {
 #: Knobs that must be > 0 (sizes, times, thresholds, stiffness).
 POSITIVE = {
     "L", "n_flow", "d_base", "dt", "ke_settle", "check_every", "t_settle_max", "thermo_every",
-    "t_final", "n_snap", "snap_dt", "series_dt", "chunk_dy", "chunk_ymax", "k_n", "k_t",
+    "t_final", "n_snap", "snap_dt", "series_dt", "chunk_dy", "chunk_ymax", "density_ymax", "k_n",
+    "k_t",
 }
 #: Knobs that must be >= 0.
 NON_NEGATIVE = {"gap", "v_init", "t_settle_min", "gamma_t", "friction", "poly"}
 #: Knobs that must be whole numbers.
-INTEGER = {"n_flow", "n_snap", "seed", "stress", "chunks", "outputs"}
+INTEGER = {"n_flow", "n_snap", "seed", "stress", "chunks", "outputs", "density_series"}
+#: Switches: 0 or 1 (the decks test ``== 1`` or ``== 0``).
+FLAGS = {"stress", "chunks", "outputs", "density_series"}
+#: LAMMPS's Marsaglia generator takes seeds 1 ... 900000000 (random_mars.cpp).
+SEED_MAX = 900_000_000
 #: Contact knobs: fixed by the bed (settle), derived (gamma_n) or set by flags.
 CONTACT = ("k_n", "k_t", "gamma_n", "gamma_t", "friction")
 #: Knobs the runner sets itself from its own arguments.
@@ -37,6 +42,8 @@ RUNNER_OWNED = {"deckdir", "out", "bed", "gamma_n", "report_times", "theta", "t_
                 "stress", "chunks", "seed"}
 
 _INDEX_VAR = re.compile(r"^\s*variable\s+(\w+)\s+index\s+(.*?)\s*(#.*)?$")
+#: A number as LAMMPS reads one (Python's float() also takes "1_0", "nan" or other scripts' digits).
+_NUMBER = re.compile(r"[+-]?(\d+\.?\d*|\.\d+)([eE][+-]?\d+)?")
 
 
 class DeckInputError(ValueError):
@@ -57,6 +64,8 @@ def deck_knobs(deck: str) -> dict[str, str]:
 
 
 def _number(key: str, value: object) -> float:
+    if isinstance(value, str) and not _NUMBER.fullmatch(value.strip()):
+        raise DeckInputError(f"{key} = {value!r} is not a number")
     try:
         number = float(value)  # type: ignore[arg-type]
     except (TypeError, ValueError):
@@ -75,6 +84,10 @@ def check_value(key: str, value: object) -> float:
         raise DeckInputError(f"{key} = {value} must be >= 0")
     if key in INTEGER and number != int(number):
         raise DeckInputError(f"{key} = {value} must be a whole number")
+    if key in FLAGS and number not in (0, 1):
+        raise DeckInputError(f"{key} = {value} must be 0 or 1")
+    if key == "seed" and not 1 <= number <= SEED_MAX:
+        raise DeckInputError(f"seed = {value} must be a whole number in [1, {SEED_MAX}]")
     if key == "poly" and not number < 0.5:
         raise DeckInputError(f"poly = {value} must be in [0, 0.5)")
     return number
@@ -113,8 +126,9 @@ def check_overrides(deck: str, overrides: Mapping[str, object]) -> dict[str, str
             raise DeckInputError(
                 f"--var {key}=...: {deck} has no knob '{key}'; knobs: {', '.join(sorted(knobs))}"
             )
-        check_value(key, value)
-        checked[key] = str(value)
+        number = check_value(key, value)
+        # as LAMMPS will read it: no surrounding blanks, whole numbers without exponent
+        checked[key] = str(int(number)) if key in INTEGER else str(value).strip()
     return checked
 
 
