@@ -11,8 +11,11 @@ lammps_inputs/OUTPUTS.md).  The mass-equivalent bulk height is the definition of
 with A the total flowing-disk area and L the box length, and here h = h_bulk(t) itself: a
 fixed point, iterated from a start guess (2 com_y) for all times at once.  The map is
 piecewise constant in h (the band changes by whole bins), so the iteration stops exactly when
-the band stops changing; a band that flips between two bin sets (a 2-cycle) is resolved by
-averaging the two heights and counted in :class:`BulkSeries`.
+the band stops changing; a band that cycles between bin sets (a 2-cycle, or longer ones on a
+dilute steep-angle layer: 3-cycles seen at 60 deg) is resolved by averaging the heights of the
+cycle and counted in :class:`BulkSeries`. A row whose band holds no disk (phi_bulk = 0: h_bulk
+undefined) or that does not become periodic raises :class:`BulkSeriesUndefined`; the case
+analysis then falls back to 2 com_y and says why (steady.csv ``h_bulk_series_source``).
 """
 
 from __future__ import annotations
@@ -26,6 +29,11 @@ from .layer import BULK_RANGE, check_bulk_range
 
 DENSITY_FILE = "density_series.dat"
 MAX_ITERATIONS = 50
+MAX_PERIOD = 10  # longest cycle of bands looked for (each step of the map is exact in floats)
+
+
+class BulkSeriesUndefined(ValueError):
+    """The fixed point h_bulk(t) does not exist for some row (valid physics, not bad input)."""
 
 
 @dataclass(frozen=True)
@@ -94,8 +102,18 @@ class BulkSeries:
 
     h_bulk: np.ndarray
     phi_bulk: np.ndarray
-    iterations: int  # iterations until no band changed any more
-    n_two_cycles: int  # times whose band flipped between two bin sets (heights averaged)
+    iterations: int  # iterations until every row was periodic
+    periods: np.ndarray  # (T,) cycle length per row: 1 = fixed point, p > 1 = p heights averaged
+
+    @property
+    def n_two_cycles(self) -> int:
+        """Times whose band flipped between two bin sets."""
+        return int(np.sum(self.periods == 2))
+
+    @property
+    def n_cycling(self) -> int:
+        """Times whose band cycled (any period > 1; heights of the cycle averaged)."""
+        return int(np.sum(self.periods > 1))
 
 
 def _phi_bulk(phi: np.ndarray, y_mid: np.ndarray, h: np.ndarray,
@@ -105,12 +123,13 @@ def _phi_bulk(phi: np.ndarray, y_mid: np.ndarray, h: np.ndarray,
     n_band = band.sum(axis=1)
     if (n_band == 0).any():
         t = int(np.argmax(n_band == 0))
-        raise ValueError(f"no bin centre lies in the bulk [{lo} h, {hi} h] with h = "
-                         f"{h[t]:.3g} (series row {t}): layer too thin for 1 d bins")
+        raise BulkSeriesUndefined(
+            f"no bin centre lies in the bulk [{lo} h, {hi} h] with h = {h[t]:.3g} (series row "
+            f"{t}; bins from y = 0 to {y_mid[-1] + 0.5:g})")
     phi_bulk = (phi * band).sum(axis=1) / n_band
     if not (phi_bulk > 0).all():
         t = int(np.argmax(~(phi_bulk > 0)))
-        raise ValueError(f"bulk solids fraction is 0 at series row {t} (h = {h[t]:.3g}): "
+        raise BulkSeriesUndefined(f"bulk solids fraction is 0 at series row {t} (h = {h[t]:.3g}): "
                          "h_bulk undefined")
     return phi_bulk
 
@@ -129,7 +148,7 @@ def bulk_height_series(
     if band_height is not None:  # a given band height (e.g. h_max, as layer.csv): no iteration
         h_band = np.asarray(band_height, dtype=float)
         phi_bulk = _phi_bulk(np.atleast_2d(phi), np.asarray(y_mid, float), h_band, bulk)
-        return BulkSeries(area_per_length / phi_bulk, phi_bulk, 0, 0)
+        return BulkSeries(area_per_length / phi_bulk, phi_bulk, 0, np.ones(h_band.size, int))
     phi = np.asarray(phi, dtype=float)
     y_mid = np.asarray(y_mid, dtype=float)
     h = np.asarray(h_start, dtype=float).copy()
@@ -138,18 +157,23 @@ def bulk_height_series(
                          f"{phi.shape}")
     if not area_per_length > 0:
         raise ValueError(f"flowing disk area per length must be > 0, got {area_per_length}")
-    previous = np.full_like(h, np.nan)
+    history = [h]
     for iteration in range(1, MAX_ITERATIONS + 1):
-        h_new = area_per_length / _phi_bulk(phi, y_mid, h, bulk)
-        if np.array_equal(h_new, h):
-            return BulkSeries(h, area_per_length / h, iteration, 0)
-        settled = h_new == h
-        cycling = (h_new == previous) & ~settled
-        if cycling.any() and (settled | cycling).all():
-            h_mid = np.where(cycling, 0.5 * (h + h_new), h)
-            return BulkSeries(h_mid, area_per_length / h_mid, iteration, int(cycling.sum()))
-        previous, h = h, h_new
-    raise ValueError(f"h_bulk fixed point did not settle in {MAX_ITERATIONS} iterations")
+        history.append(area_per_length / _phi_bulk(phi, y_mid, history[-1], bulk))
+        past = np.array(history[-1 - min(MAX_PERIOD, iteration):])  # oldest first
+        periods = np.zeros(h.size, dtype=int)
+        for period in range(1, past.shape[0]):
+            hit = (periods == 0) & (past[-1] == past[-1 - period])
+            periods[hit] = period
+        if (periods > 0).all():
+            h_out = past[-1].copy()
+            for period in np.unique(periods[periods > 1]):
+                rows = periods == period
+                h_out[rows] = past[-period:, rows].mean(axis=0)
+            return BulkSeries(h_out, area_per_length / h_out, iteration, periods)
+    raise BulkSeriesUndefined(
+        f"h_bulk fixed point: {int(np.sum(periods == 0))} series row(s) not periodic (cycle "
+        f"<= {MAX_PERIOD}) after {MAX_ITERATIONS} iterations")
 
 
 def h_bulk_series(case_dir: str | Path, area_per_length: float, h_start: np.ndarray,

@@ -21,11 +21,12 @@ import numpy as np
 import pandas as pd
 
 from . import bulk_series, chunks, layer, series
-from .atomic_io import write_csv_atomic
+from .atomic_io import blank_undefined, csv_text, write_files_atomic
 from .dumps import REQUIRED_COLUMNS, STRESS_COLUMNS, DumpError, read_dump
 from .profiles import n_strips_for, strip_profile
 from .reynolds import reynolds_number
 
+SERIES_COLUMNS = ("time", "ke", "com_y", "h_max")
 _WINDOW = re.compile(r"^window_t(?P<t>[0-9.eE+-]+)\.lammpstrj(\.gz)?$")
 FLOWING_TYPE = 1
 
@@ -44,6 +45,8 @@ class CaseSettings:
     bulk: tuple[float, float] = layer.BULK_RANGE
     steady_block: float = 20.0
     steady_tol: float = 0.05
+    rest_ke: float = series.REST_KE
+    stress: bool | None = None  # run.json 'stress': the dumps must then carry sxx syy sxy
 
 
 @dataclass
@@ -57,62 +60,140 @@ class CaseTables:
 
 
 def _run_info(case_dir: Path) -> dict:
+    """run.json of the case as a mapping ({} if the folder has none: flags give the knobs)."""
     path = case_dir / "run.json"
     if not path.exists():
         return {}
     try:
-        return json.loads(path.read_text())
+        info = json.loads(path.read_text())
+    except UnicodeDecodeError:
+        raise ValueError(f"{path}: not a text file (binary?)") from None
     except json.JSONDecodeError as exc:
-        raise ValueError(f"{path}: not valid JSON ({exc})") from exc
+        raise ValueError(f"{path}: not valid JSON ({exc})") from None
+    if not isinstance(info, dict):
+        raise ValueError(f"{path}: top level must be a JSON object (mapping), got "
+                         f"{type(info).__name__}")
+    return info
 
 
-def _first(info: dict, *keys: str) -> float | None:
+def _first(info: dict, *keys: str, where: str = "run.json") -> float | None:
     for key in keys:
         if key in info and info[key] is not None:
-            return float(info[key])
+            try:
+                return float(info[key])
+            except (TypeError, ValueError):
+                raise ValueError(f"{where}: key {key!r} = {info[key]!r} is not a number") from None
     return None
+
+
+def _check_finite(name: str, value: float | None, allow_none: bool = True) -> None:
+    if value is None and allow_none:
+        return
+    if value is None or not math.isfinite(value):
+        raise ValueError(f"{name} must be a finite number, got {value!r}")
+
+
+def _need(value: float | None, name: str, flag: str, keys: str, run_json: Path,
+          has_run_json: bool) -> None:
+    """A knob with no flag and no run.json key: say which key or flag is missing."""
+    if value is not None:
+        return
+    if has_run_json:
+        raise ValueError(f"{run_json}: no key {keys} (and no {flag}) for {name}")
+    raise ValueError(f"{name}: no {flag} and no run.json in {run_json.parent}")
 
 
 def resolve_settings(case_dir: Path, settings: CaseSettings) -> CaseSettings:
     """Fill unset knobs from run.json; validate every knob, naming it and its range."""
+    case_dir = Path(case_dir)
+    if not case_dir.is_dir():
+        raise FileNotFoundError(f"case folder not found: {case_dir}")
+    run_json = case_dir / "run.json"
     info = _run_info(case_dir)
+    where = str(run_json)
     s = CaseSettings(**vars(settings))
     if s.theta_deg is None:
-        s.theta_deg = _first(info, "theta_deg", "theta")
+        s.theta_deg = _first(info, "theta_deg", "theta", where=where)
+        _need(s.theta_deg, "theta", "--theta", "'theta' or 'theta_deg'", run_json, bool(info))
     if s.e_n is None:
-        s.e_n = _first(info, "e_n", "restitution")
+        s.e_n = _first(info, "e_n", "restitution", where=where)
+        _need(s.e_n, "e_n", "--e-n", "'e_n'", run_json, bool(info))
     if s.y0 is None:
-        s.y0 = _first(info, "y_origin", "base_top", "base_origin")
+        s.y0 = _first(info, "y_origin", "base_top", "base_origin", where=where)
         s.y0 = 0.0 if s.y0 is None else s.y0
     if s.dt is None:
-        s.dt = _first(info, "dt", "timestep")
-    if s.theta_deg is None or not (0.0 <= s.theta_deg < 90.0):
+        s.dt = _first(info, "dt", "timestep", where=where)
+    if s.stress is None:
+        stress = info.get("stress")
+        if stress is not None and not isinstance(stress, bool):
+            raise ValueError(f"{where}: key 'stress' = {stress!r} must be true or false")
+        s.stress = bool(stress)
+    if not (0.0 <= s.theta_deg < 90.0):
         raise ValueError(f"theta_deg must be in [0, 90) degrees (flag --theta or run.json), "
                          f"got {s.theta_deg!r}")
-    if s.e_n is None or not (0.0 < s.e_n <= 1.0):
+    if not (0.0 < s.e_n <= 1.0):
         raise ValueError(f"e_n must be in (0, 1] (flag --e-n or run.json), got {s.e_n!r}")
-    if not s.thickness > 0:
+    _check_finite("y0 (--y0 or run.json y_origin)", s.y0)
+    if s.dt is not None and not (math.isfinite(s.dt) and s.dt > 0):
+        raise ValueError(f"dt (--dt or run.json) must be > 0 and finite, got {s.dt!r}")
+    if not (math.isfinite(s.thickness) and s.thickness > 0):
         raise ValueError(f"strip thickness must be > 0 (in d), got {s.thickness!r}")
     if s.snapshots < 1:
         raise ValueError(f"snapshots per window must be >= 1, got {s.snapshots!r}")
-    if not s.rho_p > 0:
-        raise ValueError(f"rho_p must be > 0, got {s.rho_p!r}")
+    if not (math.isfinite(s.rho_p) and s.rho_p > 0):
+        raise ValueError(f"rho_p must be > 0 and finite, got {s.rho_p!r}")
     layer.check_bulk_range(*s.bulk)
+    series.check_steady_knobs(s.steady_block, s.steady_tol, s.rest_ke)
     return s
 
 
-def window_files(case_dir: Path) -> list[tuple[float, Path]]:
-    """All ``dumps/window_t<T>.lammpstrj[.gz]`` sorted by report time T."""
+def window_files(case_dir: Path, info: dict | None = None) -> list[tuple[float, Path]]:
+    """All ``dumps/window_t<T>.lammpstrj[.gz]`` sorted by report time T.
+
+    When run.json lists the windows (``dumps`` {"T": path}, else ``report_times``), the
+    folder must hold exactly those: a listed window that is missing, or a window on disk
+    that run.json does not list, is an error.
+    """
     folder = case_dir / "dumps"
-    found = []
+    found: dict[float, Path] = {}
     if folder.is_dir():
         for path in folder.iterdir():
             match = _WINDOW.match(path.name)
             if match:
-                found.append((float(match["t"]), path))
+                t = float(match["t"])
+                if t in found:
+                    raise DumpError(f"{folder}: two dump files for t = {t:g}: "
+                                    f"{found[t].name}, {path.name}")
+                found[t] = path
+    listed = _listed_windows(case_dir, info or {})
+    if listed is not None:
+        missing = [f"t = {t:g} ({rel})" for t, rel in sorted(listed.items()) if t not in found]
+        if missing:
+            raise FileNotFoundError(f"{case_dir / 'run.json'} lists dump window(s) missing "
+                                    f"from {folder}: {', '.join(missing)}")
+        extra = sorted(t for t in found if t not in listed)
+        if extra:
+            raise DumpError(f"{folder}: window(s) t = {', '.join(f'{t:g}' for t in extra)} "
+                            f"not listed in {case_dir / 'run.json'} (from another run?)")
     if not found:
         raise FileNotFoundError(f"{folder}: no window_t<T>.lammpstrj[.gz] dump files")
-    return sorted(found)
+    return sorted(found.items())
+
+
+def _listed_windows(case_dir: Path, info: dict) -> dict[float, str] | None:
+    """{T: relative path} of the windows run.json lists, or None if it lists none."""
+    where = case_dir / "run.json"
+    dumps, times = info.get("dumps"), info.get("report_times")
+    try:
+        if isinstance(dumps, dict) and dumps:
+            return {float(t): str(rel) for t, rel in dumps.items()}
+        if isinstance(times, list) and times:
+            return {float(t): f"dumps/window_t{float(t):g}.lammpstrj" for t in times}
+    except (TypeError, ValueError):
+        raise ValueError(f"{where}: 'dumps' / 'report_times' must hold numbers (times)") from None
+    if dumps not in (None, {}) or times not in (None, []):
+        raise ValueError(f"{where}: 'dumps' must be a mapping and 'report_times' a list")
+    return None
 
 
 def window_profile(
@@ -137,7 +218,15 @@ def window_profile(
     y = dump.column("y")[pick] - s.y0
     radius = dump.column("radius")[pick]
     stress = None
-    if all(dump.has(c) for c in STRESS_COLUMNS):
+    present = [c for c in STRESS_COLUMNS if dump.has(c)]
+    if s.stress and len(present) < len(STRESS_COLUMNS) or 0 < len(present) < len(
+            STRESS_COLUMNS):
+        missing = [c for c in STRESS_COLUMNS if c not in present]
+        raise DumpError(f"{path}: no stress column(s) {', '.join(missing)} although "
+                        f"{'run.json says stress: true' if s.stress else 'some are there'}; "
+                        f"the dump has {', '.join(dump.columns)} (without them P would be "
+                        "the kinetic part only)")
+    if present:
         stress = np.stack([dump.column(c)[pick] for c in STRESS_COLUMNS], axis=-1)
     box_length = dump.box_length_x()
     top = layer.h_max_of_snapshots(y, radius)
@@ -149,16 +238,25 @@ def window_profile(
     h_max = float(top.mean())
     total_area = float(np.sum(math.pi * radius[0] ** 2))
     phi_bulk = layer.bulk_average(prof, "phi", h_max, s.bulk)
-    h_bulk = layer.bulk_height(total_area, box_length, phi_bulk)
+    # a layer thinned out at a steep angle can leave the bulk band of h_max without a disk
+    # (phi_bulk = 0: h_bulk undefined) or without a strip where mu, I are defined: then the
+    # bulk measures are undefined (empty in layer.csv, bulk_defined = 0), not an error
+    h_bulk = layer.bulk_height(total_area, box_length, phi_bulk) if phi_bulk > 0 else math.nan
     v_avg = layer.layer_average_velocity(prof, h_max)
     mask = layer.bulk_mask(prof, h_max, s.bulk)
-    ok = mask & (prof["rheology_defined"].to_numpy() == 1)
-    if not ok.any():
-        raise ValueError(f"{path}: no bulk strip with P > 0 and gdot != 0 (is the layer flowing?)")
+    ok = mask & (prof["rheology_defined"].to_numpy() == 1) & (phi_bulk > 0)
     bulk = prof.loc[ok]
-    p_bulk = float(bulk["P"].mean())
-    eta_bulk = float(bulk["eta"].mean())
+    defined = bool(ok.any())
+    nan = math.nan
+    p_bulk = float(bulk["P"].mean()) if defined else nan
+    eta_bulk = float(bulk["eta"].mean()) if defined else nan
     rho_avg = s.rho_p * phi_bulk
+
+    def reynolds(h: float) -> float:
+        if not defined:
+            return nan
+        return reynolds_number(rho_avg, v_avg, h, eta_bulk) if eta_bulk > 0 else 0.0
+
     measures = {
         "t": report_time,
         "h_max": h_max,
@@ -166,14 +264,15 @@ def window_profile(
         "v_avg": v_avg,
         "v_slip": layer.slip_velocity(prof),
         "phi_bulk": phi_bulk,
-        "I_bulk": float(bulk["I"].mean()),
-        "mu_bulk": float(bulk["mu"].mean()),
+        "I_bulk": float(bulk["I"].mean()) if defined else nan,
+        "mu_bulk": float(bulk["mu"].mean()) if defined else nan,
         "P_bulk": p_bulk,
-        "N1_over_P_bulk": float((bulk["N1"] / bulk["P"]).mean()),
+        "N1_over_P_bulk": float((bulk["N1"] / bulk["P"]).mean()) if defined else nan,
         "eta_bulk": eta_bulk,
-        "Re_hmax": reynolds_number(rho_avg, v_avg, h_max, eta_bulk) if eta_bulk > 0 else 0.0,
-        "Re_hbulk": reynolds_number(rho_avg, v_avg, h_bulk, eta_bulk) if eta_bulk > 0 else 0.0,
+        "Re_hmax": reynolds(h_max),
+        "Re_hbulk": reynolds(h_bulk),
         "n_bulk_strips": int(ok.sum()),
+        "bulk_defined": int(defined),
         "has_contact_stress": int(stress is not None),
     }
     measures["area_per_length"] = total_area / box_length  # popped: for h_bulk(t), not a column
@@ -186,21 +285,25 @@ def window_profile(
     return prof, measures, centre
 
 
-def _dense_series(case_dir: Path, area_per_length: float,
+def _dense_series(case_dir: Path, frame: pd.DataFrame, area_per_length: float,
                   bulk: tuple[float, float] = layer.BULK_RANGE) -> pd.DataFrame:
-    """series.dat with h_bulk(t): from density_series.dat when the case has it, else 2 com_y."""
-    frame = series.read_series(case_dir / "series.dat", ("time", "ke", "com_y", "h_max"))
+    """series.dat (``frame``) with h_bulk(t): from density_series.dat when the case has it,
+    else (or where its fixed point is undefined) 2 com_y."""
     out = pd.DataFrame({"t": frame["time"], "ke": frame["ke"], "com_y": frame["com_y"],
                         "h_max": frame["h_max"]})
     two_com_y = 2.0 * frame["com_y"].to_numpy()  # uniform-layer equivalent height
-    dense = bulk_series.h_bulk_series(case_dir, area_per_length, two_com_y, len(frame), bulk)
+    try:
+        dense = bulk_series.h_bulk_series(case_dir, area_per_length, two_com_y, len(frame), bulk)
+        why = ""
+    except bulk_series.BulkSeriesUndefined as exc:  # valid physics: a band with no disk
+        dense, why = None, f" ({bulk_series.DENSITY_FILE}: {exc})"
     if dense is not None:
         out["h_bulk"] = dense.h_bulk
         out["phi_bulk"] = dense.phi_bulk
         source = bulk_series.DENSITY_FILE
     else:  # old case folders: no dense profile, the proxy (com/h_bulk ratio 1/2 by design)
         out["h_bulk"] = two_com_y
-        source = "2*com_y"
+        source = "2*com_y" + why
     for extra in ("vcom_x", "n_flow"):
         if extra in frame.columns:
             out[extra] = frame[extra]
@@ -208,21 +311,56 @@ def _dense_series(case_dir: Path, area_per_length: float,
     return out
 
 
+#: layer.csv / steady.csv columns that are empty (undefined) where ``bulk_defined = 0``
+BULK_COLUMNS = ("h_bulk", "I_bulk", "mu_bulk", "P_bulk", "N1_over_P_bulk", "eta_bulk",
+                "Re_hmax", "Re_hbulk")
+#: steady.csv columns that are empty where ``slip_fit_ok = 0`` (fit not determined)
+SLIP_COLUMNS = ("v_ss", "v_ss_err", "t_s", "t_s_err", "slip_scatter")
+_ERR_COLUMNS = tuple(f"{c}_err" for c in ("I_bulk", "mu_bulk", "N1_over_P_bulk"))
+LAYER_BLANKS = {"bulk_defined": BULK_COLUMNS}
+STEADY_BLANKS = {"bulk_defined": BULK_COLUMNS + _ERR_COLUMNS, "slip_fit_ok": SLIP_COLUMNS}
+CASE_TABLES = ("profiles", "layer", "timeseries", "spectrum", "steady")
+
+
 def _mean_err(values: pd.Series) -> tuple[float, float]:
     n = len(values)
+    if n == 0:
+        return math.nan, math.nan
     mean = float(values.mean())
     err = float(values.std(ddof=1) / math.sqrt(n)) if n > 1 else 0.0
     return mean, err
 
 
+def _slip_row(layer_table: pd.DataFrame, say: Callable[[str], None]) -> dict:
+    """steady.csv's slip columns: the fit, or empty values and why it is not determined."""
+    try:
+        slip = layer.fit_slip(layer_table["t"].to_numpy(), layer_table["v_slip"].to_numpy())
+    except (ValueError, RuntimeError) as exc:
+        slip = None
+        reason = f"not determined: {exc}"
+    else:
+        reason = slip.reason
+    if slip is not None and slip.determined:
+        return dict(v_ss=slip.v_ss, v_ss_err=slip.v_ss_err, t_s=slip.t_s, t_s_err=slip.t_s_err,
+                    slip_scatter=slip.scatter, slip_fit_ok=1, slip_fit_reason=reason)
+    say(f"[analysis] slip fit {reason}")
+    return {**dict.fromkeys(SLIP_COLUMNS, math.nan), "slip_fit_ok": 0,
+            "slip_fit_reason": reason}
+
+
 def analyse_case(
     case_dir: str | Path, settings: CaseSettings, progress: Callable[[str], None] | None = None
 ) -> CaseTables:
-    """Compute every table of one case (nothing written)."""
+    """Compute every table of one case (nothing written).
+
+    Every input is checked before the dumps are read: the settings, run.json, the list of
+    dump windows against run.json and series.dat.
+    """
     case_dir = Path(case_dir)
     say = progress or (lambda msg: print(msg, file=sys.stderr, flush=True))
     s = resolve_settings(case_dir, settings)
-    windows = window_files(case_dir)
+    windows = window_files(case_dir, _run_info(case_dir))
+    frame = series.read_series(case_dir / "series.dat", SERIES_COLUMNS)
     profiles, measures, checks = [], [], []
     chunk_path = case_dir / "chunks.dat"
     blocks = chunks.read_ave_chunk(chunk_path) if chunk_path.exists() else None
@@ -245,17 +383,20 @@ def analyse_case(
             check = chunks.chunk_check(block, prof, centre)
             check.insert(0, "t", report_time)
             checks.append(check)
-        say(f"[analysis] window {k}/{len(windows)} t={report_time:g}: "
-            f"I_bulk={meas['I_bulk']:.3g} phi_bulk={meas['phi_bulk']:.3g}")
+        bulk = (f"I_bulk={meas['I_bulk']:.3g}" if meas["bulk_defined"] else
+                "bulk undefined (no disk or no defined strip in the bulk band)")
+        say(f"[analysis] window {k}/{len(windows)} t={report_time:g}: {bulk} "
+            f"phi_bulk={meas['phi_bulk']:.3g}")
     area_per_length = measures[0]["area_per_length"]
     for meas in measures:
         meas.pop("area_per_length")
     layer_table = pd.DataFrame(measures)
-    dense = _dense_series(case_dir, area_per_length, s.bulk)
+    dense = _dense_series(case_dir, frame, area_per_length, s.bulk)
     say(f"[analysis] h_bulk(t) from {dense.attrs['h_bulk_source']}")
     t = dense["t"].to_numpy()
     dt_series = float(np.median(np.diff(t)))
-    steady = series.detect_steady(t, dense["ke"].to_numpy(), s.steady_block, s.steady_tol)
+    steady = series.detect_steady(t, dense["ke"].to_numpy(), s.steady_block, s.steady_tol,
+                                  s.rest_ke)
     t_spec = steady.t_start if steady.is_steady else float(t[-1] - 0.25 * (t[-1] - t[0]))
     window = dense[dense["t"] >= t_spec]
     spectrum = {}
@@ -264,28 +405,28 @@ def analyse_case(
         freq, amp = series.amplitude_spectrum(window[name].to_numpy(), dt_series)
         spectrum["f"] = freq
         spectrum[f"A_{name}"] = amp
-        peaks[name] = series.dominant_peak(window[name].to_numpy(), dt_series)
+        peak = series.dominant_peak(window[name].to_numpy(), dt_series)
+        if steady.at_rest:  # a bed at rest rings elastically; that is no flow oscillation
+            peak = series.Peak(series.NO_PEAK, peak.frequency, peak.amplitude, peak.power_ratio)
+        peaks[name] = peak
     spectrum_table = pd.DataFrame(spectrum)
 
     in_steady = layer_table[layer_table["t"] >= steady.t_start] if steady.is_steady else []
     if len(in_steady) == 0:
         in_steady = layer_table.iloc[[-1]]  # not steady: report the last window, flagged
+    defined = in_steady[in_steady["bulk_defined"] == 1]
     row: dict = {"theta_deg": s.theta_deg, "e_n": s.e_n, "is_steady": int(steady.is_steady),
-                 "t_steady": steady.t_start, "steady_reason": steady.reason,
-                 "n_windows": len(in_steady), "ke_steady": steady.mean}
-    for col in ("I_bulk", "mu_bulk", "phi_bulk", "N1_over_P_bulk"):
-        row[col], row[f"{col}_err"] = _mean_err(in_steady[col])
-    for col in ("P_bulk", "eta_bulk", "v_avg", "h_max", "h_bulk", "Re_hmax", "Re_hbulk",
-                "v_slip"):
+                 "at_rest": int(steady.at_rest), "t_steady": steady.t_start,
+                 "steady_reason": steady.reason, "n_windows": len(in_steady),
+                 "ke_steady": steady.mean, "bulk_defined": int(len(defined) > 0)}
+    for col in ("I_bulk", "mu_bulk", "N1_over_P_bulk"):
+        row[col], row[f"{col}_err"] = _mean_err(defined[col])
+    row["phi_bulk"], row["phi_bulk_err"] = _mean_err(in_steady["phi_bulk"])
+    for col in ("P_bulk", "eta_bulk", "h_bulk", "Re_hmax", "Re_hbulk"):
+        row[col] = float(defined[col].mean()) if len(defined) else math.nan
+    for col in ("v_avg", "h_max", "v_slip"):
         row[col] = float(in_steady[col].mean())
-    try:
-        slip = layer.fit_slip(layer_table["t"].to_numpy(), layer_table["v_slip"].to_numpy())
-        row.update(v_ss=slip.v_ss, v_ss_err=slip.v_ss_err, t_s=slip.t_s, t_s_err=slip.t_s_err,
-                   slip_scatter=slip.scatter, slip_fit_ok=1)
-    except (ValueError, RuntimeError) as exc:
-        say(f"[analysis] slip fit skipped: {exc}")
-        row.update(v_ss=row["v_slip"], v_ss_err=0.0, t_s=0.0, t_s_err=0.0, slip_scatter=0.0,
-                   slip_fit_ok=0)
+    row.update(_slip_row(layer_table, say))
     row["spectrum_t_start"] = t_spec
     row["h_bulk_series_source"] = dense.attrs["h_bulk_source"]
     row["delta_h_bulk"] = float(window["h_bulk"].max() - window["h_bulk"].min())
@@ -294,7 +435,9 @@ def analyse_case(
         row[f"{name}_f_peak"] = peak.frequency
         row[f"{name}_A_peak"] = peak.amplitude
         row[f"{name}_peak_power_ratio"] = peak.power_ratio
-    say(f"[analysis] steady={steady.is_steady} from t={steady.t_start:g}; com_y: "
+    state = (steady.reason if steady.at_rest else
+             f"steady={steady.is_steady} from t={steady.t_start:g}")
+    say(f"[analysis] {state}; com_y: "
         f"{peaks['com_y'].verdict} f={peaks['com_y'].frequency:.3g}")
     return CaseTables(
         profiles=pd.concat(profiles, ignore_index=True),
@@ -307,9 +450,20 @@ def analyse_case(
 
 
 def write_case(tables: CaseTables, out_dir: str | Path) -> list[Path]:
-    """Write the five CSVs (and chunk_check.csv when there is one) atomically into out_dir."""
+    """Write the five CSVs (and chunk_check.csv when there is one) into out_dir, all or none.
+
+    Every table is checked (NaN/inf refused, undefined values as empty cells next to their
+    flag) before the first file is written; then all are written and renamed into place
+    together. Other files in out_dir are left alone, except a chunk_check.csv of an earlier
+    analysis when this case has none (it would be stale).
+    """
     out_dir = Path(out_dir)
-    names = ["profiles", "layer", "timeseries", "spectrum", "steady"]
-    if tables.chunk_check is not None:
-        names.append("chunk_check")
-    return [write_csv_atomic(getattr(tables, name), out_dir / f"{name}.csv") for name in names]
+    names = list(CASE_TABLES) + (["chunk_check"] if tables.chunk_check is not None else [])
+    blanks = {"layer": LAYER_BLANKS, "steady": STEADY_BLANKS}
+    texts = {}
+    for name in names:
+        path = out_dir / f"{name}.csv"
+        frame = blank_undefined(getattr(tables, name), blanks.get(name, {}))
+        texts[path] = csv_text(frame, path)
+    stale = [] if tables.chunk_check is not None else [out_dir / "chunk_check.csv"]
+    return write_files_atomic(texts, remove=stale)

@@ -15,11 +15,12 @@ Definitions (written down in analysis/OUTPUTS.md too):
 
 from __future__ import annotations
 
+import warnings
 from dataclasses import dataclass
 
 import numpy as np
 import pandas as pd
-from scipy.optimize import curve_fit
+from scipy.optimize import OptimizeWarning, curve_fit
 
 BULK_RANGE = (0.2, 0.8)
 
@@ -80,13 +81,20 @@ def slip_velocity(profile: pd.DataFrame) -> float:
 
 @dataclass(frozen=True)
 class SlipFit:
-    """v_slip(t) = v_ss (1 - exp(-t / t_s)) with 1-sigma errors and the scatter band."""
+    """v_slip(t) = v_ss (1 - exp(-t / t_s)) with 1-sigma errors and the scatter band.
+
+    ``determined`` is False (with the reason in ``reason``) when the data do not fix both
+    parameters; then the numbers are the optimiser's and must not be reported (steady.csv
+    leaves them empty, analysis/OUTPUTS.md).
+    """
 
     v_ss: float
     t_s: float
     v_ss_err: float
     t_s_err: float
     scatter: float  # 95th percentile of |v - fit| / v_ss over the fitted points
+    determined: bool = True
+    reason: str = "determined"
 
 
 def slip_law(t: np.ndarray, v_ss: float, t_s: float) -> np.ndarray:
@@ -94,21 +102,49 @@ def slip_law(t: np.ndarray, v_ss: float, t_s: float) -> np.ndarray:
     return v_ss * (1.0 - np.exp(-np.asarray(t) / t_s))
 
 
+def slip_undetermined_reason(v_ss: float, t_s: float, v_ss_err: float, t_s_err: float,
+                             t_last: float) -> str | None:
+    """Why a slip fit does not determine (v_ss, t_s), or None if it does.
+
+    Not determined: a parameter or error that is not finite, a 1-sigma error at least the
+    value itself, or t_s beyond the last report time (the growth is still nearly linear
+    there, and only v_ss / t_s is fixed by the data: a fit then returns e.g. v_ss = 2768,
+    t_s = 1e6).
+    """
+    values = {"v_ss": v_ss, "t_s": t_s, "v_ss_err": v_ss_err, "t_s_err": t_s_err}
+    bad = [k for k, v in values.items() if not np.isfinite(v)]
+    if bad:
+        return f"not determined: {', '.join(bad)} not finite (singular covariance)"
+    if t_s > t_last:
+        return (f"not determined: t_s = {t_s:.4g} beyond the last report time {t_last:g} "
+                "(the slip still grows about linearly; only v_ss / t_s = "
+                f"{v_ss / t_s:.4g} is fixed)")
+    loose = [f"{k} = {v:.4g} +- {e:.4g}" for k, v, e in (("v_ss", v_ss, v_ss_err),
+                                                         ("t_s", t_s, t_s_err))
+             if not e < abs(v)]
+    if loose:
+        return f"not determined: 1-sigma >= value ({'; '.join(loose)})"
+    return None
+
+
 def fit_slip(t: np.ndarray, v_slip: np.ndarray) -> SlipFit:
-    """Least-squares fit of :func:`slip_law`; needs at least 3 points."""
+    """Least-squares fit of :func:`slip_law` with its verdict; needs at least 3 points."""
     t = np.asarray(t, dtype=float)
     v = np.asarray(v_slip, dtype=float)
     if t.size < 3:
         raise ValueError(f"slip fit needs at least 3 report times, got {t.size}")
     v_guess = float(np.mean(v[t >= np.median(t)])) or 1e-6
     t_guess = float(max(np.median(t) / 3.0, 1e-3))
-    params, cov = curve_fit(
-        slip_law, t, v, p0=(v_guess, t_guess), bounds=([-np.inf, 1e-6], [np.inf, np.inf])
-    )
+    with warnings.catch_warnings():  # a singular covariance is reported as not determined
+        warnings.simplefilter("ignore", OptimizeWarning)
+        params, cov = curve_fit(
+            slip_law, t, v, p0=(v_guess, t_guess), bounds=([-np.inf, 1e-6], [np.inf, np.inf])
+        )
     err = np.sqrt(np.clip(np.diag(cov), 0.0, None))
-    err = np.where(np.isfinite(err), err, 0.0)
     rel = np.abs(v - slip_law(t, *params)) / max(abs(params[0]), 1e-300)
+    reason = slip_undetermined_reason(float(params[0]), float(params[1]), float(err[0]),
+                                      float(err[1]), float(t.max()))
     return SlipFit(
         float(params[0]), float(params[1]), float(err[0]), float(err[1]),
-        float(np.percentile(rel, 95)),
+        float(np.percentile(rel, 95)), reason is None, reason or "determined",
     )  # fmt: skip

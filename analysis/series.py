@@ -3,14 +3,18 @@
 * Steady state: the KE series is cut into blocks; the steady window starts at the first
   block from which every later block mean stays within ``tol`` (relative) of the mean of the
   last quarter of the series. If the last half still drifts (linear trend over it larger
-  than ``tol`` of the mean) the series is declared not steady.
+  than ``tol`` of the mean) the series is declared not steady. A flow that stopped (KE per
+  disk below ``rest_ke`` over the whole last quarter) is *at rest*: not a steady flow, and
+  not a drift either.
 * Amplitude spectrum: single-sided ``A(f) = 2 |FFT(x - trend)| / n``, the least-squares
   straight line removed (a sinusoid of
   amplitude a at a bin frequency shows A = a).
 * Dominant peak: the largest non-zero-frequency bin, refined by a least-squares sinusoid fit
   within one bin; it is *dominant* only if its power exceeds the white-noise false-alarm
   level ``-ln(p / M)`` times the median-based noise power (Fisher-type test over M bins);
-  otherwise the verdict is ``no dominant peak``.
+  otherwise the verdict is ``no dominant peak``. A series without variance (constant, zero
+  or a straight line, to the 10 digits series.dat is written with) has no peak at all:
+  verdict ``no dominant peak`` with frequency, amplitude and power ratio 0.
 """
 
 from __future__ import annotations
@@ -25,6 +29,11 @@ from scipy.optimize import minimize_scalar
 
 NO_PEAK = "no dominant peak"
 PEAK = "dominant peak"
+#: KE per flowing disk (m g d) below which a flow is at rest: v_rms ~ 1.4e-3 sqrt(g d), a
+#: creep of < 0.2 d over 100 time units (a flowing layer has KE >= 0.1)
+REST_KE = 1e-6
+#: relative variation below which a series has no variance: series.dat prints %.10g
+VARIANCE_RTOL = 1e-10
 
 
 def read_series(path: str | Path, required: tuple[str, ...] = ("time", "ke")) -> pd.DataFrame:
@@ -33,21 +42,34 @@ def read_series(path: str | Path, required: tuple[str, ...] = ("time", "ke")) ->
     if not path.exists():
         raise FileNotFoundError(f"series file not found: {path}")
     header = None
-    with path.open() as handle:
-        for line in handle:
-            if line.startswith("#"):
-                header = line.lstrip("#").split()
-                break
+    try:
+        with path.open() as handle:
+            for line in handle:
+                if line.startswith("#"):
+                    header = line.lstrip("#").split()
+                    break
+    except UnicodeDecodeError:
+        raise ValueError(f"{path}: not a text file (binary?)") from None
     if not header:
         raise ValueError(f"{path}: no '# name ...' header line naming the columns")
-    frame = pd.read_csv(path, sep=r"\s+", comment="#", header=None, names=header, engine="c")
+    try:
+        frame = pd.read_csv(path, sep=r"\s+", comment="#", header=None, names=header,
+                            engine="c", index_col=False)
+    except (ValueError, pd.errors.ParserError) as exc:
+        raise ValueError(f"{path}: unreadable rows ({exc})") from None
     missing = [c for c in required if c not in frame.columns]
     if missing:
         raise ValueError(f"{path}: missing column(s) {', '.join(missing)}; has {header}")
     if len(frame) == 0:
         raise ValueError(f"{path}: no data rows")
-    if not np.isfinite(frame[list(required)].to_numpy(dtype=float)).all():
-        raise ValueError(f"{path}: non-numeric or non-finite values in {required}")
+    values = frame[list(required)].apply(pd.to_numeric, errors="coerce").to_numpy(dtype=float)
+    if not np.isfinite(values).all():
+        bad = int(np.argmax(~np.isfinite(values).all(axis=1)))
+        raise ValueError(f"{path}: non-numeric, missing or non-finite values in {required} "
+                         f"(data row {bad + 1}; a row cut short?)")
+    frame[list(required)] = values
+    if "time" in required and not np.all(np.diff(values[:, required.index("time")]) > 0):
+        raise ValueError(f"{path}: times must increase strictly from row to row")
     return frame
 
 
@@ -59,21 +81,38 @@ class Steady:
     t_start: float  # start of the steady window (end of series if not steady)
     mean: float  # mean KE over the steady window (or last quarter)
     reason: str
+    at_rest: bool = False  # the flow stopped (then is_steady is False)
+
+
+def check_steady_knobs(block: float, tol: float, rest_ke: float = REST_KE) -> None:
+    """Refuse unusable steady-test settings, naming them (before any work)."""
+    if not (math.isfinite(block) and block > 0):
+        raise ValueError(f"steady block length must be > 0 and finite, got {block!r}")
+    if not 0 < tol < 1:
+        raise ValueError(f"steady tolerance must be in (0, 1), got {tol!r}")
+    if not (math.isfinite(rest_ke) and rest_ke >= 0):
+        raise ValueError(f"rest KE threshold must be >= 0 and finite, got {rest_ke!r}")
 
 
 def detect_steady(
-    t: np.ndarray, ke: np.ndarray, block: float = 20.0, tol: float = 0.05
+    t: np.ndarray, ke: np.ndarray, block: float = 20.0, tol: float = 0.05,
+    rest_ke: float = REST_KE,
 ) -> Steady:
     """Steady window of a KE series (see module docstring)."""
     t = np.asarray(t, dtype=float)
     ke = np.asarray(ke, dtype=float)
     if t.size < 8:
         raise ValueError(f"steady detection needs at least 8 samples, got {t.size}")
-    if not (block > 0 and 0 < tol < 1):
-        raise ValueError(f"need block > 0 and 0 < tol < 1, got block={block}, tol={tol}")
+    check_steady_knobs(block, tol, rest_ke)
     span = t[-1] - t[0]
     ref_mask = t >= t[-1] - 0.25 * span
     ref = float(np.mean(ke[ref_mask]))
+    if float(np.max(ke[ref_mask])) < rest_ke:
+        moving = np.nonzero(ke >= rest_ke)[0]
+        t_rest = float(t[moving[-1] + 1]) if moving.size else float(t[0])
+        return Steady(False, float(t[-1]), ref,
+                      f"at rest: KE per disk < {rest_ke:g} m g d from t = {t_rest:g} "
+                      "(the flow stopped)", at_rest=True)
     scale = max(abs(ref), 1e-300)
     half = t >= t[-1] - 0.5 * span
     slope = np.polyfit(t[half], ke[half], 1)[0]
@@ -137,15 +176,28 @@ def _sinusoid_amplitude(t: np.ndarray, x: np.ndarray, f: float) -> tuple[float, 
     return float(math.hypot(*coef)), resid
 
 
+def has_variance(x: np.ndarray) -> bool:
+    """False for a constant, zero or straight-line series (to :data:`VARIANCE_RTOL`)."""
+    x = np.asarray(x, dtype=float)
+    scale = float(np.max(np.abs(x))) if x.size else 0.0
+    rms = float(np.sqrt(np.mean(detrended(x) ** 2))) if x.size else 0.0
+    return scale > 0 and rms > VARIANCE_RTOL * scale
+
+
 def dominant_peak(x: np.ndarray, dt: float, p_false: float = 1e-3) -> Peak:
     """Dominant frequency and amplitude of ``x``, or ``no dominant peak`` (module docstring)."""
     freq, amp = amplitude_spectrum(x, dt)
+    if not has_variance(x):
+        return Peak(NO_PEAK, 0.0, 0.0, 0.0)
     power = amp[1:] ** 2
     m_bins = power.size
-    noise = float(np.median(power)) / math.log(2.0)  # mean power of exponential distribution
+    scale = float(np.max(np.abs(x)))
+    # mean power of the exponential distribution; floored at the power of the last printed
+    # digit, so a series that is noise-free except one line still has a finite ratio
+    noise = max(float(np.median(power)) / math.log(2.0), (VARIANCE_RTOL * scale) ** 2)
     k = int(np.argmax(power))
     threshold = noise * math.log(m_bins / p_false)
-    ratio = float(power[k] / threshold) if threshold > 0 else math.inf
+    ratio = float(power[k] / threshold)
     t = np.arange(np.asarray(x).size) * dt
     xc = detrended(x)
     df = freq[1] - freq[0]
