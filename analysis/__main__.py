@@ -17,20 +17,35 @@ import argparse
 import sys
 from pathlib import Path
 
-import pandas as pd
 import yaml
 
 from .atomic_io import write_text_atomic
 from .case import CaseSettings, analyse_case, write_case
-from .dumps import DumpError
 from .fits import fit_rheology
+from .readers import read_steady_files
+from .series import REST_KE
+
+#: the errors bad input raises (ours derive from ValueError or OSError); anything else is
+#: a bug and keeps its traceback
+EXPECTED_ERRORS = (ValueError, OSError, yaml.YAMLError)
+
+
+def _e_n(text: str) -> float:
+    """--e-n as a restitution coefficient in (0, 1]."""
+    try:
+        value = float(text)
+    except ValueError:
+        raise ValueError(f"--e-n must be a number in (0, 1], got {text!r}") from None
+    if not 0.0 < value <= 1.0:
+        raise ValueError(f"--e-n must be in (0, 1], got {text}")
+    return value
 
 
 def _case(args: argparse.Namespace) -> int:
     settings = CaseSettings(
         theta_deg=args.theta, e_n=args.e_n, y0=args.y0, dt=args.dt, rho_p=args.rho_p,
         thickness=args.strip, snapshots=args.snapshots, bulk=(args.bulk[0], args.bulk[1]),
-        steady_block=args.steady_block, steady_tol=args.steady_tol,
+        steady_block=args.steady_block, steady_tol=args.steady_tol, rest_ke=args.rest_ke,
     )
     tables = analyse_case(args.case_dir, settings)
     for path in write_case(tables, args.out):
@@ -38,53 +53,66 @@ def _case(args: argparse.Namespace) -> int:
     return 0
 
 
+def _say(message: str) -> None:
+    print(f"[analysis] {message}", file=sys.stderr)
+
+
 def _fit(args: argparse.Namespace) -> int:
-    if not 0.0 < float(args.e_n) <= 1.0:
-        raise ValueError(f"--e-n must be in (0, 1], got {args.e_n}")
-    frames = []
-    for path in args.steady:
-        frame = pd.read_csv(path)
-        frame["source"] = str(path)
-        frames.append(frame)
-    data = pd.concat(frames, ignore_index=True)
+    e_n = _e_n(args.e_n)
+    data = read_steady_files(args.steady)
     if "e_n" in data.columns:
-        other = data[abs(data["e_n"] - float(args.e_n)) > 1e-9]
+        other = data[abs(data["e_n"] - e_n) > 1e-9]
         if len(other):
             raise ValueError(f"steady files with e_n != {args.e_n}: {sorted(set(other['source']))}")
+    left_out = [(src, why) for src, why in zip(data["source"], data["left_out"], strict=True)
+                if why]
+    for src, why in left_out:
+        _say(f"fit: leaving out {src}: {why}")
+    data = data[data["left_out"] == ""]
     used = "all cases (--include-unsteady)" if args.include_unsteady else "steady cases"
     if "is_steady" in data.columns and not args.include_unsteady:
         steady = data[data["is_steady"] == 1]
         if len(steady) == 0 and not args.steady_only:
-            print("[analysis] fit: WARNING no case is steady; fitting the last windows of all "
-                  "cases (runs too short for the steady test; --steady-only makes this an error)",
-                  file=sys.stderr)
+            if len(data):
+                _say("fit: WARNING no case is steady; fitting the last windows of all cases "
+                     "(runs too short for the steady test; --steady-only makes this an error)")
             used = "all cases: none was steady"
         else:
             for src in data.loc[data["is_steady"] != 1, "source"]:
-                print(f"[analysis] fit: skipping not-steady case {src}", file=sys.stderr)
+                _say(f"fit: skipping not-steady case {src}")
             data = steady
             if len(data) == 0:
                 raise ValueError("no steady case to fit (--steady-only); run longer or drop it")
-    result = fit_rheology(data, str(args.e_n), partial=not args.strict)
-    result["fit_info"]["cases_used"] = used
-    for name, entry in result["fit_info"].items():
+    result = fit_rheology(data, f"{e_n:g}", partial=not args.strict)
+    info = result["fit_info"]
+    info["cases_used"] = used
+    if left_out:
+        info["left_out"] = [f"{src}: {why}" for src, why in left_out]
+    not_fitted = []
+    for name, entry in info.items():
         if isinstance(entry, dict) and "skipped" in entry:
-            print(f"[analysis] fit: {name} skipped: {entry['skipped']}", file=sys.stderr)
-    result["fit_info"]["sources"] = [str(p) for p in args.steady]
+            _say(f"fit: {name} skipped: {entry['skipped']}")
+            not_fitted.append(name)
+    info["not_fitted"] = not_fitted
+    info["sources"] = [str(p) for p in args.steady]
     write_text_atomic(args.out, yaml.safe_dump(result, sort_keys=False))
-    print(f"[analysis] wrote {args.out}", file=sys.stderr)
+    _say(f"wrote {args.out}" + (f" (not fitted: {', '.join(not_fitted)})" if not_fitted else ""))
     return 0
 
 
 def _figure_rheology(args: argparse.Namespace) -> int:
     from .figures import save_figure
-    from .figures_io import check_fit_e_n, read_paper, read_rheology_yaml, read_steady_files
+    from .figures_io import check_fit_e_n, read_paper, read_rheology_yaml
     from .figures_rheology import plot_rheology
 
-    e_n = float(args.e_n)
-    if not 0.0 < e_n <= 1.0:
-        raise ValueError(f"--e-n must be in (0, 1], got {args.e_n}")
+    e_n = _e_n(args.e_n)
     steady = read_steady_files(args.steady)
+    for src, why in zip(steady["source"], steady["left_out"], strict=True):
+        if why:
+            _say(f"figure rheology: {src} not plotted: {why}")
+    steady = steady[steady["left_out"] == ""]
+    if len(steady) == 0:
+        raise ValueError("no steady.csv has bulk values to plot (every case left out)")
     fit = None
     if args.fit is not None:
         data = read_rheology_yaml(args.fit)
@@ -152,6 +180,8 @@ def build_parser() -> argparse.ArgumentParser:
     case.add_argument("--steady-block", type=float, default=20.0, dest="steady_block",
                       help="block length (time units) of the KE steady test")
     case.add_argument("--steady-tol", type=float, default=0.05, dest="steady_tol")
+    case.add_argument("--rest-ke", type=float, default=REST_KE, dest="rest_ke",
+                      help="KE per disk (m g d) below which a stopped flow is 'at rest'")
     case.set_defaults(func=_case)
     fit = sub.add_parser("fit", help="rheology fits over all angles of one e_n")
     fit.add_argument("steady", nargs="+", type=Path, help="steady.csv files, one per angle")
@@ -214,12 +244,20 @@ def build_parser() -> argparse.ArgumentParser:
 
 
 def main(argv: list[str] | None = None) -> int:
+    """Run one command; bad input is ``error: <message>`` on stderr and exit code 2."""
     args = build_parser().parse_args(argv)
     try:
         return args.func(args)
-    except (DumpError, ValueError, FileNotFoundError) as exc:
-        print(f"error: {exc}", file=sys.stderr)
+    except EXPECTED_ERRORS as exc:
+        print(f"error: {_message(exc)}", file=sys.stderr)
         return 2
+
+
+def _message(exc: BaseException) -> str:
+    """One line for the user; an OSError names its file (``[Errno 13] ...: 'x'``)."""
+    if isinstance(exc, OSError) and exc.strerror and exc.filename is not None:
+        return f"{exc.filename}: {exc.strerror}"
+    return str(exc) or type(exc).__name__
 
 
 if __name__ == "__main__":

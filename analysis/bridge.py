@@ -45,7 +45,8 @@ from continuum.parameters import ParameterError, load_parameters
 from continuum.scene import Scene, SceneError, load_scene, validate_scene
 
 from .atomic_io import write_text_atomic
-from .figures import read_csv_checked, read_json_checked
+from .layer import slip_undetermined_reason
+from .readers import read_csv_checked, read_json_checked, read_yaml_checked
 
 FALLBACKS = ("error", "paper")
 H_MIN_DEFINITIONS = ("mass", "settled")
@@ -71,8 +72,17 @@ def _first(info: dict, keys: tuple[str, ...], where: str) -> float:
 
 
 def mass_per_width(layer: pd.DataFrame, where: str = "layer.csv") -> float:
-    """Solid area per unit width of the flowing disks, h_bulk phi_bulk (same at every row)."""
+    """Solid area per unit width of the flowing disks, h_bulk phi_bulk (same at every row).
+
+    Rows whose h_bulk is undefined (``bulk_defined = 0`` and an empty h_bulk: no disk in the
+    bulk band of a thinned-out layer) carry no mass measure and are left out.
+    """
     mass = (layer["h_bulk"] * layer["phi_bulk"]).to_numpy(dtype=float)
+    if "bulk_defined" in layer.columns:
+        mass = mass[~((layer["bulk_defined"] == 0) & layer["h_bulk"].isna()).to_numpy()]
+        if mass.size == 0:
+            raise ValueError(f"{where}: h_bulk undefined at every report time (no disk in the "
+                             "bulk band): no mass-equivalent height; use --h-min settled")
     if not np.all(np.isfinite(mass)) or np.any(mass <= 0):
         raise ValueError(f"{where}: h_bulk * phi_bulk must be finite and > 0")
     spread = float(mass.max() - mass.min()) / float(mass.mean())
@@ -81,6 +91,33 @@ def mass_per_width(layer: pd.DataFrame, where: str = "layer.csv") -> float:
                          f"report times; it is the constant disk area per width (tolerance "
                          f"{MASS_RTOL:g}): were disks lost, or are rows from different cases?")
     return float(mass.mean())
+
+
+def slip_problem(row: pd.Series, t_last: float) -> str | None:
+    """Why steady.csv's slip fit cannot be the scene's slip, or None if it can.
+
+    The fit must be determined (``slip_fit_ok = 1``; its cells are empty otherwise) and give
+    v_ss, t_s > 0; the determinacy test is applied again when steady.csv carries the errors,
+    so a file from an older analysis (t_s = 1e6 and slip_fit_ok = 1) is refused too.
+    """
+    def number(key: str) -> float:
+        try:
+            return float(row[key])
+        except (KeyError, TypeError, ValueError):
+            return math.nan
+
+    if number("slip_fit_ok") != 1:
+        why = row.get("slip_fit_reason")
+        if isinstance(why, str) and why:
+            return why
+        return f"slip_fit_ok = {row.get('slip_fit_ok')}"
+    v_ss, t_s = number("v_ss"), number("t_s")
+    if not (math.isfinite(v_ss) and math.isfinite(t_s) and v_ss > 0 and t_s > 0):
+        return f"v_ss = {v_ss:g}, t_s = {t_s:g}: need finite v_ss > 0 and t_s > 0"
+    if "v_ss_err" in row and "t_s_err" in row:
+        return slip_undetermined_reason(v_ss, t_s, number("v_ss_err"), number("t_s_err"),
+                                        t_last)
+    return None
 
 
 def settled_height(run: dict, case_dir: Path) -> float:
@@ -146,10 +183,11 @@ def compose_scene(
     dem_case, analysis = (p.parent if p.is_file() else p for p in map(Path, (dem_case, analysis)))
     if not template.is_file():
         raise FileNotFoundError(f"{template}: scene template not found")
-    base = yaml.safe_load(template.read_text()) or {}
-    if not isinstance(base, dict):
-        raise ValueError(f"{template}: top level must be a mapping")
-    load_scene(template)  # the template itself must be a valid scene
+    base = read_yaml_checked(template, "scene template")
+    try:
+        load_scene(template)  # the template itself must be a valid scene
+    except SceneError as exc:
+        raise ValueError(f"scene template {template}: {exc}") from None
     run = read_json_checked(dem_case / "run.json")
     where = str(dem_case / "run.json")
     if run.get("kind", "chute") != "chute":
@@ -160,6 +198,8 @@ def compose_scene(
     dem_times = [float(t) for t in run.get("report_times") or []]
     steady_path = analysis / "steady.csv"
     steady = read_csv_checked(steady_path, ("theta_deg", "e_n", "slip_fit_ok", "v_ss", "t_s"))
+    if len(steady) != 1:
+        raise ValueError(f"{steady_path}: expected one row (one case), got {len(steady)}")
     row = steady.iloc[0]
     if not math.isclose(float(row["theta_deg"]), theta, abs_tol=1e-6):
         raise ValueError(f"{steady_path}: theta_deg = {row['theta_deg']:g} but {where} has "
@@ -173,11 +213,14 @@ def compose_scene(
     elif not fit.is_file():
         raise FileNotFoundError(f"{fit}: fit file not found (or pass --fit paper)")
     else:
-        fit_data = yaml.safe_load(fit.read_text()) or {}
-        if not isinstance(fit_data, dict) or not isinstance(fit_data.get("rheology"), dict):
+        fit_data = read_yaml_checked(fit, "fit file")
+        if not isinstance(fit_data.get("rheology"), dict):
             raise ValueError(f"{fit}: no 'rheology:' mapping (schema of paper_values.yaml)")
-    fit_e_n = (fit_data.get("fit_info") or {}).get("e_n")
-    if fit_e_n is not None and abs(float(fit_e_n) - e_n) > 1e-9:
+    fit_info = fit_data.get("fit_info") or {}
+    if not isinstance(fit_info, dict):
+        raise ValueError(f"{fit}: fit_info must be a mapping")
+    fit_e_n = _first(fit_info, ("e_n",), f"{fit}: fit_info") if "e_n" in fit_info else None
+    if fit_e_n is not None and abs(fit_e_n - e_n) > 1e-9:
         raise ValueError(f"{fit}: fit_info.e_n = {fit_e_n} but the DEM case has e_n = {e_n:g}")
 
     warnings: list[str] = []
@@ -204,13 +247,13 @@ def compose_scene(
         raw.setdefault("effects", {})["slip"] = "none"
         warnings.append("slip: none (--slip none)")
     else:
-        v_ss, t_s = float(row["v_ss"]), float(row["t_s"])
-        if int(row["slip_fit_ok"]) == 1 and v_ss > 0 and t_s > 0:
-            raw.setdefault("effects", {})["slip"] = {"exponential": {"v_ss": v_ss, "t_s": t_s}}
+        reason = slip_problem(row, float(layer["t"].max()))
+        if reason is None:
+            slip_law = {"v_ss": float(row["v_ss"]), "t_s": float(row["t_s"])}
+            raw.setdefault("effects", {})["slip"] = {"exponential": slip_law}
         else:
             raw.setdefault("effects", {})["slip"] = "none"
-            warnings.append(f"WARNING: no usable DEM slip fit in {steady_path} (slip_fit_ok = "
-                            f"{int(row['slip_fit_ok'])}, v_ss = {v_ss:g}, t_s = {t_s:g}): "
+            warnings.append(f"WARNING: no usable DEM slip fit in {steady_path} ({reason}): "
                             "slip none")
     numerics = dict(raw.get("numerics") or {})
     numerics["t_final"] = t_final

@@ -63,7 +63,32 @@ def verdict_text(steady: Mapping, quantity: str) -> str:
     ratio = float(steady[f"{quantity}_peak_power_ratio"])
     if verdict == "dominant peak":
         return f"dominant peak: f = {f_peak:.3g}, A = {a_peak:.3g} (power ratio {ratio:.3g})"
+    if int(pd.to_numeric(steady.get("at_rest", 0), errors="coerce") or 0) == 1:
+        return f"{verdict}: at rest (largest: f = {f_peak:.3g}, A = {a_peak:.3g})"
+    if f_peak == 0 and a_peak == 0 and ratio == 0:
+        return f"{verdict}: the series has no variance"
     return f"{verdict} (largest: f = {f_peak:.3g}, power ratio {ratio:.3g}; dominant needs > 1)"
+
+
+def _value(value: object, undefined: str = "undefined") -> str:
+    """A steady.csv number; an empty cell (read as NaN) is a value the analysis left undefined."""
+    number = pd.to_numeric(value, errors="coerce")
+    return undefined if pd.isna(number) else f"{float(number):.4g}"
+
+
+def summary_lines(steady: Mapping) -> list[str]:
+    """The text panel's bulk values and slip fit; empty cells say 'undefined' / why not."""
+    lines = [f"{key} = {_value(steady[key])}"
+             for key in ("I_bulk", "phi_bulk", "mu_bulk", "v_avg", "h_max", "Re_hmax")
+             if key in steady]
+    ok = pd.to_numeric(steady.get("slip_fit_ok", 1), errors="coerce")
+    if ok == 1:
+        lines += [f"{key} = {_value(steady[key])}" for key in ("v_ss", "t_s") if key in steady]
+    else:
+        reason = str(steady.get("slip_fit_reason") or "not determined")
+        lines.append("slip fit v_ss, t_s:")
+        lines += ["  " + reason[k:k + 44] for k in range(0, len(reason), 44)]
+    return lines
 
 
 def plot_case(
@@ -149,9 +174,7 @@ def plot_case(
              f" (t_steady = {float(steady['t_steady']):g})"]
     if "steady_reason" in steady:
         lines.append(str(steady["steady_reason"]))
-    for key in ("I_bulk", "phi_bulk", "mu_bulk", "v_avg", "h_max", "v_ss", "t_s", "Re_hmax"):
-        if key in steady:
-            lines.append(f"{key} = {float(steady[key]):.4g}")
+    lines += summary_lines(steady)
     ax_info.text(0.0, 1.0, "\n".join(lines), va="top", fontsize=8, family="monospace")
     fig.suptitle(f"DEM case theta = {float(steady['theta_deg']):g} deg, "
                  f"e_n = {float(steady['e_n']):g}", fontsize=11)

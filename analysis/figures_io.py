@@ -6,12 +6,11 @@ from dataclasses import dataclass
 from pathlib import Path
 
 import pandas as pd
-import yaml
 
 from continuum.parameters import PAPER_VALUES
 
-from . import figures_case, figures_compare, figures_rheology
-from .figures import read_csv_checked, read_json_checked
+from . import figures_case, figures_compare, readers
+from .readers import read_csv_checked, read_json_checked
 
 
 def folder_of(path: str | Path) -> Path:
@@ -21,24 +20,15 @@ def folder_of(path: str | Path) -> Path:
 
 
 def read_steady_files(paths: list[str | Path]) -> pd.DataFrame:
-    """Concatenate steady.csv files (one per angle), each checked for the needed columns."""
-    frames = []
-    for path in paths:
-        frame = read_csv_checked(path, figures_rheology.STEADY_COLUMNS)
-        frame["source"] = str(path)
-        frames.append(frame)
-    if not frames:
-        raise ValueError("no steady.csv given")
-    return pd.concat(frames, ignore_index=True)
+    """steady.csv files (one per angle), checked; ``left_out`` says why a row has no bulk
+    values to plot ("" if it has)."""
+    return readers.read_steady_files(paths)
 
 
 def read_rheology_yaml(path: str | Path) -> dict:
     """The whole YAML of a fit file or of the paper table (needs a ``rheology:`` mapping)."""
-    path = Path(path)
-    if not path.is_file():
-        raise FileNotFoundError(f"{path}: file not found")
-    data = yaml.safe_load(path.read_text()) or {}
-    if not isinstance(data, dict) or not isinstance(data.get("rheology"), dict):
+    data = readers.read_yaml_checked(path, "fit file")
+    if not isinstance(data.get("rheology"), dict):
         raise ValueError(f"{path}: no 'rheology:' mapping (schema of paper_values.yaml)")
     return data
 
@@ -46,7 +36,13 @@ def read_rheology_yaml(path: str | Path) -> dict:
 def check_fit_e_n(data: dict, path: str | Path, e_n: float) -> None:
     """A fit file records its e_n in ``fit_info.e_n``; refuse another one."""
     info = data.get("fit_info") or {}
-    if "e_n" in info and abs(float(info["e_n"]) - e_n) > 1e-9:
+    if not isinstance(info, dict):
+        raise ValueError(f"{path}: fit_info must be a mapping")
+    try:
+        fit_e_n = float(info["e_n"]) if "e_n" in info else None
+    except (TypeError, ValueError):
+        raise ValueError(f"{path}: fit_info.e_n = {info['e_n']!r} is not a number") from None
+    if fit_e_n is not None and abs(fit_e_n - e_n) > 1e-9:
         raise ValueError(f"{path}: fit_info.e_n = {info['e_n']}, expected e_n = {e_n:g}")
 
 

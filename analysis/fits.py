@@ -10,11 +10,12 @@ section of continuum/data/paper_values.yaml, plus a parallel ``uncertainty:`` se
 
 from __future__ import annotations
 
+import warnings
 from collections.abc import Callable
 
 import numpy as np
 import pandas as pd
-from scipy.optimize import curve_fit
+from scipy.optimize import OptimizeWarning, curve_fit
 
 from continuum.rheology import validate_n1_parameters
 
@@ -22,6 +23,7 @@ from . import laws
 
 LINEAR_MAX_THETA = 28.0  # the paper fits the linear law to theta <= 28 deg only (Fig. 3a)
 NEEDED = ("theta_deg", "I_bulk", "mu_bulk", "phi_bulk", "N1_over_P_bulk")
+LAWS = ("linear", "jfp", "mk", "dilatancy", "normal_stress_difference")
 
 
 def _sigma(frame: pd.DataFrame, column: str) -> np.ndarray | None:
@@ -47,11 +49,15 @@ def _fit(
         raise ValueError(
             f"{what} fit needs more than {len(p0)} points (angles), got {x.size}"
         )
-    params, cov = curve_fit(
-        law, x, y, p0=p0, sigma=sigma, absolute_sigma=sigma is not None, bounds=bounds,
-        maxfev=20000,
-    )
+    with warnings.catch_warnings():  # a singular covariance is a skip reason, just below
+        warnings.simplefilter("ignore", OptimizeWarning)
+        params, cov = curve_fit(
+            law, x, y, p0=p0, sigma=sigma, absolute_sigma=sigma is not None, bounds=bounds,
+            maxfev=20000,
+        )
     err = np.sqrt(np.clip(np.diag(cov), 0.0, None))
+    if not np.isfinite(params).all():
+        raise ValueError(f"{what} fit: parameters not finite: {params.tolist()}")
     resid = (y - law(x, *params)) / (sigma if sigma is not None else 1.0)
     dof = max(x.size - len(p0), 1)
     info: dict = {"n_points": int(x.size)}
@@ -125,21 +131,43 @@ def check_admissible(name: str, value: dict, i_star: float = laws.I_STAR) -> Non
             raise ValueError(f"fitted N1 law {value} is outside its domain: {exc}") from None
 
 
+def check_determined(name: str, value: dict, error: dict) -> None:
+    """Refuse a fit whose covariance could not be estimated (an infinite 1-sigma).
+
+    E.g. two angles at the same I: the data fix a combination, not each parameter; such a
+    law is reported with its reason, never written with ``.inf`` errors.
+    """
+    loose = [k for k, e in error.items() if not np.isfinite(e)]
+    if loose:
+        raise ValueError(f"{name} fit: parameter(s) {', '.join(loose)} not determined (singular "
+                         f"covariance; values {value})")
+
+
 def fit_rheology(
     frame: pd.DataFrame, e_n: str, i_star: float = laws.I_STAR, partial: bool = False
 ) -> dict:
     """All five fits for one restitution coefficient; returns the YAML-ready dict.
 
-    With ``partial=True`` a law that cannot be fitted (too few angles, no convergence) is
-    left out and the reason recorded under ``fit_info``; it is an error if none fits.
+    With ``partial=True`` a law that cannot be fitted (too few angles, none at all, no
+    convergence, parameters not determined or outside the law's domain) is left out and the
+    reason recorded under ``fit_info.<law>.skipped``, even if that leaves no law: the fit file
+    then says why each law is missing (a config with too few angles still runs).
     """
     missing = [c for c in NEEDED if c not in frame.columns]
     if missing:
         raise ValueError(f"steady data lack column(s) {', '.join(missing)}; need {NEEDED}")
     if len(frame) == 0:
-        raise ValueError("no steady rows to fit")
+        if not partial:
+            raise ValueError("no steady rows to fit")
+        reason = "no case to fit (every case was left out, see fit_info.left_out)"
+        return {"rheology": {}, "uncertainty": {},
+                "fit_info": {"e_n": e_n, "angles_deg": [],
+                             **{law: {"skipped": reason} for law in LAWS}}}
     frame = frame.sort_values("I_bulk")
     inertial = frame["I_bulk"].to_numpy(dtype=float)
+    values = frame[list(NEEDED)].to_numpy(dtype=float)
+    if not np.isfinite(values).all():
+        raise ValueError(f"steady data hold non-finite values in {NEEDED}")
     if np.any(inertial <= 0):
         raise ValueError("I_bulk must be > 0 for the fits")
     mu = frame["mu_bulk"].to_numpy(dtype=float)
@@ -178,6 +206,7 @@ def fit_rheology(
         try:
             value, error, info[name] = job()
             check_admissible(name, value, i_star)
+            check_determined(name, value, error)
         except (ValueError, RuntimeError) as exc:
             if not partial:
                 raise
@@ -185,7 +214,7 @@ def fit_rheology(
             continue
         rheology[name] = {e_n: value}
         uncertainty[name] = {e_n: error}
-    if not rheology:
+    if not rheology and not partial:
         raise ValueError(f"no law could be fitted: {info}")
     if "normal_stress_difference" in rheology:
         rheology["normal_stress_difference"] = {"I_star": i_star, **rheology[
