@@ -94,6 +94,11 @@ def _umask_mode() -> int:
 
 
 def _make_parent(path: Path) -> None:
+    for folder in (path.parent, *path.parent.parents):
+        if folder.exists():
+            if not folder.is_dir():
+                raise OutputFolderError(f"cannot write {path}: {folder} is a file, not a folder")
+            break
     try:
         path.parent.mkdir(parents=True, exist_ok=True)
     except OSError as exc:

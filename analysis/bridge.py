@@ -21,7 +21,9 @@ Taken from the DEM case (chute ``run.json``) and its analysis (``steady.csv``, `
   run.json (max of y + r of the flowing disks at rest; includes the top roughness).
 * ``effects.slip`` = ``{exponential: {v_ss, t_s}}`` from steady.csv's fit of
   v_slip(t) = v_ss (1 - exp(-t / t_s)) (the paper's BC2 with the DEM slip, Fig. 8) when
-  ``slip_fit_ok = 1`` and v_ss, t_s > 0; otherwise ``none`` with a warning saying why.
+  the fit is determined (``slip_fit_ok = 1``, v_ss, t_s > 0, and the determinacy test of
+  :func:`analysis.layer.slip_undetermined_reason` passes again on the file's values);
+  otherwise ``none`` with a warning giving steady.csv's ``slip_fit_reason``.
 * ``numerics.t_final`` = run.json ``t_final``; ``report_times`` = the DEM report times plus
   ``n_dense`` evenly spaced times in (0, t_final] (smooth lines in the comparison figure).
 
