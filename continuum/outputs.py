@@ -86,8 +86,11 @@ def summary_dict(result: RunResult) -> dict:
         "reports_after_steady": [snap.t for snap in result.snapshots if snap.t > result.t_end],
         "reports_after_steady_note": "the steady state, reported unchanged (integration stops"
                                      " at steady state when numerics.stop_at_steady is true)",
-        "verdict": ("steady state reached" if result.steady else
-                    ("no steady state" if exact is None else "not steady by t_final")),
+        "verdict": verdict(result, exact is not None),
+        "stop": stop_reason(result),
+        "model_limit": (None if result.limit is None else
+                        {"kind": result.limit.kind, "t": result.limit.t,
+                         "detail": result.limit.detail}),
         "exact_steady_state": steady_dict(exact), "exact_steady_reason": reason,
         "errors_vs_exact_steady": errors,
         "max_relative_mass_error": (float(np.max(np.abs(mass - ref_mass))) / ref_mass
@@ -97,6 +100,27 @@ def summary_dict(result: RunResult) -> dict:
         "well_posedness": {k: nan_to_none(v) if isinstance(v, float) else v
                            for k, v in ill.items()},
     }
+
+
+def verdict(result: RunResult, exact_exists: bool) -> str:
+    """steady state reached | no steady state | model limit before the steady state |
+    not steady by t_final (the exact steady state exists but was not reached)."""
+    if result.steady and result.limit is None:
+        return "steady state reached"
+    if not exact_exists:
+        return "no steady state"
+    if result.limit is not None:
+        return "model limit before the steady state"
+    return "not steady by t_final"
+
+
+def stop_reason(result: RunResult) -> str:
+    """Why the integration ended: steady state | model limit (limits.py) | t_final."""
+    if result.limit is not None:
+        return "model limit"
+    if result.steady and result.scene.numerics["stop_at_steady"]:
+        return "steady state"
+    return "t_final"
 
 
 def layer_geometry_cos(scene) -> float:

@@ -55,6 +55,7 @@ __all__ = [
     "dmu_mk_dI",
     "phi_dilatancy",
     "dphi_dilatancy_dI",
+    "dilatancy_zero_inertial_number",
     "n1_ratio",
     "dn1_ratio_dI",
     "n1_switch_point",
@@ -143,6 +144,18 @@ def dphi_dilatancy_dI(I: ArrayLike, phi_max: float, a: float, alpha: float) -> F
     if alpha < 1.0:
         arr = np.maximum(arr, 1e-12)
     return -a * alpha * arr ** (alpha - 1.0)
+
+
+def dilatancy_zero_inertial_number(phi_max: float, a: float, alpha: float) -> float:
+    """I_0 = (phi_max / a)^(1 / alpha), where Eq. 10 reaches phi = 0 (inf for a <= 0).
+
+    The end of the dilatancy law: 2.645 for the paper's e_n = 0.5, 2.761 for e_n = 0.1.
+    """
+    if not alpha > 0:
+        raise ValueError(f"dilatancy exponent alpha must be > 0, got {alpha}")
+    if a <= 0:
+        return math.inf
+    return (phi_max / a) ** (1.0 / alpha)
 
 
 # ----------------------------------------------------------------------------- f(I) = N1 / P

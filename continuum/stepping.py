@@ -11,6 +11,12 @@ round-off after every step. The local error (from the (k+1)-th divided differenc
 (order <= 2) or 1.5x (order 3) per step for zero-stability, as the flow approaches steady.
 Report times are hit exactly. Newton failure halves dt; if dt collapses a ``SolverError``
 names t, dt and the residual (no NaN ever leaves).
+Model domain: with dilatancy every Newton iterate keeps phi > 0 in every element (the line
+search backtracks otherwise), so no accepted state has a negative solids fraction, and Newton
+converges on the full, undamped correction (a step the line search shortened is no proof of
+convergence). A run that reaches the edge of the model (``limits.py``: phi -> 0 where the flow
+keeps accelerating, or the fold of the constant-height mass constraint) stops there cleanly
+with the last state recorded as a final snapshot and ``RunResult.limit`` saying which edge.
 Steady state: the change still to come, estimated as |dv/dt| T with the relaxation time T
 from the decay of |dv/dt| between consecutive steps (exact for an exponential approach), is
 below steady_tol max|v| (and steady_tol h for h) on two consecutive accepted steps.
@@ -29,6 +35,7 @@ from scipy.linalg import solve_banded
 from .closure import Closure, ElementState
 from .dilation import LayerGeometry, mass_integral
 from .fem import Assembled, P1Layer, assemble
+from .limits import ModelLimit, reached_limit
 from .scene import Scene
 from .slip import slip_velocity
 
@@ -79,6 +86,7 @@ class RunResult:
     calls: dict[str, int] = field(default_factory=dict)
     ill_posed: dict = field(default_factory=dict)
     delta: float = 0.0
+    limit: ModelLimit | None = None  # the model's edge where the run stopped (limits.py)
 
 
 def layer_average(layer: P1Layer, v: np.ndarray) -> float:
@@ -123,6 +131,9 @@ class Integrator:
             c0 * v + known, c0, self.with_q,
         )
 
+    def _admissible(self, a: Assembled) -> bool:
+        return not self.scene.dilatancy or bool(np.all(a.state.phi > 0.0))
+
     def _merit(self, a: Assembled) -> float:
         scale = self.sin * self.geometry.mass
         return float(np.max(np.abs(a.residual)) / scale + abs(a.constraint))
@@ -156,14 +167,17 @@ class Integrator:
                 if not self.with_q or 0.0 < q_try <= 1.0:
                     a_try = self._assemble(v_try, q_try, c0, known)
                     m_try = self._merit(a_try)
-                    if math.isfinite(m_try) and (m_try < merit or m_try < 1e-13 or lam < 0.02):
+                    if (math.isfinite(m_try) and self._admissible(a_try)
+                            and (m_try < merit or m_try < 1e-13 or lam < 0.02)):
                         break
                 lam *= 0.5
             else:
                 raise NewtonFailure("line search failed", merit)
             v, q, a, merit = v_try, q_try, a_try, m_try
-            step = lam * float(np.max(np.abs(dv), initial=0.0))
-            if step <= self.newton_tol * vscale and abs(lam * dq) <= self.newton_tol:
+            # converged when the full (undamped) Newton correction is small: a step shortened
+            # by the line search says nothing about the distance to the root
+            full = float(np.max(np.abs(dv), initial=0.0))
+            if full <= self.newton_tol * vscale and abs(dq) <= self.newton_tol:
                 return v, q, a
             if merit < 1e-14:
                 return v, q, a
@@ -210,6 +224,7 @@ class Integrator:
         order_cap, accepted_since = self.max_order, 0  # order drops after a rejection
         steady = False
         t_steady = None
+        limit = None
         ill = {"first_t": None, "max_fraction": 0.0, "lowest_xi": None, "min_dtau_dgdot": None,
                "min_mu": math.inf, "mu_negative_first_t": None}
         a_now = self._assemble(v, q, 0.0, np.zeros(n))
@@ -305,12 +320,17 @@ class Integrator:
                 steady, t_steady = True, t
             if hit and reports:
                 record(a_now, reports.pop(0))
+            limit = reached_limit(scene, layer, a_now, t)
+            if limit is not None:
+                if not snapshots or snapshots[-1].t != t:
+                    record(a_now, t)  # the last state the model describes
+                break
             # zero-stability of variable-step BDF: ratios below 1 + sqrt(2) for order 2,
             # kept below 1.5 for order 3
             growth = {1: 2.0, 2: 2.0, 3: 1.5}.get(k, 1.2)
             dt = dt_used * min(growth, max(0.2, 0.9 * max(err, 1e-9) ** (-1.0 / (k + 1))))
         t_end = t
-        if steady and num["stop_at_steady"]:
+        if steady and num["stop_at_steady"] and limit is None:
             for t_report in reports:  # the state no longer changes: report it at each time
                 record(a_now, t_report)
         return RunResult(
@@ -318,7 +338,7 @@ class Integrator:
             t_end=t_end, steps=steps, rejected=rejected,
             newton_iterations=self.newton_iterations, wall_time=time.perf_counter() - start,
             history=history, calls=dict(self.closure.calls), ill_posed=ill,
-            delta=self.closure.delta,
+            delta=self.closure.delta, limit=limit,
         )
 
     def _error(self, past, t_new: float, v_new: np.ndarray, q_new: float, k: int) -> float:

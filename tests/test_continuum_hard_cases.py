@@ -71,20 +71,26 @@ def test_jfp_above_mu_m_has_no_steady_state_and_keeps_integrating():
     assert summary["steady_reached"] is False and summary["exact_steady_state"] is None
 
 
-def test_mk_without_n1_at_42_deg_stays_finite_and_is_flagged_ill_posed():
+def test_mk_without_n1_at_42_deg_is_flagged_ill_posed_and_stops_where_phi_vanishes():
     """mu_mk has its maximum below tan(42 deg): the flow accelerates, the stress-shear rate
-    slope turns negative (backward-parabolic) and mu reaches negative values; the run stays
-    finite and the diagnostic says where."""
+    slope turns negative (backward-parabolic) and the diagnostic says where; the basal shear
+    then drives I to the end of the dilatancy law (phi = 0 at I = 2.645), where the run stops
+    with what it computed. (It used to integrate on to t = 40 with phi = -0.93 and mu < 0 in
+    the basal element: a negative solids fraction, written as a result.)"""
     sc = scene(42, n1=False, elements=20, t_final=40, report_times=[10, 20, 40])
     result = Integrator(sc).run()
-    assert result.t_end == 40
+    assert 20 < result.t_end < 40
+    assert result.limit is not None and result.limit.kind == "solids fraction"
+    assert [s.t for s in result.snapshots] == [10, 20, result.t_end]
     assert all_finite(result)
+    assert all(s.state.phi.min() > 0 for s in result.snapshots)
+    assert result.snapshots[-1].state.phi.min() <= 1e-3 * sc.phi_max
     ill = result.ill_posed
     assert ill["first_t"] is not None and ill["max_fraction"] > 0
-    assert ill["min_mu"] < 0
     summary = summary_dict(result)
     assert summary["well_posedness"]["flagged"] is True
     assert summary["verdict"] == "no steady state"
+    assert summary["stop"] == "model limit" and summary["model_limit"]["t"] == result.t_end
 
 
 def test_mk_with_n1_at_42_deg_for_e01_reaches_the_exact_steady_state_near_I_1_5():
