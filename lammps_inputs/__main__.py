@@ -1,4 +1,9 @@
-"""Command line: ``python -m lammps_inputs {settle,chute,collide,gamma-n} ...`` (see --help)."""
+"""Command line: ``python -m lammps_inputs {settle,chute,collide,gamma-n} ...`` (see --help).
+
+Exit codes: 0 done; 2 bad input (a message naming it, nothing started or written); 1 a LAMMPS
+run or the file system failed (a message; the run's log kept as ``<out>.failed.log``);
+128 + N cancelled by signal N (SIGTERM, SIGINT, SIGHUP: LAMMPS stopped, no partial folder).
+"""
 
 from __future__ import annotations
 
@@ -10,7 +15,7 @@ import sys
 from . import contact
 from .lmp import LammpsRunError
 from .params import SIZES, DeckInputError
-from .runner import chute, collide, settle
+from .runner import chute, collide, gamma_n, settle
 
 
 def _var(text: str) -> tuple[str, str]:
@@ -26,6 +31,14 @@ def _times(text: str) -> list[float]:
     except ValueError:
         raise argparse.ArgumentTypeError(f"--report-times takes numbers like 50,100,200, "
                                          f"got {text!r}") from None
+
+
+def _overrides(pairs: list[tuple[str, str]]) -> dict[str, str]:
+    names = [name for name, _ in pairs]
+    twice = sorted({name for name in names if names.count(name) > 1})
+    if twice:
+        raise DeckInputError(f"--var {', '.join(twice)} given more than once")
+    return dict(pairs)
 
 
 def _parser() -> argparse.ArgumentParser:
@@ -70,35 +83,42 @@ def _parser() -> argparse.ArgumentParser:
     return parser
 
 
-def _exit_on_sigterm(signum: int, _frame: object) -> None:
-    # a cancelled job (Snakemake, SLURM) ends LAMMPS and removes its unfinished folder
+STOP_SIGNALS = (signal.SIGTERM, signal.SIGINT, signal.SIGHUP)
+
+
+def _exit_on_signal(signum: int, _frame: object) -> None:
+    # a cancelled job (Snakemake, SLURM, Ctrl-C) ends LAMMPS and removes its unfinished folder;
+    # a second signal must not interrupt that clean-up
+    for sig in STOP_SIGNALS:
+        signal.signal(sig, signal.SIG_IGN)
     raise SystemExit(128 + signum)
 
 
 def main(argv: list[str] | None = None) -> int:
     args = _parser().parse_args(argv)
-    signal.signal(signal.SIGTERM, _exit_on_sigterm)
+    for sig in STOP_SIGNALS:
+        if signal.getsignal(sig) is not signal.SIG_IGN:  # nohup, background jobs: keep ignoring
+            signal.signal(sig, _exit_on_signal)
     try:
         if args.command == "settle":
             info = settle(args.out, args.e_n, args.size, args.seed, ranks=args.np,
-                          overrides=dict(args.var), progress=not args.quiet)
+                          overrides=_overrides(args.var), progress=not args.quiet)
             print(json.dumps({"settled": info["settled"], "run": info["run"]}))
         elif args.command == "chute":
             info = chute(args.out, args.bed, args.theta, args.t_final, args.report_times,
                          stress=args.stress, chunks=args.chunks, ranks=args.np,
-                         overrides=dict(args.var), progress=not args.quiet)
+                         overrides=_overrides(args.var), progress=not args.quiet)
             print(json.dumps({"run": info["run"]}))
         elif args.command == "collide":
             e = collide(args.e_n, args.partner, dt=args.dt, k_n=args.k_n)
             print(json.dumps({"e_n": args.e_n, "partner": args.partner, "mean": e.mean(),
                               "min": e.min(), "max": e.max()}))
         else:
-            vars_ = contact.contact_vars(args.e_n, args.dt, k_n=args.k_n)
-            print(repr(vars_["gamma_n"]))
+            print(repr(gamma_n(args.e_n, args.dt, args.k_n)))
     except DeckInputError as err:
         print(f"error: {err}", file=sys.stderr)
         return 2
-    except LammpsRunError as err:
+    except (LammpsRunError, OSError) as err:
         print(f"error: {err}", file=sys.stderr)
         return 1
     return 0

@@ -28,7 +28,6 @@ from __future__ import annotations
 import math
 
 import numpy as np
-from scipy.optimize import brentq
 
 #: Silbert et al. (2001), L2 model, in units of m g / d (m = mass of a mean disk).
 K_N_PAPER = 2.0e5
@@ -111,9 +110,18 @@ def restitution_discrete(gamma_n: float, k_n: float, m_eff: float, dt: float,
     return e  # still in contact: overdamped, e = 0 for those phases
 
 
+#: Finest time step accepted, in steps per undamped contact: the replay of the integrator costs
+#: one Python step per step (1e4: a few seconds); the decks use about 50.
+MAX_STEPS_PER_CONTACT = 1e4
+
+
 def gamma_n_for_time_step(e_n: float, k_n: float, m_eff: float, dt: float) -> float:
     """gamma_n whose phase-averaged :func:`restitution_discrete` at ``dt`` equals ``e_n``."""
     guess = gamma_n_from_restitution(e_n, k_n, m_eff)
+    steps_per_contact = math.pi / math.sqrt(k_n / m_eff) / dt
+    if steps_per_contact > MAX_STEPS_PER_CONTACT:
+        raise ValueError(f"dt = {dt} resolves a contact with {steps_per_contact:.3g} steps, more "
+                         f"than {MAX_STEPS_PER_CONTACT:g}: use a coarser dt (the decks: ~50)")
 
     def mismatch(gamma: float) -> float:
         return float(restitution_discrete(gamma, k_n, m_eff, dt).mean()) - e_n
@@ -127,7 +135,9 @@ def gamma_n_for_time_step(e_n: float, k_n: float, m_eff: float, dt: float) -> fl
             raise ValueError(
                 f"e_n = {e_n} is not reachable at dt = {dt} with k_n = {k_n}: the time step "
                 f"does not resolve the contact (t_contact / dt = "
-                f"{math.pi / math.sqrt(k_n / m_eff) / dt:.1f}; use dt <~ t_contact / 20)")
+                f"{math.pi / math.sqrt(k_n / m_eff) / dt:.3g}; use dt <~ t_contact / 20)")
+    from scipy.optimize import brentq  # here: scipy.optimize alone doubles the CLI's start-up
+
     return brentq(mismatch, 0.0, upper, xtol=1e-12 * max(guess, 1.0), rtol=1e-12)
 
 

@@ -1,19 +1,27 @@
 """Run the decks: settle a bed once, tilt it per angle, and measure the restitution.
 
 Every output folder is written through :func:`analysis.atomic_io.atomic_directory`: LAMMPS
-writes into a temporary sibling folder that replaces ``out`` only when the run succeeded and
-every documented output is there, so a failed run leaves nothing finished-looking behind (and a
-previous good result stays).  The failed run's log is kept beside it as ``<out>.failed.log``.
+writes into a hidden temporary sibling folder that replaces ``out`` only when the run succeeded
+and every documented output is there, so a failed, cancelled (SIGTERM, SIGINT) or killed run
+leaves nothing finished-looking behind.  Run by hand, the previous good ``out`` then stays as it
+was; under Snakemake it is gone already, because Snakemake deletes a job's outputs before it
+runs the job.  A failed run's log is kept beside ``out`` as ``<out>.failed.log``, which the
+next successful run of the case removes; the temporary folder of a runner killed with SIGKILL
+is removed by the next run of the case, and LAMMPS ends with its runner (:mod:`.guard`).
+
+Every input (arguments, ``--var``, the bed's run.json, the output folder) is checked before
+LAMMPS starts; a bad one raises :class:`DeckInputError` naming it.
 """
 
 from __future__ import annotations
 
+import contextlib
 import json
 import math
 import os
 import shutil
 import tempfile
-from collections.abc import Iterable, Mapping, Sequence
+from collections.abc import Callable, Iterable, Mapping, Sequence
 from pathlib import Path
 
 import numpy as np
@@ -66,34 +74,85 @@ def _write_json(path: Path, info: Mapping[str, object]) -> None:
     write_text_atomic(path, json.dumps(info, indent=2, sort_keys=True) + "\n")
 
 
+def failed_log_path(out: Path) -> Path:
+    """Where a failed run of ``out`` keeps its LAMMPS log."""
+    return out.with_name(f"{out.name}.failed.log")
+
+
 def _keep_failed_log(tmp: Path, out: Path) -> Path | None:
-    log = tmp / "log.lammps"
+    """Copy the failed run's log beside ``out`` (atomically); drop an older failure's log."""
+    log, kept = tmp / "log.lammps", failed_log_path(out)
     if not log.is_file():
+        kept.unlink(missing_ok=True)
         return None
-    kept = out.with_name(f"{out.name}.failed.log")
-    shutil.copyfile(log, kept)
+    copy = kept.with_name(f".{kept.name}.tmp")
+    shutil.copyfile(log, copy)
+    os.replace(copy, kept)
     return kept
 
 
-def _run_into(out: Path, label: str, run) -> dict:
-    """Call ``run(tmp)`` inside an atomic directory for ``out``; keep the log if it fails."""
-    with atomic_directory(out) as tmp:
-        umask = os.umask(0)
-        os.umask(umask)
-        tmp.chmod(0o777 & ~umask)  # mkdtemp makes it private; results are for everyone
+def check_out(out: str | Path, kind: str) -> Path:
+    """The output folder of a ``kind`` run as an absolute path, refused unless it can be
+    written and replacing it loses nothing: it must be new, an empty folder, or an earlier
+    ``kind`` output (its run.json says so)."""
+    given = out
+    out = Path(os.path.abspath(check_path(Path(out), "out")))
+    real, here = out.resolve(), Path.cwd().resolve()
+    if out == out.parent or real == here or real in here.parents:
+        raise DeckInputError(f"out = {given}: would replace the current folder or one above it")
+    if out.exists():
+        if not out.is_dir():
+            raise DeckInputError(f"out = {given} exists and is not a folder")
+        if any(out.iterdir()) and _output_kind(out) != kind:
+            raise DeckInputError(
+                f"out = {given} exists and is not a {kind} output folder (no run.json of kind "
+                f"{kind!r}): refusing to replace it; remove it or choose another --out")
+    ancestor = out.parent
+    while not ancestor.exists():
+        ancestor = ancestor.parent
+    if not ancestor.is_dir():
+        raise DeckInputError(f"out = {given}: {ancestor} is a file, not a folder")
+    if not os.access(ancestor, os.W_OK | os.X_OK):
+        raise DeckInputError(f"cannot write the output folder {given}: no permission to write "
+                             f"in {ancestor}")
+    return out
+
+
+def _output_kind(folder: Path) -> object:
+    try:
+        info = json.loads((folder / RUN_INFO).read_text())
+    except (OSError, ValueError):
+        return None
+    return info.get("kind") if isinstance(info, dict) else None
+
+
+def _run_into(out: Path, run: Callable[[Path], dict]) -> dict:
+    """Call ``run(tmp)`` inside an atomic directory for ``out`` (from :func:`check_out`); keep
+    the log if it fails, remove an earlier failure's log if it succeeds."""
+    with contextlib.ExitStack() as stack:
         try:
-            return run(tmp)
+            tmp = stack.enter_context(atomic_directory(out))
+        except OSError as err:
+            raise DeckInputError(f"cannot write the output folder {out}: "
+                                 f"{err.strerror or err}") from None
+        try:
+            info = run(tmp)
         except LammpsRunError as err:
             kept = _keep_failed_log(tmp, out)
             note = f"\n(full log kept in {kept})" if kept else ""
             raise LammpsRunError(f"{err}{note}") from None
+    failed_log_path(out).unlink(missing_ok=True)
+    return info
 
 
 def _settled_line(lines: Sequence[str]) -> dict[str, float]:
     for line in reversed(lines):
         if line.startswith("SETTLED "):
             words = line.split()[1:]
-            return {words[i]: float(words[i + 1]) for i in range(0, len(words) - 1, 2)}
+            try:
+                return {words[i]: float(words[i + 1]) for i in range(0, len(words) - 1, 2)}
+            except ValueError:
+                raise LammpsRunError(f"settle: unreadable line {line!r}") from None
     return {}
 
 
@@ -104,12 +163,9 @@ def settle(out: str | Path, e_n: float, size: str = "small", seed: int = 1, *, r
     ``overrides`` sets further deck knobs (``--var``); the contact model follows from ``e_n``,
     ``k_n`` (default 2e5, k_t = 2/7 k_n unless given) and the time step ``dt``.
     """
-    out = check_path(Path(out), "out")
     ranks = _check_ranks(ranks)
     e_n = check_e_n(e_n)
     seed_value = check_value("seed", seed)
-    if seed_value < 1:
-        raise DeckInputError(f"seed = {seed} must be a whole number >= 1")
     variables: dict[str, object] = dict(check_size(size))
     overrides = check_overrides("settle.in", overrides or {})
     variables.update(overrides)
@@ -123,12 +179,20 @@ def settle(out: str | Path, e_n: float, size: str = "small", seed: int = 1, *, r
     d_base = _knob(variables, defaults, "d_base")
     if L < 2 * d_base:
         raise DeckInputError(f"L = {L:g} must be at least 2 d_base = {2 * d_base:g}")
+    check_every = _knob(variables, defaults, "check_every")
+    if check_every < dt * (1 - 1e-9):
+        raise DeckInputError(f"check_every = {check_every:g} must be at least dt = {dt:g}")
+    t_min, t_max = (_knob(variables, defaults, k) for k in ("t_settle_min", "t_settle_max"))
+    if t_max <= t_min:
+        raise DeckInputError(f"t_settle_max = {t_max:g} must be greater than t_settle_min = "
+                             f"{t_min:g}")
     contact_vars = _contact_vars(e_n, dt, k_n=k_n, k_t=k_t, gamma_t=gamma_t)
     contact_vars["friction"] = friction
     variables.update({k: repr(float(v)) for k, v in contact_vars.items()})
     variables.update({"seed": int(seed_value), "deckdir": str(check_path(DECK_DIR, "deckdir")),
                       "out": "."})
     n_flow = int(_knob(variables, defaults, "n_flow"))
+    out = check_out(out, "settle")
 
     def run(tmp: Path) -> dict:
         stats, lines = run_lammps(DECK_DIR / "settle.in", variables, tmp, ranks=ranks,
@@ -163,15 +227,62 @@ def settle(out: str | Path, e_n: float, size: str = "small", seed: int = 1, *, r
         _write_json(tmp / RUN_INFO, info)
         return info
 
-    return _run_into(out, "settle", run)
+    return _run_into(out, run)
 
 
-def read_run_info(folder: str | Path) -> dict:
-    """The run.json of a settle or chute output folder."""
-    path = Path(folder) / RUN_INFO
+def read_run_info(folder: str | Path, kind: str | None = None) -> dict:
+    """The run.json of a settle or chute output folder (of ``kind``, if given)."""
+    folder = Path(folder)
+    what = f"{kind} output" if kind else "settle/chute output"
+    if not folder.exists():
+        raise DeckInputError(f"{folder} not found")
+    if not folder.is_dir():
+        raise DeckInputError(f"{folder} is not a folder (a {what} folder is expected)")
+    path = folder / RUN_INFO
     if not path.is_file():
-        raise DeckInputError(f"{path} not found: is {folder} a finished settle/chute output?")
-    return json.loads(path.read_text())
+        raise DeckInputError(f"{path} not found: is {folder} a finished {what}?")
+    try:
+        info = json.loads(path.read_text())
+    except (OSError, ValueError) as err:  # unreadable, not UTF-8, not JSON
+        raise DeckInputError(f"{path} is not readable JSON: {err}") from None
+    if not isinstance(info, dict):
+        raise DeckInputError(f"{path} holds a JSON {type(info).__name__}, not a mapping")
+    if kind is not None and info.get("kind") != kind:
+        raise DeckInputError(f"{folder} is not a {what} folder: {path} has kind = "
+                             f"{info.get('kind')!r}")
+    return info
+
+
+def read_bed(bed: Path) -> dict:
+    """What chute needs of a settled bed's run.json, each value checked (bed.restart too)."""
+    info = read_run_info(bed, "settle")
+    path = bed / RUN_INFO
+    contact_info = info.get("contact")
+    missing = [k for k in ("e_n", "contact", "n_flow", "L", "n_base", "d_base", "rho_p")
+               if k not in info]
+    missing += [f"contact.{k}" for k in ("k_n", "k_t", "gamma_t", "friction")
+                if isinstance(contact_info, dict) and k not in contact_info]
+    if missing:
+        raise DeckInputError(f"{path} lacks {', '.join(missing)}: settle the bed again")
+    if not isinstance(contact_info, dict):
+        raise DeckInputError(f"{path}: contact = {contact_info!r} is not a mapping")
+    try:
+        checked = {"e_n": check_e_n(info["e_n"])}
+        checked |= {k: check_value(k, info[k]) for k in ("n_flow", "L", "d_base")}
+        checked["contact"] = {k: check_value(k, contact_info[k])
+                              for k in ("k_n", "k_t", "gamma_t", "friction")}
+        for key in ("n_base", "rho_p"):
+            checked[key] = check_value(key, info[key])
+            if checked[key] <= 0:
+                raise DeckInputError(f"{key} = {info[key]} must be > 0")
+        if checked["n_base"] != int(checked["n_base"]):
+            raise DeckInputError(f"n_base = {info['n_base']} must be a whole number")
+    except DeckInputError as err:
+        raise DeckInputError(f"{path}: {err}") from None
+    if not (bed / "bed.restart").is_file():
+        raise DeckInputError(f"bed = {bed} is not a settle output folder (no bed.restart)")
+    checked["n_flow"], checked["n_base"] = int(checked["n_flow"]), int(checked["n_base"])
+    return checked
 
 
 def _count_snapshots(path: Path) -> int:
@@ -181,16 +292,30 @@ def _count_snapshots(path: Path) -> int:
 
 
 def _check_series(path: Path, t_final: float, series_dt: float, n_flow: int) -> None:
-    data = np.loadtxt(path, comments="#", ndmin=2)
+    """Rows every series_dt up to t_final, finite, all n_flow disks: columns by header name."""
+    with path.open() as handle:
+        header = handle.readline()
+    names = header[1:].split() if header.startswith("#") else []
+    if not {"time", "n_flow"} <= set(names):
+        raise LammpsRunError(f"{path.name}: first line {header.strip()!r} does not name the "
+                             "columns time and n_flow")
+    try:
+        data = np.loadtxt(path, comments="#", ndmin=2)
+    except ValueError as err:
+        raise LammpsRunError(f"{path.name}: unreadable rows ({err})") from None
     n_expected = int(round(t_final / series_dt)) + 1
+    if data.shape[0] == 0 or data.shape[1] != len(names):
+        raise LammpsRunError(f"{path.name}: {data.shape[0]} rows of {data.shape[1]} columns, "
+                             f"the header names {len(names)}")
+    time, counted = data[:, names.index("time")], data[:, names.index("n_flow")]
     problems = []
     if data.shape[0] != n_expected:
         problems.append(f"{data.shape[0]} rows instead of {n_expected}")
-    elif not math.isclose(data[-1, 1], t_final, rel_tol=1e-9, abs_tol=1e-9):
-        problems.append(f"last time {data[-1, 1]:g} instead of {t_final:g}")
+    elif not math.isclose(time[-1], t_final, rel_tol=1e-9, abs_tol=1e-9):
+        problems.append(f"last time {time[-1]:g} instead of {t_final:g}")
     if not np.isfinite(data).all():
         problems.append("non-finite values")
-    if (data[:, -1] != n_flow).any():
+    if (counted != n_flow).any():
         problems.append(f"n_flow differs from {n_flow} (atoms lost)")
     if problems:
         raise LammpsRunError(f"{path.name}: " + "; ".join(problems))
@@ -204,12 +329,19 @@ def _check_density_series(path: Path, t_final: float, series_dt: float, n_flow: 
     problems = []
     if len(heads) != n_expected:
         problems.append(f"{len(heads)} profiles instead of {n_expected}")
-    lost = [h[0] for h in heads if len(h) != 3 or float(h[2]) != n_flow]
+    lost = [h[0] for h in heads if len(h) != 3 or not _counts(h[2], n_flow)]
     if lost:
         problems.append(f"{len(lost)} profiles (first at step {lost[0]}) do not count all "
                         f"{n_flow} flowing disks: raise density_ymax")
     if problems:
         raise LammpsRunError(f"{path.name}: " + "; ".join(problems))
+
+
+def _counts(word: str, n_flow: int) -> bool:
+    try:
+        return float(word) == n_flow
+    except ValueError:
+        return False
 
 
 def chute(out: str | Path, bed: str | Path, theta: float, t_final: float,
@@ -222,7 +354,6 @@ def chute(out: str | Path, bed: str | Path, theta: float, t_final: float,
     time, chunks.dat (if ``chunks``), log.lammps, run.json.  ``stress`` adds the contact
     stress to the dumps.
     """
-    out = check_path(Path(out), "out")
     ranks = _check_ranks(ranks)
     bed = check_path(Path(bed).resolve(), "bed")
     theta = check_theta(theta)
@@ -232,9 +363,7 @@ def chute(out: str | Path, bed: str | Path, theta: float, t_final: float,
     if fixed:
         raise DeckInputError(f"--var {', '.join(fixed)}: the contact model belongs to the bed "
                              "(it was settled with it); settle a new bed with these --var")
-    bed_info = read_run_info(bed)
-    if bed_info.get("kind") != "settle" or not (bed / "bed.restart").is_file():
-        raise DeckInputError(f"bed = {bed} is not a settle output folder (no bed.restart)")
+    bed_info = read_bed(bed)
     defaults = deck_knobs("chute.in")
     variables: dict[str, object] = dict(overrides)
     dt = _knob(variables, defaults, "dt")
@@ -258,7 +387,10 @@ def chute(out: str | Path, bed: str | Path, theta: float, t_final: float,
         "bed": str(bed / "bed.restart"), "theta": repr(theta), "t_final": repr(t_final),
         "report_times": names, "stress": int(stress), "chunks": int(chunks),
     })
-    n_flow = int(bed_info["n_flow"])
+    n_flow = bed_info["n_flow"]
+    if Path(os.path.abspath(out)).resolve() in (bed, *bed.parents):
+        raise DeckInputError(f"out = {out} would replace the bed {bed} it runs from")
+    out = check_out(out, "chute")
     with_outputs = int(_knob(variables, defaults, "outputs")) != 0
     with_density = with_outputs and int(_knob(variables, defaults, "density_series")) != 0
     dumps = {name: f"dumps/window_t{name}.lammpstrj" for name in names} if with_outputs else {}
@@ -313,7 +445,13 @@ def chute(out: str | Path, bed: str | Path, theta: float, t_final: float,
         _write_json(tmp / RUN_INFO, info)
         return info
 
-    return _run_into(out, "chute", run)
+    return _run_into(out, run)
+
+
+def gamma_n(e_n: float, dt: float = 1e-4, k_n: float = contact.K_N_PAPER) -> float:
+    """The gamma_n that contact.in needs for restitution ``e_n`` at time step ``dt``."""
+    e_n, dt, k_n = check_e_n(e_n), check_value("dt", dt), check_value("k_n", k_n)
+    return _contact_vars(e_n, dt, k_n=k_n)["gamma_n"]
 
 
 def collide(e_n: float, partner: str = "mobile", *, dt: float = 1e-4,
@@ -321,11 +459,15 @@ def collide(e_n: float, partner: str = "mobile", *, dt: float = 1e-4,
             gamma_n: float | None = None) -> np.ndarray:
     """Restitution of ``n_pairs`` head-on collisions (one per start phase) with the decks'
     contact model (collide.in includes contact.in).  ``partner``: 'mobile' or 'frozen'."""
-    e_n = check_e_n(e_n)
+    e_n, dt, k_n = check_e_n(e_n), check_value("dt", dt), check_value("k_n", k_n)
     if partner not in ("mobile", "frozen"):
         raise DeckInputError(f"partner = {partner!r} must be 'mobile' or 'frozen'")
+    if int(n_pairs) != n_pairs or n_pairs < 1:
+        raise DeckInputError(f"n_pairs = {n_pairs} must be a whole number >= 1")
     contact_vars = _contact_vars(e_n, dt, k_n=k_n)
     if gamma_n is not None:
+        if not (math.isfinite(gamma_n) and gamma_n >= 0):
+            raise DeckInputError(f"gamma_n = {gamma_n} must be finite and >= 0")
         contact_vars["gamma_n"] = gamma_n
     variables = {k: repr(float(v)) for k, v in contact_vars.items()}
     variables.update({"deckdir": str(check_path(DECK_DIR, "deckdir")), "partner": partner,
