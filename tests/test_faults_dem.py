@@ -203,6 +203,7 @@ def test_bad_bed_run_json_is_refused(bed, tmp_path, case):
 
 
 SETTLE = ["settle", "--e-n", "0.5", "--size", "tiny"]
+#: One CLI case per kind of input; more ranges of the same checks: tests/test_dem_hard.py.
 BAD_INPUT = {
     "settle_e_n_0": (["settle", "--e-n", "0", "--size", "tiny"],
                      "e_n = 0.0 is outside the allowed range (0, 1]"),
@@ -210,11 +211,9 @@ BAD_INPUT = {
     "settle_seed_0": ([*SETTLE, "--seed", "0"], "seed = 0 must be a whole number in [1, 9"),
     "settle_seed_beyond_lammps": ([*SETTLE, "--seed", "2147483648"],
                                   "seed = 2147483648 must be a whole number in [1, 900000000]"),
-    "settle_np_0": ([*SETTLE, "--np", "0"], "np (MPI ranks) = 0 must be a whole number >= 1"),
     "var_not_a_number": ([*SETTLE, "--var", "n_flow=many"], "n_flow = 'many' is not a number"),
     "var_python_only_number": ([*SETTLE, "--var", "n_flow=1_00"], "n_flow = '1_00' is not a"),
     "var_nan": ([*SETTLE, "--var", "dt=nan"], "dt = 'nan' is not a number"),
-    "var_out_of_range": ([*SETTLE, "--var", "n_flow=0"], "n_flow = 0 must be > 0"),
     "var_runner_owned": ([*SETTLE, "--var", "gamma_n=10"], "gamma_n is set by the runner"),
     "var_unknown": ([*SETTLE, "--var", "nonsense=1"], "settle.in has no knob 'nonsense'"),
     "var_twice": ([*SETTLE, "--var", "dt=1e-4", "--var", "dt=2e-4"],
@@ -237,18 +236,10 @@ BAD_INPUT = {
                          "would replace the bed"),
     "chute_out_under_a_file": ([*_chute(Path("{bed}"), Path("{tmp}/a_file/theta28"), *SHORT)],
                                "{tmp}/a_file is a file"),
-    "chute_theta_90": (["chute", "--bed", "{bed}", "--theta", "90", *SHORT],
-                       "theta = 90.0 is outside the allowed range (0, 90)"),
-    "chute_report_time_early": (["chute", "--bed", "{bed}", "--theta", "28", "--t-final", "6",
-                                 "--report-times", "5"], "report time 5 is earlier than"),
     "chute_switch_not_0_1": (["chute", "--bed", "{bed}", "--theta", "28", *SHORT, "--var",
                               "density_series=2"], "density_series = 2 must be 0 or 1"),
-    "chute_contact_var": (["chute", "--bed", "{bed}", "--theta", "28", *SHORT, "--var",
-                           "k_n=1e5"], "the contact model belongs to the bed"),
-    "collide_e_n": (["collide", "--e-n", "2"], "e_n = 2.0 is outside the allowed range"),
     "collide_dt_0": (["collide", "--e-n", "0.5", "--dt", "0"], "dt = 0.0 must be > 0"),
     "collide_k_n": (["collide", "--e-n", "0.5", "--k-n=-1"], "k_n = -1.0 must be > 0"),
-    "gamma_n_e_n_0": (["gamma-n", "--e-n", "0"], "e_n = 0.0 is outside the allowed range"),
     "gamma_n_e_n_above_1": (["gamma-n", "--e-n", "1.5"], "e_n = 1.5 is outside the allowed"),
     "gamma_n_dt_negative": (["gamma-n", "--e-n", "0.5", "--dt=-1e-4"], "dt = -0.0001 must be > 0"),
     "gamma_n_dt_inf": (["gamma-n", "--e-n", "0.5", "--dt", "inf"], "dt = inf must be finite"),
@@ -256,7 +247,6 @@ BAD_INPUT = {
                               "does not resolve the contact"),
     "gamma_n_dt_too_fine": (["gamma-n", "--e-n", "0.5", "--dt", "1e-300"],
                             "more than 10000: use a coarser dt"),
-    "gamma_n_k_n_0": (["gamma-n", "--e-n", "0.5", "--k-n", "0"], "k_n = 0.0 must be > 0"),
 }
 
 
