@@ -19,7 +19,7 @@ from pathlib import Path
 
 import yaml
 
-from .atomic_io import write_text_atomic
+from .atomic_io import check_output_target, write_text_atomic
 from .case import CaseSettings, analyse_case, write_case
 from .fits import fit_rheology
 from .readers import read_steady_files
@@ -247,6 +247,8 @@ def main(argv: list[str] | None = None) -> int:
     """Run one command; bad input is ``error: <message>`` on stderr and exit code 2."""
     args = build_parser().parse_args(argv)
     try:
+        out = Path(args.out)
+        check_output_target(out / "steady.csv" if args.command == "case" else out)
         return args.func(args)
     except EXPECTED_ERRORS as exc:
         print(f"error: {_message(exc)}", file=sys.stderr)

@@ -93,12 +93,19 @@ def _umask_mode() -> int:
     return 0o666 & ~_umask_mask()
 
 
-def _make_parent(path: Path) -> None:
+def check_output_target(path: str | os.PathLike) -> None:
+    """Refuse, before any work, an output path below a file (its nearest existing ancestor
+    must be a folder). Permissions are found out by the write itself, which names ``path``."""
+    path = Path(path)
     for folder in (path.parent, *path.parent.parents):
         if folder.exists():
             if not folder.is_dir():
                 raise OutputFolderError(f"cannot write {path}: {folder} is a file, not a folder")
-            break
+            return
+
+
+def _make_parent(path: Path) -> None:
+    check_output_target(path)
     try:
         path.parent.mkdir(parents=True, exist_ok=True)
     except OSError as exc:

@@ -449,6 +449,18 @@ def analyse_case(
     )
 
 
+def unflagged_gaps(name: str, frame: pd.DataFrame) -> list[str]:
+    """Columns of case table ``name`` (as read back from its CSV) holding an empty cell or
+    NaN that no flag of its row explains; [] for a table written by :func:`write_case`."""
+    blanks = {"layer": LAYER_BLANKS, "steady": STEADY_BLANKS}.get(name, {})
+    allowed = pd.DataFrame(False, index=frame.index, columns=frame.columns)
+    for flag, columns in blanks.items():
+        if flag in frame.columns:
+            for column in (c for c in columns if c in frame.columns):
+                allowed[column] |= frame[flag] == 0
+    return [str(c) for c in frame.columns if (frame[c].isna() & ~allowed[c]).any()]
+
+
 def write_case(tables: CaseTables, out_dir: str | Path) -> list[Path]:
     """Write the five CSVs (and chunk_check.csv when there is one) into out_dir, all or none.
 

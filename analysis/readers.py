@@ -150,8 +150,8 @@ def read_steady_files(paths: Iterable[str | Path]) -> pd.DataFrame:
             gaps = [c for c in (*STEADY_NEEDED, *STEADY_OPTIONAL)
                     if c in frame.columns and pd.isna(row[c])]
             if reason is None and gaps:
-                raise ValueError(f"{path}: row {int(k) + 1}: {', '.join(gaps)} empty (a "
-                                 "corrupt or truncated steady.csv?)")
+                raise ValueError(f"{path}: row {int(k) + 1}: {', '.join(gaps)} empty or NaN "
+                                 "(a corrupt or truncated steady.csv?)")
             reasons.append(reason or "")
         frame["left_out"] = reasons
         frames.append(frame)
