@@ -107,19 +107,20 @@ def _figure_rheology(args: argparse.Namespace) -> int:
 
     e_n = _e_n(args.e_n)
     steady = read_steady_files(args.steady)
-    for src, why in zip(steady["source"], steady["left_out"], strict=True):
-        if why:
-            _say(f"figure rheology: {src} not plotted: {why}")
+    left_out = [f"{Path(src).parent.name}: {why}" for src, why in
+                zip(steady["source"], steady["left_out"], strict=True) if why]
+    for line in left_out:
+        _say(f"figure rheology: not plotted: {line}")
     steady = steady[steady["left_out"] == ""]
-    if len(steady) == 0:
-        raise ValueError("no steady.csv has bulk values to plot (every case left out)")
     fit = None
     if args.fit is not None:
         data = read_rheology_yaml(args.fit)
         check_fit_e_n(data, args.fit, e_n)
         fit = data["rheology"]
     paper = None if args.no_paper else read_paper()
-    fig = plot_rheology(steady, e_n, fit, paper, fit_name=args.fit.name if args.fit else "no fit")
+    note = f"not plotted: {'; '.join(left_out)}" if left_out else ""
+    fig = plot_rheology(steady, e_n, fit, paper, fit_name=args.fit.name if args.fit else "no fit",
+                        note=note[:300])
     print(f"[analysis] wrote {save_figure(fig, args.out)}", file=sys.stderr)
     return 0
 

@@ -69,7 +69,10 @@ class BridgeResult:
 def _first(info: dict, keys: tuple[str, ...], where: str) -> float:
     for key in keys:
         if info.get(key) is not None:
-            return float(info[key])
+            try:
+                return float(info[key])
+            except (TypeError, ValueError):
+                raise ValueError(f"{where}: {key} = {info[key]!r} is not a number") from None
     raise ValueError(f"{where}: missing key {' or '.join(keys)}")
 
 
@@ -197,7 +200,10 @@ def compose_scene(
     theta = _first(run, ("theta", "theta_deg"), where)
     e_n = _first(run, ("e_n",), where)
     t_final = _first(run, ("t_final",), where)
-    dem_times = [float(t) for t in run.get("report_times") or []]
+    try:
+        dem_times = [float(t) for t in run.get("report_times") or []]
+    except (TypeError, ValueError):
+        raise ValueError(f"{where}: report_times must be a list of numbers") from None
     steady_path = analysis / "steady.csv"
     steady = read_csv_checked(steady_path, ("theta_deg", "e_n", "slip_fit_ok", "v_ss", "t_s"))
     if len(steady) != 1:

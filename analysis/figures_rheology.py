@@ -79,18 +79,18 @@ def _points(ax, frame: pd.DataFrame, column: str, gid: str, filled: bool) -> Non
 
 def plot_rheology(
     steady: pd.DataFrame, e_n: float, fit: dict | None = None, paper: dict | None = None,
-    fit_name: str = "fit", n_curve: int = 300,
+    fit_name: str = "fit", n_curve: int = 300, note: str = "",
 ) -> Figure:
     """Three panels (mu, phi, N1/P against I): DEM points, fitted laws (solid), paper's (dashed).
 
     ``steady``: one row per angle (steady.csv columns; ``*_err`` optional, ``is_steady``
-    optional: not-steady rows are drawn open). ``fit``/``paper``: ``rheology:`` mappings.
+    optional: not-steady rows are drawn open; no row at all draws the laws only, e.g. when
+    every case was at rest). ``fit``/``paper``: ``rheology:`` mappings; ``note`` is added
+    under the title (the cases left out).
     gids: ``dem:<col>`` (steady rows), ``dem:<col>:not_steady``, ``fit:<law>``,
     ``paper:<law>``.
     """
     require_columns(steady, STEADY_COLUMNS, "steady data")
-    if len(steady) == 0:
-        raise ValueError("steady data: no rows")
     if not 0.0 < e_n <= 1.0:
         raise ValueError(f"e_n must be in (0, 1], got {e_n}")
     if "e_n" in steady.columns:
@@ -109,7 +109,7 @@ def plot_rheology(
         bad = frame[frame["is_steady"] != 1]
     else:
         good, bad = frame, frame.iloc[0:0]
-    i_max = float(frame["I_bulk"].max())
+    i_max = float(frame["I_bulk"].max()) if len(frame) else 1.0  # no DEM point: laws only
     inertial = np.linspace(0.0, 1.15 * max(i_max, 1e-3), n_curve)
     low = frame[frame["theta_deg"] <= LINEAR_MAX_THETA]["I_bulk"]
     # the linear law is fitted to theta <= 28 deg only: drawn over that range (Fig. 3a)
@@ -141,7 +141,8 @@ def plot_rheology(
     n_good = len(good)
     fig.suptitle(f"steady bulk rheology, e_n = {e_n:g}: {len(frame)} angles "
                  f"({n_good} steady); solid: {fit_name}, dashed: paper "
-                 f"(linear law: theta <= {LINEAR_MAX_THETA:g} deg only)", fontsize=10)
+                 f"(linear law: theta <= {LINEAR_MAX_THETA:g} deg only)"
+                 + (f"\n{note}" if note else ""), fontsize=10)
     fig.tight_layout()
     return fig
 

@@ -206,6 +206,10 @@ def test_a_flow_that_stops_is_at_rest_with_no_peak_and_no_slip_fit(stopped_flow,
     fit = yaml.safe_load((tmp_path / "fit.yaml").read_text())
     assert fit["rheology"] == {} and set(fit["fit_info"]["not_fitted"]) == set(LAWS)
     assert "at rest" in fit["fit_info"]["left_out"][0]
+    proc = cli("figure", "rheology", "--e-n", "0.5", "--fit", tmp_path / "fit.yaml", "--out",
+               tmp_path / "rheology.png", out / "steady.csv")
+    assert_ok(proc)  # the laws alone, the case named as not plotted
+    assert "not plotted" in proc.stderr and "at rest" in proc.stderr
 
 
 def test_a_layer_with_an_empty_bulk_band_is_undefined_not_an_error(tmp_path):
