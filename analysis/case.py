@@ -93,12 +93,11 @@ def _check_finite(name: str, value: float | None, allow_none: bool = True) -> No
         raise ValueError(f"{name} must be a finite number, got {value!r}")
 
 
-def _need(value: float | None, name: str, flag: str, keys: str, run_json: Path,
-          has_run_json: bool) -> None:
+def _need(value: float | None, name: str, flag: str, keys: str, run_json: Path) -> None:
     """A knob with no flag and no run.json key: say which key or flag is missing."""
     if value is not None:
         return
-    if has_run_json:
+    if run_json.exists():
         raise ValueError(f"{run_json}: no key {keys} (and no {flag}) for {name}")
     raise ValueError(f"{name}: no {flag} and no run.json in {run_json.parent}")
 
@@ -114,10 +113,10 @@ def resolve_settings(case_dir: Path, settings: CaseSettings) -> CaseSettings:
     s = CaseSettings(**vars(settings))
     if s.theta_deg is None:
         s.theta_deg = _first(info, "theta_deg", "theta", where=where)
-        _need(s.theta_deg, "theta", "--theta", "'theta' or 'theta_deg'", run_json, bool(info))
+        _need(s.theta_deg, "theta", "--theta", "'theta' or 'theta_deg'", run_json)
     if s.e_n is None:
         s.e_n = _first(info, "e_n", "restitution", where=where)
-        _need(s.e_n, "e_n", "--e-n", "'e_n'", run_json, bool(info))
+        _need(s.e_n, "e_n", "--e-n", "'e_n'", run_json)
     if s.y0 is None:
         s.y0 = _first(info, "y_origin", "base_top", "base_origin", where=where)
         s.y0 = 0.0 if s.y0 is None else s.y0
