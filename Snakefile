@@ -1,9 +1,9 @@
 """Unsteady granular chute flows: DEM, analysis and continuum, one DAG.
 
-Thin by design: config validation, the rule files, and `rule all`.
+Thin by design: the config checks (all before any job starts), the rule files, `rule all`.
 """
 
-from snakemake.utils import min_version, validate
+from snakemake.utils import min_version
 
 min_version("8.0")
 
@@ -11,10 +11,12 @@ min_version("8.0")
 configfile: "config/config.yaml"
 
 
-validate(config, "workflow/schemas/config.schema.yaml")
-
-
 include: "workflow/rules/common.smk"
+
+
+check_config()
+
+
 include: "workflow/rules/dem.smk"
 include: "workflow/rules/analysis.smk"
 include: "workflow/rules/continuum.smk"
@@ -25,3 +27,7 @@ rule all:
     input:
         dem_targets(),
         continuum_targets(),
+
+
+onsuccess:
+    report_unfitted()

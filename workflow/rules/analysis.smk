@@ -1,57 +1,68 @@
-"""Analysis of every DEM case, and the rheology fits over the angles of one e_n."""
+"""Analysis of every DEM case, and the rheology fits over the angles of one e_n.
+
+Every file a CLI reads is an input (the case figure reads all five tables of its case);
+the analysis code is an input and a hash in params (workflow/lib/provenance.py).
+"""
 
 
 rule analysis_case:
     input:
-        "results/dem/en{en}/{size}/theta{theta}",
+        case="results/dem/en{en}/{size}/theta{theta}",
+        code=code_inputs("analysis"),
     output:
-        profiles="results/analysis/en{en}/{size}/theta{theta}/profiles.csv",
-        timeseries="results/analysis/en{en}/{size}/theta{theta}/timeseries.csv",
-        spectrum="results/analysis/en{en}/{size}/theta{theta}/spectrum.csv",
-        steady="results/analysis/en{en}/{size}/theta{theta}/steady.csv",
-        layer="results/analysis/en{en}/{size}/theta{theta}/layer.csv",
+        **case_tables("results/analysis/en{en}/{size}/theta{theta}"),
     params:
         out=subpath(output.steady, parent=True),
+        code=code_digest("analysis"),
     conda:
         "../envs/chuteflow.yaml"
     log:
         "results/logs/analysis/case_en{en}_{size}_theta{theta}.log",
     shell:
-        "python -m analysis case {input} --out {params.out} 2> {log}"
+        "python -m analysis case {input.case} --out {params.out} 2> {log}"
 
 
 rule analysis_fit:
     input:
-        dem_steady_files,
+        steady=dem_steady_files,
+        code=code_inputs("analysis"),
     output:
         "results/analysis/en{en}/{size}/fit.yaml",
+    params:
+        code=code_digest("analysis"),
     conda:
         "../envs/chuteflow.yaml"
     log:
         "results/logs/analysis/fit_en{en}_{size}.log",
     shell:
-        "python -m analysis fit --e-n {wildcards.en} --out {output} {input} 2> {log}"
+        "python -m analysis fit --e-n {wildcards.en} --out {output} {input.steady} 2> {log}"
 
 
 rule analysis_case_figure:
     input:
-        "results/analysis/en{en}/{size}/theta{theta}/steady.csv",
+        **case_tables("results/analysis/en{en}/{size}/theta{theta}"),
+        code=code_inputs("analysis"),
     output:
         "results/figures/dem_en{en}_{size}_theta{theta}.png",
+    params:
+        code=code_digest("analysis"),
     conda:
         "../envs/chuteflow.yaml"
     log:
         "results/logs/figures/dem_en{en}_{size}_theta{theta}.log",
     shell:
-        "python -m analysis figure case {input} --out {output} 2> {log}"
+        "python -m analysis figure case {input.steady} --out {output} 2> {log}"
 
 
 rule analysis_rheology_figure:
     input:
         fit="results/analysis/en{en}/{size}/fit.yaml",
         steady=dem_steady_files,
+        code=code_inputs("analysis"),
     output:
         "results/figures/rheology_en{en}_{size}.png",
+    params:
+        code=code_digest("analysis"),
     conda:
         "../envs/chuteflow.yaml"
     log:

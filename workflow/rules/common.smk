@@ -1,6 +1,19 @@
-"""Target lists and the one formatting function for float wildcards (1 and 1.0 -> '1')."""
+"""Target lists, config checks, what each rule runs (decks, code) and the one formatting
+function for float wildcards (1 and 1.0 -> '1')."""
 
+import shlex
+import sys
+from functools import cache
 from pathlib import Path
+
+sys.path.insert(0, str(Path(workflow.basedir) / "workflow" / "lib"))
+
+import config_checks  # noqa: E402
+import fit_notes  # noqa: E402
+import provenance  # noqa: E402
+
+#: Our packages as the rules' `python -m` imports them from the working directory.
+PACKAGES = provenance.locate_packages(("lammps_inputs", "analysis", "continuum"))
 
 
 def fmt(value):
@@ -38,10 +51,16 @@ def continuum_runs():
 
 
 def continuum_targets():
+    """Every file of every continuum run, and one figure per (scene, e_n)."""
     runs = sorted(set(continuum_runs()))
-    cases = [f"results/continuum/{s}/en{e}/theta{a}/timeseries.csv" for s, e, a in runs]
+    cases = [f"results/continuum/{s}/en{e}/theta{a}/{name}"
+             for s, e, a in runs for name in CONTINUUM_FILES]
     figures = sorted({f"results/figures/continuum_{s}_en{e}.png" for s, e, _ in runs})
     return cases + figures
+
+
+#: The files `python -m continuum run` writes into one run folder.
+CONTINUUM_FILES = ("timeseries.csv", "profiles.csv", "summary.json")
 
 
 def compare_fit_file(wildcards):
@@ -55,10 +74,11 @@ def compare_fit_source(wildcards):
     return first_or_paper(compare_fit_file(wildcards))
 
 
-def compare_continuum_files(wildcards):
+def compare_continuum_files(wildcards, name="summary.json"):
+    """File ``name`` of the comparison's continuum run of every angle of one e_n."""
     root = f"results/compare/{wildcards.scene}/en{wildcards.en}/{wildcards.size}"
     return [
-        f"{root}/theta{a}/continuum/summary.json"
+        f"{root}/theta{a}/continuum/{name}"
         for e, a in sorted(set(dem_cases()))
         if e == wildcards.en
     ]
@@ -73,18 +93,19 @@ def continuum_parameter_file(wildcards):
 
 
 def continuum_parameter_source(wildcards):
-    return first_or_paper(continuum_parameter_file(wildcards))
+    return shlex.quote(f"parameters={first_or_paper(continuum_parameter_file(wildcards))}")
 
 
 def continuum_overrides():
-    overrides = config["continuum"].get("overrides", {})
-    return " ".join(f"--set {key}={value}" for key, value in sorted(overrides.items()))
+    """continuum.overrides as --set options (checked by check_config before any job)."""
+    settings = config_checks.override_settings(config["continuum"].get("overrides") or {})
+    return " ".join(f"--set {shlex.quote(s)}" for s in settings)
 
 
-def continuum_angles(wildcards):
-    """The run folders of one (scene, e_n) figure."""
+def continuum_angles(wildcards, name="timeseries.csv"):
+    """File ``name`` of every run of one (scene, e_n) figure."""
     return [
-        f"results/continuum/{s}/en{e}/theta{a}/timeseries.csv"
+        f"results/continuum/{s}/en{e}/theta{a}/{name}"
         for s, e, a in sorted(set(continuum_runs()))
         if s == wildcards.scene and e == wildcards.en
     ]
@@ -105,24 +126,46 @@ def dem_flags():
 
 
 def dem_targets():
-    """Per DEM case its analysis figure; per e_n the fit, its figure and the comparison."""
+    """Every result of the DEM side, so a deleted one is made again: per case its analysis
+    tables, figure, comparison scene and continuum run; per e_n the fit and two figures."""
     size = config["dem"]["size"]
     scene = check_scene(config["compare"]["scene"], "compare.scene")
     cases = sorted(set(dem_cases()))
-    figures = [f"results/figures/dem_en{e}_{size}_theta{a}.png" for e, a in cases]
+    targets = []
+    for e, a in cases:
+        targets.extend(case_tables(f"results/analysis/en{e}/{size}/theta{a}").values())
+        targets.append(f"results/figures/dem_en{e}_{size}_theta{a}.png")
+        compare = f"results/compare/{scene}/en{e}/{size}/theta{a}"
+        targets.append(f"{compare}/scene.yaml")
+        targets.extend(f"{compare}/continuum/{name}" for name in CONTINUUM_FILES)
     for e_n in sorted({e for e, _ in cases}):
-        figures.append(f"results/figures/rheology_en{e_n}_{size}.png")
-        figures.append(f"results/figures/compare_{scene}_en{e_n}_{size}.png")
-    return figures
+        targets.append(fit_file(e_n, size))
+        targets.append(f"results/figures/rheology_en{e_n}_{size}.png")
+        targets.append(f"results/figures/compare_{scene}_en{e_n}_{size}.png")
+    return targets
+
+
+def dem_case_files(wildcards, name):
+    """Analysis table ``name`` of every angle of one e_n."""
+    return [
+        f"results/analysis/en{e}/{wildcards.size}/theta{a}/{name}"
+        for e, a in sorted(set(dem_cases()))
+        if e == wildcards.en
+    ]
 
 
 def dem_steady_files(wildcards):
     """The steady.csv of every angle of one e_n: the input of its rheology fit."""
-    return [
-        f"results/analysis/en{e}/{wildcards.size}/theta{a}/steady.csv"
-        for e, a in sorted(set(dem_cases()))
-        if e == wildcards.en
-    ]
+    return dem_case_files(wildcards, "steady.csv")
+
+
+#: The tables `python -m analysis case` writes into one case folder.
+CASE_TABLES = ("profiles", "timeseries", "spectrum", "steady", "layer")
+
+
+def case_tables(folder):
+    """``{name: path}`` of the case tables in ``folder`` (wildcards kept)."""
+    return {name: f"{folder}/{name}.csv" for name in CASE_TABLES}
 
 
 wildcard_constraints:
@@ -132,15 +175,56 @@ wildcard_constraints:
     size=r"[a-z]+",
 
 
-def check_dem_config():
-    """Cross-key checks the schema cannot express, before any job starts."""
-    dem = config["dem"]
-    late = [t for t in dem["report_times"] if t > dem["t_final"]]
-    if late:
-        raise ValueError(
-            f"config key dem.report_times: {late} lie beyond dem.t_final = {dem['t_final']}; "
-            "each report time must be in [5.9, t_final]"
-        )
+@cache
+def deck_files(deck):
+    """The decks a run of ``deck`` reads, for the config's runner switches."""
+    switches = {"stress": int(config["dem"]["stress"]), "chunks": int(config["dem"]["chunks"])}
+    return tuple(provenance.deck_files(PACKAGES["lammps_inputs"], deck, switches))
 
 
-check_dem_config()
+def deck_inputs(deck):
+    """The decks as inputs whose modification time alone never reruns anything."""
+    return ancient([provenance.as_input(p) for p in deck_files(deck)])
+
+
+def deck_digest(deck):
+    """Hash of the decks without comments: a params entry, so an edited value reruns."""
+    return provenance.deck_hash(deck_files(deck))
+
+
+@cache
+def code_files(package):
+    """The Python modules (and package data) ``python -m <package>`` runs."""
+    return tuple(provenance.module_closure(PACKAGES, f"{package}.__main__"))
+
+
+def code_inputs(package):
+    return ancient([provenance.as_input(p) for p in code_files(package)])
+
+
+def code_digest(package):
+    """Hash of the code without comments and docstrings: a params entry, so an edit reruns."""
+    return provenance.source_hash(code_files(package), PACKAGES)
+
+
+def check_config():
+    """The whole config, before any job starts: finite numbers, the schema (unknown keys
+    refused), scenes, the DEM time grid, every continuum scene with its overrides."""
+    config_checks.check_finite(config)
+    config_checks.check_schema(config, Path(workflow.basedir) / "workflow/schemas/config.schema.yaml")
+    for i, run in enumerate(config["continuum"]["runs"]):
+        check_scene(run["scene"], f"continuum.runs[{i}].scene")
+    check_scene(config["compare"]["scene"], "compare.scene")
+    config_checks.check_dem_times(config["dem"], provenance.deck_defaults(deck_files("chute.in")))
+    config_checks.check_continuum(config, Path("config/scenes"))
+
+
+def fit_files():
+    size = config["dem"]["size"]
+    return [fit_file(e, size) for e in sorted({e for e, _ in dem_cases()})]
+
+
+def report_unfitted():
+    """After a successful run: which laws each fit left out, and why."""
+    for line in fit_notes.report(Path(f) for f in fit_files()):
+        print(line, file=sys.stderr)

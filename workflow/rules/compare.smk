@@ -1,4 +1,9 @@
-"""DEM against continuum: one continuum scene per DEM case (same angle, e_n, mass, slip)."""
+"""DEM against continuum: one continuum scene per DEM case (same angle, e_n, mass, slip).
+
+Every file a CLI reads is an input: the scene takes steady.csv and layer.csv of the case;
+its continuum run reads the fit file the scene names; the figure reads layer.csv beside each
+steady.csv and timeseries.csv beside each summary.json.
+"""
 
 
 rule compare_scene:
@@ -6,11 +11,14 @@ rule compare_scene:
         template="config/scenes/{scene}.yaml",
         case="results/dem/en{en}/{size}/theta{theta}",
         steady="results/analysis/en{en}/{size}/theta{theta}/steady.csv",
+        layer="results/analysis/en{en}/{size}/theta{theta}/layer.csv",
         fit=compare_fit_file,
+        code=code_inputs("analysis"),
     output:
         "results/compare/{scene}/en{en}/{size}/theta{theta}/scene.yaml",
     params:
         fit=compare_fit_source,
+        code=code_digest("analysis"),
     conda:
         "../envs/chuteflow.yaml"
     log:
@@ -22,27 +30,35 @@ rule compare_scene:
 
 rule compare_continuum:
     input:
-        "results/compare/{scene}/en{en}/{size}/theta{theta}/scene.yaml",
+        scene="results/compare/{scene}/en{en}/{size}/theta{theta}/scene.yaml",
+        fit=compare_fit_file,
+        code=code_inputs("continuum"),
     output:
         timeseries="results/compare/{scene}/en{en}/{size}/theta{theta}/continuum/timeseries.csv",
         profiles="results/compare/{scene}/en{en}/{size}/theta{theta}/continuum/profiles.csv",
         summary="results/compare/{scene}/en{en}/{size}/theta{theta}/continuum/summary.json",
     params:
         out=subpath(output.summary, parent=True),
+        code=code_digest("continuum"),
     conda:
         "../envs/chuteflow.yaml"
     log:
         "results/logs/compare/continuum_{scene}_en{en}_{size}_theta{theta}.log",
     shell:
-        "python -m continuum run {input} --out {params.out} 2> {log}"
+        "python -m continuum run {input.scene} --out {params.out} 2> {log}"
 
 
 rule compare_figure:
     input:
         dem=dem_steady_files,
-        continuum=compare_continuum_files,
+        dem_layers=lambda w: dem_case_files(w, "layer.csv"),
+        continuum=lambda w: compare_continuum_files(w, "summary.json"),
+        continuum_series=lambda w: compare_continuum_files(w, "timeseries.csv"),
+        code=code_inputs("analysis"),
     output:
         "results/figures/compare_{scene}_en{en}_{size}.png",
+    params:
+        code=code_digest("analysis"),
     conda:
         "../envs/chuteflow.yaml"
     log:

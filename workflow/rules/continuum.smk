@@ -1,10 +1,14 @@
-"""Continuum predictions: one run per (scene, e_n, angle), one figure per (scene, e_n)."""
+"""Continuum predictions: one run per (scene, e_n, angle), one figure per (scene, e_n).
+
+The figure reads each run's summary.json, timeseries.csv and profiles.csv: all inputs.
+"""
 
 
 rule continuum_run:
     input:
         scene="config/scenes/{scene}.yaml",
         parameters=continuum_parameter_file,
+        code=code_inputs("continuum"),
     output:
         timeseries="results/continuum/{scene}/en{en}/theta{theta}/timeseries.csv",
         profiles="results/continuum/{scene}/en{en}/theta{theta}/profiles.csv",
@@ -13,6 +17,7 @@ rule continuum_run:
         out=subpath(output.timeseries, parent=True),
         parameters=continuum_parameter_source,
         overrides=continuum_overrides(),
+        code=code_digest("continuum"),
     conda:
         "../envs/chuteflow.yaml"
     log:
@@ -20,17 +25,22 @@ rule continuum_run:
     shell:
         "python -m continuum run {input.scene} --out {params.out}"
         " --set angle={wildcards.theta} --set e_n={wildcards.en}"
-        " --set parameters={params.parameters} {params.overrides} 2> {log}"
+        " --set {params.parameters} {params.overrides} 2> {log}"
 
 
 rule continuum_figure:
     input:
-        continuum_angles,
+        timeseries=lambda w: continuum_angles(w, "timeseries.csv"),
+        summaries=lambda w: continuum_angles(w, "summary.json"),
+        profiles=lambda w: continuum_angles(w, "profiles.csv"),
+        code=code_inputs("continuum"),
     output:
         "results/figures/continuum_{scene}_en{en}.png",
+    params:
+        code=code_digest("continuum"),
     conda:
         "../envs/chuteflow.yaml"
     log:
         "results/logs/continuum/figure_{scene}_en{en}.log",
     shell:
-        "python -m continuum figure {input} --out {output} 2> {log}"
+        "python -m continuum figure {input.timeseries} --out {output} 2> {log}"

@@ -1,11 +1,20 @@
-"""DEM: settle one bed per (e_n, size), then tilt it once per angle (LAMMPS)."""
+"""DEM: settle one bed per (e_n, size), then tilt it once per angle (LAMMPS).
+
+The decks and the runner's code are inputs (ancient: their times alone rerun nothing) and
+hashes in params (an edited value reruns; a comment does not): see workflow/lib/provenance.py.
+"""
 
 
 rule dem_settle:
+    input:
+        decks=deck_inputs("settle.in"),
+        code=code_inputs("lammps_inputs"),
     output:
         directory("results/dem/en{en}/{size}/bed"),
     params:
         seed=config["dem"]["seed"],
+        decks=deck_digest("settle.in"),
+        code=code_digest("lammps_inputs"),
     conda:
         "../envs/chuteflow.yaml"
     log:
@@ -18,12 +27,16 @@ rule dem_settle:
 rule dem_chute:
     input:
         bed="results/dem/en{en}/{size}/bed",
+        decks=deck_inputs("chute.in"),
+        code=code_inputs("lammps_inputs"),
     output:
         directory("results/dem/en{en}/{size}/theta{theta}"),
     params:
         t_final=config["dem"]["t_final"],
         report_times=",".join(fmt(t) for t in config["dem"]["report_times"]),
         flags=dem_flags(),
+        decks=deck_digest("chute.in"),
+        code=code_digest("lammps_inputs"),
     conda:
         "../envs/chuteflow.yaml"
     log:

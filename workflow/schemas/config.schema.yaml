@@ -2,6 +2,7 @@ $schema: "https://json-schema.org/draft/2020-12/schema"
 description: Workflow configuration (config/config.yaml, config/paper.yaml)
 type: object
 required: [dem, continuum, compare]
+additionalProperties: false
 properties:
   compare:
     description: the continuum scene run beside every DEM case (same angle, e_n, mass, slip)

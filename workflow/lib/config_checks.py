@@ -1,0 +1,165 @@
+"""Checks of the workflow config the JSON schema cannot express, run before any job starts.
+
+Every error is a :class:`ConfigError` whose message starts with the config key it is about.
+The DEM time checks are the chute runner's own (``lammps_inputs.params``), with the knobs
+of the deck the rules run; the continuum checks load every scene the way ``python -m
+continuum run --set ...`` will.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Callable, Iterable, Mapping
+from pathlib import Path
+
+import yaml
+
+#: Scene keys each continuum run sets itself (from its angle, e_n and continuum.parameters).
+RUN_SCENE_KEYS = ("angle", "e_n", "parameters")
+
+
+class ConfigError(ValueError):
+    """A config value the workflow refuses, named by its key."""
+
+
+def _non_finite(node: object, key: str):
+    if isinstance(node, float) and not math.isfinite(node):
+        yield f"{key or '(top)'} = {node}"
+    elif isinstance(node, Mapping):
+        for name, value in node.items():
+            yield from _non_finite(value, f"{key}.{name}" if key else str(name))
+    elif isinstance(node, list | tuple):
+        for i, value in enumerate(node):
+            yield from _non_finite(value, f"{key}[{i}]")
+
+
+def check_finite(config: Mapping) -> None:
+    """Refuse NaN and infinite numbers anywhere (YAML ``.nan``/``.inf`` pass a schema's
+    ``minimum``/``maximum``: every comparison with NaN is false)."""
+    bad = list(_non_finite(config, ""))
+    if bad:
+        raise ConfigError(f"config key {', '.join(bad)}: must be a finite number")
+
+
+def _key(path: Iterable[object]) -> str:
+    text = ""
+    for part in path:
+        text += f"[{part}]" if isinstance(part, int) else (f".{part}" if text else str(part))
+    return text or "(top)"
+
+
+def check_schema(config: Mapping, schema_path: Path) -> None:
+    """The JSON schema, with one short message naming the key (and what the key is)."""
+    import jsonschema
+
+    schema = yaml.safe_load(Path(schema_path).read_text())
+    error = jsonschema.exceptions.best_match(
+        jsonschema.Draft202012Validator(schema).iter_errors(config))
+    if error is None:
+        return
+    if error.validator == "additionalProperties":
+        allowed = sorted(error.schema.get("properties", {}))
+        extra = sorted(set(error.instance) - set(allowed))
+        where = _key(error.absolute_path)
+        key = _key([*error.absolute_path, extra[0]])
+        raise ConfigError(f"config key {key}: unknown key; allowed keys "
+                          f"{'at the top level' if where == '(top)' else 'in ' + where}: "
+                          f"{', '.join(allowed)}")
+    what = error.schema.get("description") if isinstance(error.schema, Mapping) else None
+    raise ConfigError(f"config key {_key(error.absolute_path)}: {error.message}"
+                      + (f" ({what})" if what else ""))
+
+
+def check_dem_times(dem: Mapping, knobs: Mapping[str, str]) -> None:
+    """dem.t_final and dem.report_times on the chute deck's grids (``knobs``: its defaults):
+    t_final a multiple of series_dt and at least one dump window long; the report times as
+    the runner requires them (``check_report_times``: multiples of snap_dt, increasing, each
+    window of n_snap snapshots inside [0, t_final] and after the previous one)."""
+    from lammps_inputs.params import DeckInputError, check_report_times, is_multiple
+
+    n_snap, snap_dt = int(float(knobs["n_snap"])), float(knobs["snap_dt"])
+    series_dt, dt = float(knobs["series_dt"]), float(knobs["dt"])
+    window = (n_snap - 1) * snap_dt
+    t_final = float(dem["t_final"])
+    if not is_multiple(t_final, series_dt):
+        raise ConfigError(f"config key dem.t_final = {t_final:g}: must be a multiple of the "
+                          f"series spacing series_dt = {series_dt:g} (chute.in)")
+    if t_final < window * (1 - 1e-12):
+        raise ConfigError(f"config key dem.t_final = {t_final:g}: shorter than one dump window "
+                          f"({n_snap} snapshots {snap_dt:g} apart: {window:g})")
+    try:
+        check_report_times(dem["report_times"], t_final, n_snap, snap_dt, dt)
+    except DeckInputError as err:
+        raise ConfigError(f"config key dem.report_times = {list(dem['report_times'])}: "
+                          f"{err}") from None
+
+
+def _yaml_text(value: object) -> str:
+    return yaml.safe_dump(value, default_flow_style=True, width=1 << 30).strip() \
+        .removesuffix("...").strip()
+
+
+def override_settings(overrides: Mapping[str, object]) -> list[str]:
+    """``continuum.overrides`` as ``--set`` values ``key=value``, each value written so that
+    the continuum's YAML reading gives it back unchanged."""
+    settings = []
+    for key, value in sorted(overrides.items()):
+        if key in RUN_SCENE_KEYS:
+            raise ConfigError(
+                f"config key continuum.overrides.{key}: set by each run (continuum.runs[].angles,"
+                " continuum.runs[].e_n, continuum.parameters), not an override")
+        text = _yaml_text(value)
+        if yaml.safe_load(text) != value:
+            raise ConfigError(f"config key continuum.overrides.{key} = {value!r}: cannot be "
+                              "passed as one --set value")
+        settings.append(f"{key}={text}")
+    return settings
+
+
+def _stand_in(source: str, e_n: float, tabulated: Callable[[], list[float]]) -> tuple[str, float]:
+    """The parameter source and e_n to check a scene with before the source exists (the
+    workflow's own fit): the paper's table, at its tabulated e_n nearest to ``e_n``."""
+    if source == "paper" or Path(source).is_file():
+        return source, e_n
+    known = tabulated()
+    return "paper", (e_n if e_n in known else min(known, key=lambda e: abs(e - e_n)))
+
+
+def check_continuum(config: Mapping, scene_dir: Path) -> list[str]:
+    """Load every continuum run's scene (template + run settings + overrides) as the rule
+    will, and the comparison's template; return the override settings."""
+    from continuum.parameters import LAW_KEYS, load_parameters
+    from continuum.scene import SceneError, load_scene
+
+    def tabulated() -> list[float]:
+        table = load_parameters("paper")
+        common = set.intersection(*(set(table.e_n_values(law)) for law in LAW_KEYS))
+        return sorted(float(e) for e in common)
+
+    continuum = config["continuum"]
+    source = str(continuum["parameters"])
+    if source not in ("paper", "dem") and not Path(source).is_file():
+        raise ConfigError(f"config key continuum.parameters = '{source}': file not found "
+                          "(give 'paper', 'dem' or the path of a parameter file)")
+    settings = override_settings(continuum.get("overrides") or {})
+    template = scene_dir / f"{config['compare']['scene']}.yaml"
+    try:
+        load_scene(template)
+    except SceneError as err:
+        raise ConfigError(f"config key compare.scene: {template}: {err}") from None
+    for i, run in enumerate(continuum["runs"]):
+        template = scene_dir / f"{run['scene']}.yaml"
+        for angle in run["angles"]:
+            used, e_n = _stand_in(source, float(run["e_n"]), tabulated)
+            base = [("angle", angle), ("e_n", e_n), ("parameters", used)]
+            where = (f"continuum.runs[{i}] (scene {run['scene']}, e_n {run['e_n']:g}, "
+                     f"angle {angle:g})")
+            try:
+                load_scene(template, base)
+            except SceneError as err:
+                raise ConfigError(f"config key {where}: {err}") from None
+            try:
+                load_scene(template, [*base, *settings])
+            except SceneError as err:
+                raise ConfigError(f"config key continuum.overrides, in {where}: {err}") from None
+    return settings
