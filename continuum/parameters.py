@@ -3,6 +3,11 @@
 The schema is the ``rheology:`` block of ``continuum/data/paper_values.yaml``: one mapping per
 law (``linear``, ``jfp``, ``mk``, ``dilatancy``, ``normal_stress_difference``), each keyed by the
 restitution coefficient as text (``"0.5"``). All values are dimensionless.
+
+Every row a scene uses is checked when the scene is loaded, before any work: each parameter is
+a finite number inside its law's domain (``LAW_DOMAINS``, the same as ``analysis fit`` keeps:
+a friction law that yields and grows from I = 0, a solids fraction in (0, 1], an N1 law whose
+pressure stays positive and reaches f = 2 at finite I); an error names the file and the key.
 """
 
 from __future__ import annotations
@@ -11,7 +16,8 @@ import math
 from dataclasses import dataclass
 from pathlib import Path
 
-import yaml
+from .rheology import validate_n1_parameters
+from .yaml_files import read_mapping
 
 PAPER_VALUES = Path(__file__).with_name("data") / "paper_values.yaml"
 
@@ -22,6 +28,22 @@ LAW_KEYS: dict[str, tuple[str, ...]] = {
     "mk": ("mu_s", "c1", "c2", "I0"),
     "dilatancy": ("phi_max", "a", "alpha"),
     "normal_stress_difference": ("A", "B", "C", "K"),
+}
+
+#: law -> (key, test of the row, the allowed range as text); N1 is checked by
+#: ``rheology.validate_n1_parameters`` (K < 2, C < 2, A > 0 or A = 0 < B, I_star > 0)
+LAW_DOMAINS = {
+    "linear": (("tan_theta_r", lambda p: p["tan_theta_r"] >= 0, "tan_theta_r >= 0"),
+               ("b", lambda p: p["b"] > 0, "b > 0 (mu grows with I)")),
+    "jfp": (("mu_s", lambda p: p["mu_s"] >= 0, "mu_s >= 0"),
+            ("mu_m", lambda p: p["mu_m"] > p["mu_s"], "mu_m > mu_s (mu grows with I)"),
+            ("I0", lambda p: p["I0"] > 0, "I0 > 0")),
+    "mk": (("mu_s", lambda p: p["mu_s"] >= 0, "mu_s >= 0"),
+           ("c1", lambda p: p["c1"] > 0, "c1 > 0 (mu grows from I = 0)"),
+           ("I0", lambda p: p["I0"] > 0, "I0 > 0")),
+    "dilatancy": (("phi_max", lambda p: 0 < p["phi_max"] <= 1, "0 < phi_max <= 1"),
+                  ("a", lambda p: p["a"] >= 0, "a >= 0 (phi falls with I)"),
+                  ("alpha", lambda p: p["alpha"] > 0, "alpha > 0")),
 }
 
 
@@ -38,15 +60,19 @@ class ParameterTable:
 
     def e_n_values(self, law: str) -> list[str]:
         """Restitution coefficients (as text) for which ``law`` has a row."""
-        return sorted(k for k in self.rheology.get(law, {}) if _is_number(k))
+        table = self.rheology.get(law)
+        return sorted(str(k) for k in table if _is_number(k)) if isinstance(table, dict) else []
 
     def law(self, law: str, e_n: float) -> dict[str, float]:
         """Parameters of ``law`` at restitution coefficient ``e_n``; clear error if absent."""
         if law not in LAW_KEYS:
             raise ParameterError(f"unknown law '{law}'; known laws: {', '.join(LAW_KEYS)}")
         table = self.rheology.get(law)
-        if not isinstance(table, dict):
+        if table is None:
             raise ParameterError(f"{self.source}: rheology.{law} is missing")
+        if not isinstance(table, dict):
+            raise ParameterError(f"{self.source}: rheology.{law} must be a mapping of e_n to "
+                                 f"parameters, got a {type(table).__name__}")
         row = None
         for key, value in table.items():
             if _is_number(key) and math.isclose(float(key), float(e_n), abs_tol=1e-12):
@@ -58,20 +84,43 @@ class ParameterTable:
                 f"(tabulated e_n: {known}); give a fitted parameter file with "
                 f"'parameters: PATH'"
             )
+        where = f"{self.source}: rheology.{law}.\"{e_n:g}\""
+        if not isinstance(row, dict):
+            raise ParameterError(f"{where} must be a mapping of {', '.join(LAW_KEYS[law])}")
         out: dict[str, float] = {}
         for key in LAW_KEYS[law]:
             if key not in row:
                 raise ParameterError(
-                    f"{self.source}: rheology.{law}.\"{e_n:g}\" lacks parameter '{key}' "
-                    f"(needs {', '.join(LAW_KEYS[law])})"
+                    f"{where} lacks parameter '{key}' (needs {', '.join(LAW_KEYS[law])})"
                 )
-            value = float(row[key])
-            if not math.isfinite(value):
-                raise ParameterError(f"{self.source}: rheology.{law}.{key} = {value} not finite")
-            out[key] = value
+            out[key] = _number(row[key], f"{where}.{key}")
         if law == "normal_stress_difference":
-            out["I_star"] = float(table.get("I_star", row.get("I_star", 0.1)))
+            i_star = table.get("I_star", row.get("I_star", 0.1))
+            out["I_star"] = _number(i_star, f"{self.source}: rheology.{law}.I_star")
+            try:
+                validate_n1_parameters(out["A"], out["B"], out["C"], out["K"], out["I_star"])
+            except ValueError as err:
+                raise ParameterError(f"{where}: {err}") from None
+        for key, test, allowed in LAW_DOMAINS.get(law, ()):
+            if not test(out):
+                raise ParameterError(
+                    f"{where}.{key} = {out[key]:g}: outside the {law} law's domain "
+                    f"(needs {allowed})"
+                )
         return out
+
+
+def _number(value: object, where: str) -> float:
+    """A finite number (not a boolean; text only as YAML 1.1 leaves ``1e-3``); names ``where``."""
+    if isinstance(value, bool) or not isinstance(value, (int, float, str)):
+        raise ParameterError(f"{where} = {value!r}: expected a number")
+    try:
+        out = float(value)
+    except ValueError:
+        raise ParameterError(f"{where} = {value!r}: expected a number") from None
+    if not math.isfinite(out):
+        raise ParameterError(f"{where} = {value!r}: must be finite")
+    return out
 
 
 def _is_number(text: object) -> bool:
@@ -85,10 +134,9 @@ def _is_number(text: object) -> bool:
 def load_parameters(source: str | Path = "paper") -> ParameterTable:
     """Load ``'paper'`` (the packaged table) or a YAML file with the same ``rheology:`` schema."""
     path = PAPER_VALUES if str(source) == "paper" else Path(source)
-    if not path.is_file():
+    if not path.exists():
         raise ParameterError(f"parameters: file '{source}' not found (use 'paper' or a path)")
-    with path.open() as handle:
-        data = yaml.safe_load(handle) or {}
+    data = read_mapping(path, "parameters: file", ParameterError)
     rheology = data.get("rheology")
     if not isinstance(rheology, dict):
         raise ParameterError(f"parameters: {path} has no 'rheology:' mapping")

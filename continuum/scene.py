@@ -36,6 +36,8 @@ from pathlib import Path
 import yaml
 
 from .parameters import ParameterError, load_parameters
+from .rheology import n1_switch_point
+from .yaml_files import read_mapping
 
 RHEOLOGIES = ("linear", "jfp", "mk")
 TOP_KEYS = ("angle", "e_n", "parameters", "bed", "effects", "numerics", "outputs", "name")
@@ -125,7 +127,13 @@ def parse_override(text: str) -> tuple[str, object]:
     key = key.strip()
     if not key:
         raise SceneError(f"--set '{text}': empty key")
-    return key, yaml.safe_load(value) if value.strip() else ""
+    if not value.strip():
+        return key, ""
+    try:
+        return key, yaml.safe_load(value)
+    except yaml.YAMLError as err:
+        problem = getattr(err, "problem", None) or str(err).splitlines()[0]
+        raise SceneError(f"--set {key}: value '{value}' is not valid YAML ({problem})") from None
 
 
 def apply_overrides(raw: dict, overrides: Iterable[str | tuple[str, object]]) -> dict:
@@ -148,21 +156,35 @@ def apply_overrides(raw: dict, overrides: Iterable[str | tuple[str, object]]) ->
 
 
 def load_scene(source: str | Path | Mapping, overrides: Iterable = ()) -> Scene:
-    """Read (YAML path or dict), apply overrides, validate everything, resolve parameters."""
+    """Read (YAML path or dict), apply overrides, validate everything, resolve parameters.
+
+    The public entry point (the CLI and the workflow's config check use it): ``overrides`` are
+    ``"key=value"`` strings as given to ``--set`` (value parsed as YAML, dotted keys) or
+    ``(key, value)`` pairs. Every problem raises :class:`SceneError` naming the key (and the
+    file for a scene or parameter file), before any work.
+    """
     if isinstance(source, Mapping):
         raw = dict(source)
-        name = str(raw.get("name", "scene"))
+        default_name = "scene"
     else:
         path = Path(source)
-        if not path.is_file():
-            raise SceneError(f"scene file '{source}' not found")
-        with path.open() as handle:
-            raw = yaml.safe_load(handle) or {}
-        if not isinstance(raw, dict):
-            raise SceneError(f"scene file '{source}': top level must be a mapping")
-        name = str(raw.get("name", path.stem))
+        raw = read_mapping(path, "scene file", SceneError)
+        default_name = path.stem
     raw = apply_overrides(raw, overrides)
+    name = raw.get("name", default_name)
+    if not isinstance(name, str) or not name or "/" in name:
+        raise SceneError(f"name = {name!r}: must be a non-empty text without '/'")
     return validate_scene(raw, name)
+
+
+def _section(raw: Mapping, key: str) -> Mapping:
+    """A sub-mapping of the scene (absent or null: empty); anything else is an error."""
+    value = raw.get(key)
+    if value is None:
+        return {}
+    if not isinstance(value, Mapping):
+        raise SceneError(f"{key}: must be a mapping (key: value), got {value!r}")
+    return value
 
 
 def _number(raw: Mapping, key: str, where: str, default: object = None) -> float:
@@ -205,6 +227,8 @@ def _slip(value: object) -> Slip:
         )
     (kind, spec), = value.items()
     where = f"effects.slip.{kind}."
+    if kind in ("exponential", "series") and not isinstance(spec, Mapping):
+        raise SceneError(f"effects.slip.{kind}: must be a mapping, got {spec!r}")
     if kind == "exponential":
         _unknown(spec or {}, ("v_ss", "t_s"), where, "slip key")
         v_ss = _number(spec, "v_ss", where)
@@ -231,6 +255,15 @@ def _slip(value: object) -> Slip:
     raise SceneError(f"effects.slip: unknown slip '{kind}'; allowed: none, exponential, series")
 
 
+def _check_continuous_switch(n1: dict, source: str, e_n: float) -> None:
+    """effects.n1_continuous needs a point where the quadratic of Eq. 13 meets K."""
+    try:
+        n1_switch_point(n1["A"], n1["B"], n1["C"], n1["K"], n1["I_star"], continuous=True)
+    except ValueError as err:
+        raise SceneError(f"{source}: rheology.normal_stress_difference.\"{e_n:g}\" with "
+                         f"effects.n1_continuous = true: {err}") from None
+
+
 def validate_scene(raw: Mapping, name: str = "scene") -> Scene:
     """Check every key and range; resolve the rheology parameters of the switched-on laws."""
     _unknown(raw, TOP_KEYS, "", "scene key")
@@ -240,12 +273,12 @@ def validate_scene(raw: Mapping, name: str = "scene") -> Scene:
     e_n = _number(raw, "e_n", "")
     if not 0.0 < e_n <= 1.0:
         raise SceneError(f"e_n = {e_n:g}: must be in (0, 1]")
-    source = str(raw.get("parameters", "paper"))
+    source = raw.get("parameters", "paper")
+    if not isinstance(source, str) or not source:
+        raise SceneError(f"parameters = {source!r}: expected 'paper' or the path of a file")
 
     effects = dict(EFFECT_DEFAULTS)
-    given = raw.get("effects") or {}
-    if not isinstance(given, Mapping):
-        raise SceneError("effects: must be a mapping")
+    given = _section(raw, "effects")
     _unknown(given, EFFECT_DEFAULTS, "effects.", "effect")
     effects.update(given)
     rheology = str(effects["rheology"])
@@ -260,7 +293,7 @@ def validate_scene(raw: Mapping, name: str = "scene") -> Scene:
     slip = _slip(effects["slip"])
 
     numerics = dict(NUMERIC_DEFAULTS)
-    given = raw.get("numerics") or {}
+    given = _section(raw, "numerics")
     _unknown(given, NUMERIC_DEFAULTS, "numerics.", "numerics key")
     numerics.update(given)
     elements = numerics["elements"]
@@ -285,10 +318,14 @@ def validate_scene(raw: Mapping, name: str = "scene") -> Scene:
     times = numerics["report_times"]
     if times is None:
         times = [t_final * k / 10 for k in range(1, 11)]
+    if isinstance(times, (str, bytes, Mapping)) or not isinstance(times, Iterable):
+        raise SceneError(f"numerics.report_times = {times!r}: must be a list of numbers")
     try:
         times = sorted(float(t) for t in times)
     except (TypeError, ValueError):
         raise SceneError("numerics.report_times: must be a list of numbers") from None
+    if not times:
+        raise SceneError("numerics.report_times: empty; give at least one time")
     for t in times:
         if not 0.0 <= t <= t_final * (1 + 1e-12):
             raise SceneError(
@@ -297,14 +334,14 @@ def validate_scene(raw: Mapping, name: str = "scene") -> Scene:
     numerics["report_times"] = times
 
     outputs = dict(OUTPUT_DEFAULTS)
-    given = raw.get("outputs") or {}
+    given = _section(raw, "outputs")
     _unknown(given, OUTPUT_DEFAULTS, "outputs.", "output key")
     outputs.update(given)
     for key in OUTPUT_DEFAULTS:
         _bool(outputs, key, "outputs.")
 
     bed = dict(BED_DEFAULTS)
-    given = raw.get("bed") or {}
+    given = _section(raw, "bed")
     _unknown(given, BED_DEFAULTS, "bed.", "bed key")
     bed.update(given)
     h_min = _number(bed, "h_min", "bed.")
@@ -316,6 +353,8 @@ def validate_scene(raw: Mapping, name: str = "scene") -> Scene:
         laws = {rheology: table.law(rheology, e_n)}
         if n1:
             laws["normal_stress_difference"] = table.law("normal_stress_difference", e_n)
+            if n1_continuous:
+                _check_continuous_switch(laws["normal_stress_difference"], table.source, e_n)
         if dilatancy or bed["phi"] is None:
             laws["dilatancy"] = table.law("dilatancy", e_n)
     except ParameterError as err:
