@@ -3,17 +3,37 @@
     python -m continuum run SCENE.yaml --out DIR [--set key=value ...]
     python -m continuum steady SCENE.yaml [--set key=value ...]
     python -m continuum figure RUN_DIR_OR_FILE... --out fig.png
+
+Every error (bad scene or parameter file, bad --set, unwritable output, unreadable run folder,
+a solver failure) is one line on stderr and exit status 2; nothing is half written.
 """
 
 from __future__ import annotations
 
 import argparse
 import json
+import os
 import sys
+import tempfile
+from pathlib import Path
 
-from .references import exact_steady, steady_dict
 from .scene import SceneError, load_scene
-from .stepping import Integrator, SolverError
+
+#: errors that are the user's to fix, each printed as one line with exit status 2; a class
+#: whose module was never imported cannot have been raised (so a bad scene fails fast, before
+#: the solver, pandas or matplotlib are loaded)
+USER_ERRORS = (("continuum.stepping", "SolverError"), ("continuum.run_files", "RunFileError"))
+
+
+class OutputError(RuntimeError):
+    """The output the user named cannot be written."""
+
+
+def is_user_error(err: BaseException) -> bool:
+    """Bad input (SceneError), unwritable output (OutputError) or one of ``USER_ERRORS``."""
+    classes = tuple(getattr(sys.modules[module], name) for module, name in USER_ERRORS
+                    if module in sys.modules and hasattr(sys.modules[module], name))
+    return isinstance(err, (SceneError, OutputError, *classes))
 
 
 def _parser() -> argparse.ArgumentParser:
@@ -34,31 +54,84 @@ def _parser() -> argparse.ArgumentParser:
     return parser
 
 
+def check_writable(out: str, folder: bool) -> None:
+    """Before any work: ``out`` (a folder, or a file) can be created where the user named it."""
+    path = Path(out)
+    kind = "folder" if folder else "file"
+    if path.exists() and path.is_dir() != folder:
+        raise OutputError(f"--out {out}: exists and is not a {kind}")
+    parent = path.parent
+    ancestor = parent
+    while not ancestor.exists() and ancestor != ancestor.parent:
+        ancestor = ancestor.parent
+    if ancestor.exists() and not ancestor.is_dir():
+        raise OutputError(f"--out {out}: '{ancestor}' is a file, not a folder")
+    try:
+        parent.mkdir(parents=True, exist_ok=True)
+        with tempfile.TemporaryFile(dir=parent):
+            pass
+    except OSError as err:
+        raise OutputError(f"--out {out}: cannot write the output {kind} there "
+                          f"({err.strerror}: {err.filename or parent})") from None
+    if not os.access(parent, os.W_OK | os.X_OK):
+        raise OutputError(f"--out {out}: cannot write into '{parent}' (permission denied)")
+
+
+def _run(args) -> None:
+    scene = load_scene(args.scene, args.set)
+    check_writable(args.out, folder=True)
+
+    from analysis.atomic_io import NonFiniteOutputError, atomic_directory
+
+    from .outputs import write_outputs
+    from .stepping import Integrator
+
+    result = Integrator(scene).run()
+    try:
+        with atomic_directory(args.out) as tmp:
+            summary = write_outputs(result, tmp)
+    except NonFiniteOutputError as err:
+        raise OutputError(f"{args.out}: nothing written: {err}") from None
+    except OSError as err:
+        raise OutputError(f"--out {args.out}: cannot write the output folder "
+                          f"({err.strerror})") from None
+    print(f"{scene.name}: {summary['verdict']}; t_end = {result.t_end:g}, "
+          f"steps = {result.steps}, wall = {result.wall_time:.3g} s -> {args.out}",
+          file=sys.stderr)
+    if result.limit is not None:
+        print(f"{scene.name}: stopped at the model's limit at t = {result.limit.t:.6g}: "
+              f"{result.limit.detail}", file=sys.stderr)
+
+
+def _figure(args) -> None:
+    from .plots import figure_runs
+
+    check_writable(args.out, folder=False)
+    try:
+        figure_runs(args.runs, args.out)
+    except OSError as err:
+        raise OutputError(f"--out {args.out}: cannot write the figure ({err.strerror})"
+                          ) from None
+
+
+def _steady(args) -> None:
+    scene = load_scene(args.scene, args.set)
+
+    from .references import exact_steady, steady_dict
+
+    state, reason = exact_steady(scene)
+    print(json.dumps({"scene": scene.name, "angle": scene.angle, "e_n": scene.e_n,
+                      "steady_state": steady_dict(state), "reason": reason}, indent=2))
+
+
 def main(argv: list[str] | None = None) -> int:
     args = _parser().parse_args(argv)
+    command = {"run": _run, "steady": _steady, "figure": _figure}[args.command]
     try:
-        if args.command == "run":
-            from analysis.atomic_io import atomic_directory
-
-            from .outputs import write_outputs
-
-            scene = load_scene(args.scene, args.set)
-            result = Integrator(scene).run()
-            with atomic_directory(args.out) as tmp:
-                summary = write_outputs(result, tmp)
-            print(f"{scene.name}: {summary['verdict']}; t_end = {result.t_end:g}, "
-                  f"steps = {result.steps}, wall = {result.wall_time:.3g} s -> {args.out}",
-                  file=sys.stderr)
-        elif args.command == "steady":
-            scene = load_scene(args.scene, args.set)
-            state, reason = exact_steady(scene)
-            print(json.dumps({"scene": scene.name, "angle": scene.angle, "e_n": scene.e_n,
-                              "steady_state": steady_dict(state), "reason": reason}, indent=2))
-        elif args.command == "figure":
-            from .plots import figure_runs
-
-            figure_runs(args.runs, args.out)
-    except (SceneError, SolverError) as err:
+        command(args)
+    except Exception as err:
+        if not is_user_error(err):
+            raise
         print(f"error: {err}", file=sys.stderr)
         return 2
     return 0

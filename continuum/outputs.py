@@ -11,11 +11,8 @@ import pandas as pd
 from analysis.atomic_io import write_csv_atomic, write_text_atomic
 
 from .references import exact_steady, ill_posed_at, nan_to_none, steady_dict, steady_errors
+from .run_files import PROFILE_COLUMNS, TIMESERIES_COLUMNS
 from .stepping import RunResult, bulk_average, layer_average
-
-TIMESERIES_COLUMNS = ("t", "h", "v_avg", "v_surface", "v_slip", "I_bulk", "phi_bulk", "steps",
-                      "newton_iterations")
-PROFILE_COLUMNS = ("t", "y", "v", "gdot", "I", "phi", "tau", "P", "eta")
 
 ILL_POSED_ACTION = (
     "the solver keeps the exact Jacobian and integrates on; where d tau/d gdot <= 0 the "

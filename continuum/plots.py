@@ -1,40 +1,71 @@
-"""Figures of continuum runs (matplotlib, Agg): v_avg(t), I_bulk(t), h(t), final profiles."""
+"""Figures of continuum runs (matplotlib, Agg): v_avg(t), I_bulk(t), h(t), final profiles.
+
+Every run folder is read and checked (``run_files``) before matplotlib is loaded or anything is
+drawn; the PNG is written whole through a unique temporary file.
+"""
 
 from __future__ import annotations
 
+import contextlib
 import io
-import json
+import os
+import tempfile
 from pathlib import Path
 
-import matplotlib
+import numpy as np
 
-matplotlib.use("Agg")
-import matplotlib.pyplot as plt  # noqa: E402
-import numpy as np  # noqa: E402
-import pandas as pd  # noqa: E402
+from .run_files import read_run
 
 
-def _run_dir(path: str | Path) -> Path:
-    p = Path(path)
-    return p.parent if p.is_file() else p
+def _pyplot():
+    """matplotlib.pyplot on the Agg backend, imported only once the runs have been read."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    return plt
+
+
+def write_bytes_atomic(path: Path, data: bytes) -> Path:
+    """Write ``data`` through a uniquely named temporary file beside ``path`` and os.replace.
+
+    Two writers never share a temporary file, a reader never sees half a file, and a failed
+    write leaves no temporary file behind.
+    """
+    fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".tmp", dir=path.parent)
+    try:
+        mask = os.umask(0)
+        os.umask(mask)
+        os.fchmod(fd, 0o666 & ~mask)  # as open() would (mkstemp alone gives 0600)
+        with os.fdopen(fd, "wb") as handle:
+            handle.write(data)
+            handle.flush()
+            os.fsync(handle.fileno())
+        os.replace(tmp, path)
+    except BaseException:
+        with contextlib.suppress(FileNotFoundError):
+            os.unlink(tmp)
+        raise
+    return path
 
 
 def figure_runs(paths: list[str | Path], out: str | Path) -> Path:
     """One figure for several runs (e.g. the angles of one scene); exact steady states dashed."""
     runs = []
     for path in paths:
-        folder = _run_dir(path)
-        summary = json.loads((folder / "summary.json").read_text())
-        ts = pd.read_csv(folder / "timeseries.csv")
-        prof_path = folder / "profiles.csv"
-        prof = pd.read_csv(prof_path) if prof_path.is_file() else None
-        runs.append((summary, ts, prof))
+        run = read_run(path)
+        runs.append((run.summary, run.timeseries, run.profiles))
     runs.sort(key=lambda r: r[0]["angle"])
+    plt = _pyplot()
     fig, axes = plt.subplots(2, 2, figsize=(10, 7.5))
     (ax_v, ax_i), (ax_h, ax_p) = axes
     colours = plt.cm.viridis(np.linspace(0, 0.9, max(len(runs), 1)))
     for (summary, ts, prof), colour in zip(runs, colours, strict=True):
         label = f"{summary['angle']:g} deg"
+        limit = summary.get("model_limit")
+        if isinstance(limit, dict) and isinstance(limit.get("t"), (int, float)):
+            label += f" (model limit at t = {limit['t']:.4g})"
         exact = summary.get("exact_steady_state")
         ax_v.plot(ts["t"], ts["v_avg"], "o-", ms=3, color=colour, label=label)
         ax_i.plot(ts["t"], ts["I_bulk"], "o-", ms=3, color=colour)
@@ -67,7 +98,4 @@ def figure_runs(paths: list[str | Path], out: str | Path) -> Path:
     plt.close(fig)
     out = Path(out)
     out.parent.mkdir(parents=True, exist_ok=True)
-    tmp = out.with_name(f".{out.name}.tmp")
-    tmp.write_bytes(buffer.getvalue())
-    tmp.replace(out)
-    return out
+    return write_bytes_atomic(out, buffer.getvalue())
