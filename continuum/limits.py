@@ -18,6 +18,14 @@ and reports what it computed up to then):
 
 Thresholds of 1e-3: the Newton systems have lost three digits there, and the time to the
 singular point is a small fraction of the run (above).
+
+How far the time of the edge is a property of the model (t_end at 25 / 50 / 100 elements): the
+constant-height fold is grid-converged (60 deg, MK + N1: 135.8 / 135.9 / 135.9). Where the
+solids fraction vanishes in a shear layer at the base it is not: JFP at 89.9 deg, 0.49 / 0.25
+/ 0.13, halving with the element (a free-falling layer over a no-slip base is a velocity jump
+in the continuum limit); MK without N1 at 60 deg (ill-posed, wellposedness.py) 24.9 / 17.5 /
+14.1; MK + N1 at 89.9 deg, where the bulk creeps up to I_0 and the first element to reach it
+changes with the grid, 1.5 / 15 / 81. The verdict (no steady state) is the same on every grid.
 """
 
 from __future__ import annotations

@@ -1,4 +1,10 @@
-"""Run outputs: timeseries.csv, profiles.csv (atomic, never NaN) and summary.json."""
+"""Run outputs: timeseries.csv, profiles.csv (atomic, never NaN) and summary.json.
+
+summary.json says how the run ended: ``verdict`` (steady state reached | no steady state |
+not steady by t_final | model limit before the steady state), ``stop`` (steady state | t_final |
+model limit) and ``model_limit`` (kind, t, detail; limits.py) with ``exact_steady_reason`` from
+steady.py. A run stopped at a model limit has its last state as the last row (t = t_end).
+"""
 
 from __future__ import annotations
 
