@@ -3,68 +3,32 @@
 from __future__ import annotations
 
 import json
-import os
-import shutil
-import subprocess
-import sys
-from pathlib import Path
 
 import pandas as pd
 import pytest
 import yaml
+from workflow_helpers import TINY, make_workdir, snakemake
 
+from analysis.case import LAYER_BLANKS, STEADY_BLANKS
 from analysis.fits import check_admissible
-
-REPO = Path(__file__).resolve().parents[1]
-
-TINY = {
-    "dem": {
-        "size": "tiny",
-        "seed": 1,
-        "t_final": 12,
-        "report_times": [12],
-        "stress": True,
-        "chunks": False,
-        "cases": [{"e_n": 0.5, "angles": [20, 23, 26, 29, 32]}],
-    },
-    "compare": {"scene": "mk_n1", "parameters": "dem"},
-    "continuum": {
-        "parameters": "paper",
-        "runs": [{"scene": "mk_n1", "e_n": 0.5, "angles": [28, 36]}],
-    },
-}
-
-
-def _workdir(tmp_path: Path, config: dict) -> Path:
-    work = tmp_path / "work"
-    work.mkdir()
-    shutil.copy(REPO / "Snakefile", work / "Snakefile")
-    shutil.copytree(REPO / "workflow", work / "workflow")
-    shutil.copytree(REPO / "config", work / "config")
-    (work / "config" / "config.yaml").write_text(yaml.safe_dump(config))
-    return work
-
-
-def _snakemake(work: Path, *args: str) -> subprocess.CompletedProcess:
-    env = dict(os.environ)
-    env["PATH"] = f"{Path(sys.executable).parent}{os.pathsep}{env.get('PATH', '')}"
-    return subprocess.run(
-        [str(Path(sys.executable).parent / "snakemake"), "--cores", "2", *args],
-        cwd=work, env=env, capture_output=True, text=True, timeout=900,
-    )
 
 
 @pytest.mark.timeout(900)
 def test_tiny_workflow_end_to_end_then_noop(tmp_path):
-    work = _workdir(tmp_path, TINY)
-    run = _snakemake(work)
+    # its own copy of the packages: the no-op check below must not see edits made meanwhile
+    work = make_workdir(tmp_path, TINY, packages=True)
+    run = snakemake(work)
     assert run.returncode == 0, run.stderr[-4000:]
     results = work / "results"
     for theta in (20, 23, 26, 29, 32):
         case = results / "analysis" / "en0.5" / "tiny" / f"theta{theta}"
-        for name in ("profiles", "timeseries", "spectrum", "steady"):
+        for name in ("profiles", "timeseries", "spectrum", "steady", "layer"):
             frame = pd.read_csv(case / f"{name}.csv")
             assert len(frame) > 0
+            # empty cells (NaN when read) only where the row's flag says undefined
+            blanks = {"steady": STEADY_BLANKS, "layer": LAYER_BLANKS}.get(name, {})
+            for flag, columns in blanks.items():
+                frame.loc[frame[flag] == 0, [c for c in columns if c in frame]] = 0.0
             assert frame.select_dtypes("number").notna().all().all(), name
         assert (results / "dem" / "en0.5" / "tiny" / f"theta{theta}" / "series.dat").is_file()
     fit = yaml.safe_load((results / "analysis" / "en0.5" / "tiny" / "fit.yaml").read_text())
@@ -94,7 +58,7 @@ def test_tiny_workflow_end_to_end_then_noop(tmp_path):
     assert run.stderr.count("rule dem_settle:") == 1
     assert run.stderr.count("rule dem_chute:") == 5
 
-    again = _snakemake(work, "-n")
+    again = snakemake(work, "-n")
     assert again.returncode == 0
     assert "Nothing to be done" in again.stdout + again.stderr
 
@@ -114,8 +78,8 @@ def test_bad_config_fails_before_any_job(tmp_path, path, value, message):
     for key in path[:-1]:
         node = node[key]
     node[path[-1]] = value
-    work = _workdir(tmp_path, config)
-    run = _snakemake(work)
+    work = make_workdir(tmp_path, config)
+    run = snakemake(work)
     assert run.returncode != 0
     assert message in run.stderr
     assert not (work / "results").exists()

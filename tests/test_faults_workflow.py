@@ -1,0 +1,328 @@
+"""Issue 7, the workflow's part, through real Snakemake on the tiny bed: an edit that can
+change a result reruns exactly what depends on it and no other edit reruns anything; every
+file a rule reads is an input (a deleted one is made again); every bad config is refused
+before any job, naming its key; too few angles to fit still runs to the end.
+
+LAMMPS runs once (``finished``); each check works on a copy of that finished folder.
+"""
+
+from __future__ import annotations
+
+import copy
+import math
+import re
+import shutil
+import sys
+from pathlib import Path
+
+import pytest
+import yaml
+from workflow_helpers import REPO, TINY, make_workdir, planned_jobs, snakemake
+
+sys.path.insert(0, str(REPO / "workflow" / "lib"))
+
+import config_checks  # noqa: E402
+import provenance  # noqa: E402
+
+pytestmark = pytest.mark.timeout(900)
+
+#: The tiny workflow on three angles, its comparison on the paper's parameters (so a new
+#: fit does not redo every comparison; tests/test_workflow.py runs the comparison on its fit).
+FAULTS = copy.deepcopy(TINY)
+FAULTS["dem"]["cases"] = [{"e_n": 0.5, "angles": [20, 26, 32]}]
+FAULTS["compare"]["parameters"] = "paper"
+N = 3
+#: Downstream of every DEM case of the e_n.
+ANALYSIS = {"analysis_case": N, "analysis_case_figure": N, "analysis_fit": 1,
+            "analysis_rheology_figure": 1, "compare_scene": N, "compare_continuum": N,
+            "compare_figure": 1}
+CHUTES = {"dem_chute": N, **ANALYSIS}
+BED_AND_CHUTES = {"dem_settle": 1, **CHUTES}
+CONTINUUM = {"continuum_run": 2, "continuum_figure": 1, "compare_continuum": N,
+             "compare_figure": 1}
+
+
+@pytest.fixture(scope="module")
+def finished(tmp_path_factory) -> Path:
+    """The tiny workflow run to the end once, with its own copy of our packages."""
+    work = make_workdir(tmp_path_factory.mktemp("finished"), FAULTS, packages=True)
+    run = snakemake(work)
+    assert run.returncode == 0, run.stderr[-4000:]
+    assert planned_jobs(work) == {}
+    return work
+
+
+def _copy(finished: Path, tmp_path: Path) -> Path:
+    work = tmp_path / "work"
+    shutil.copytree(finished, work, symlinks=True)
+    return work
+
+
+# Edits, each robust to the decks' and modules' exact text.
+
+def set_knob(name: str, value: str):
+    """A deck value: the default of ``variable <name> index ...``."""
+    def edit(path: Path) -> None:
+        text, n = re.subn(rf"^(variable\s+{name}\s+index\s+)\S+", rf"\g<1>{value}",
+                          path.read_text(), count=1, flags=re.M)
+        assert n == 1, f"{path.name} has no knob {name}"
+        path.write_text(text)
+    return edit
+
+
+def add_command(path: Path) -> None:
+    path.write_text(path.read_text() + "variable workflow_test_edit equal 1\n")
+
+
+def reword_comments(path: Path) -> None:
+    """Comments, blank lines and whitespace only: a new comment line, a longer comment,
+    blank lines, every command's words further apart (outside quotes)."""
+    lines = []
+    for line in path.read_text().splitlines():
+        if "#" in line and '"' not in line and "'" not in line:
+            line = line.replace("#", "#  (reworded)", 1)
+        if line.startswith("variable "):
+            line = "variable    " + line[len("variable "):] + "   "
+        lines.append(line)
+    path.write_text("# edited by the test\n\n\n" + "\n\n".join(lines) + "\n")
+
+
+def add_statement(path: Path) -> None:
+    path.write_text(path.read_text() + "\n_WORKFLOW_TEST_EDIT = 1\n")
+
+
+def reword_python(path: Path) -> None:
+    """A comment, a longer module docstring, a blank line: no code changes."""
+    text = path.read_text()
+    assert text.startswith('"""'), path
+    path.write_text('"""Reworded. ' + text[3:] + "\n\n# a comment\n")
+
+
+@pytest.mark.parametrize(
+    ("edits", "expected"),
+    [
+        pytest.param([("lammps_inputs/settle.in", set_knob("t_settle_min", "11"))],
+                     BED_AND_CHUTES, id="settle.in value: beds and their chutes"),
+        pytest.param([("lammps_inputs/contact.in", set_knob("friction", "0.6"))],
+                     BED_AND_CHUTES, id="contact.in (included by both) value"),
+        pytest.param([("lammps_inputs/chute.in", set_knob("thermo_every", "2.0"))],
+                     CHUTES, id="chute.in value: chutes only"),
+        pytest.param([("lammps_inputs/stress.in", add_command)],
+                     CHUTES, id="stress.in (chute.in includes it, stress on): chutes only"),
+        pytest.param([("lammps_inputs/settle.in", reword_comments),
+                      ("lammps_inputs/chute.in", reword_comments),
+                      ("lammps_inputs/contact.in", reword_comments),
+                      ("lammps_inputs/chunks.in", add_command),
+                      ("lammps_inputs/runner.py", reword_python),
+                      ("analysis/__init__.py", reword_python),
+                      ("continuum/stepping.py", reword_python)],
+                     {}, id="comments, whitespace, docstrings, chunks.in with chunks off: nothing"),
+        pytest.param([("lammps_inputs/params.py", add_statement)],
+                     BED_AND_CHUTES, id="lammps_inputs code: the DEM and downstream"),
+        pytest.param([("analysis/figures_case.py", add_statement)],
+                     ANALYSIS, id="analysis code: the analysis and downstream"),
+        pytest.param([("continuum/stepping.py", add_statement)],
+                     CONTINUUM, id="continuum code: the continuum runs and downstream"),
+    ],
+)
+def test_an_edit_reruns_exactly_what_depends_on_it(finished, tmp_path, edits, expected):
+    work = _copy(finished, tmp_path)
+    for rel, edit in edits:
+        edit(work / rel)
+    assert planned_jobs(work) == expected
+
+
+def test_a_deleted_result_is_made_again_before_a_rule_reads_it(finished, tmp_path):
+    """Each figure below reads a file its rule once did not declare (the case figure all
+    five tables, the continuum figure each run's summary.json, the comparison each run's
+    timeseries.csv): with both deleted, the figure alone asked for makes the file first."""
+    work = _copy(finished, tmp_path)
+    reads = {
+        "results/figures/dem_en0.5_tiny_theta26.png":
+            "results/analysis/en0.5/tiny/theta26/profiles.csv",
+        "results/figures/continuum_mk_n1_en0.5.png":
+            "results/continuum/mk_n1/en0.5/theta28/summary.json",
+        "results/figures/compare_mk_n1_en0.5_tiny.png":
+            "results/compare/mk_n1/en0.5/tiny/theta20/continuum/timeseries.csv",
+    }
+    for figure, table in reads.items():
+        (work / figure).unlink()
+        (work / table).unlink()
+    remade = {"analysis_case": 1, "analysis_case_figure": 1, "compare_scene": 1,
+              "compare_continuum": 2, "compare_figure": 1, "continuum_run": 1,
+              "continuum_figure": 1}
+    assert planned_jobs(work, *reads) == remade
+    # every table is a result of the workflow: a plain run makes each deleted one again
+    # (and theta26's new steady.csv refits)
+    assert planned_jobs(work) == {**remade, "analysis_fit": 1, "analysis_rheology_figure": 1}
+    # the issue's case, run: the case figure once failed on its missing profiles.csv
+    figure, table = next(iter(reads.items()))
+    run = snakemake(work, figure)
+    assert run.returncode == 0, run.stderr[-4000:]
+    assert (work / table).stat().st_size > 0
+    assert (work / figure).stat().st_size > 10_000
+
+
+def test_too_few_angles_to_fit_runs_to_the_end_and_says_what_was_not_fitted(finished,
+                                                                             tmp_path):
+    """One angle: no law can be fitted. With the paper's parameters for the comparison
+    nothing needs the fit; the run ends, the fit file and the run's last lines say why."""
+    work = _copy(finished, tmp_path)
+    config = yaml.safe_load((work / "config" / "config.yaml").read_text())
+    config["dem"]["cases"] = [{"e_n": 0.5, "angles": [26]}]
+    assert config["compare"]["parameters"] == "paper"
+    (work / "config" / "config.yaml").write_text(yaml.safe_dump(config))
+    assert "dem_chute" not in planned_jobs(work)  # the finished case is reused
+    run = snakemake(work)
+    assert run.returncode == 0, run.stderr[-4000:]
+    fit_path = work / "results/analysis/en0.5/tiny/fit.yaml"
+    fit = yaml.safe_load(fit_path.read_text())
+    skipped = {law for law, entry in fit["fit_info"].items()
+               if isinstance(entry, dict) and entry.get("skipped")}
+    assert skipped >= {"linear", "jfp", "mk", "dilatancy", "normal_stress_difference"}
+    note = next(line for line in run.stderr.splitlines() if "not fitted" in line)
+    assert all(law in note for law in skipped)
+    scene = yaml.safe_load(
+        (work / "results/compare/mk_n1/en0.5/tiny/theta26/scene.yaml").read_text())
+    assert scene["parameters"] == "paper"
+    assert (work / "results/figures/compare_mk_n1_en0.5_tiny.png").stat().st_size > 10_000
+
+
+def _set(config: dict, path: tuple, value: object) -> dict:
+    node = config
+    for key in path[:-1]:
+        node = node[key]
+    node[path[-1]] = value
+    return config
+
+
+NAN, INF = math.nan, math.inf
+BAD_CONFIGS = [
+    # (id, changes as (path, value), the text (or texts) the message must hold)
+    ("unknown top-level key", [(("plots",), True)], "config key plots: unknown key"),
+    ("unknown nested key", [(("dem", "t_fianl"), 12)], "config key dem.t_fianl: unknown key"),
+    ("NaN t_final", [(("dem", "t_final"), NAN)], "config key dem.t_final = nan"),
+    ("NaN angle", [(("continuum", "runs", 0, "angles", 1), NAN)],
+     "config key continuum.runs[0].angles[1] = nan"),
+    ("inf report time", [(("dem", "report_times", 0), INF)],
+     "config key dem.report_times[0] = inf"),
+    ("NaN override", [(("continuum", "overrides"), {"bed.h_min": NAN})],
+     "config key continuum.overrides.bed.h_min = nan"),
+    ("t_final off the series grid", [(("dem", "t_final"), 12.05),
+                                     (("dem", "report_times"), [11.9])],
+     "config key dem.t_final = 12.05: must be a multiple of the series spacing"),
+    ("report time off the snapshot grid", [(("dem", "report_times"), [11.95])],
+     "config key dem.report_times = [11.95]: report time 11.95 must be a multiple"),
+    ("report times not increasing", [(("dem", "t_final"), 24),
+                                     (("dem", "report_times"), [18, 12])],
+     "config key dem.report_times = [18, 12]: report times must increase"),
+    ("report times repeated", [(("dem", "t_final"), 24), (("dem", "report_times"), [12, 12])],
+     "config key dem.report_times = [12, 12]: report times must increase"),
+    ("dump windows overlap", [(("dem", "t_final"), 24), (("dem", "report_times"), [12, 15])],
+     "windows (5.9 long) must not overlap"),
+    ("report time before its window", [(("dem", "report_times"), [5])],
+     "config key dem.report_times[0]: 5 is less than the minimum of 5.9"),
+    ("t_final shorter than a window", [(("dem", "t_final"), 5), (("dem", "report_times"), [6])],
+     "config key dem.t_final = 5: shorter than one dump window"),
+    ("override: unknown scene key", [(("continuum", "overrides"), {"bed.hmin": 3})],
+     ("config key continuum.overrides, in continuum.runs[0]", "bed.hmin")),
+    ("override: value out of range", [(("continuum", "overrides"), {"bed.h_min": -1})],
+     ("config key continuum.overrides, in continuum.runs[0]", "bed.h_min")),
+    ("override: a run's own key", [(("continuum", "overrides"), {"angle": 30})],
+     "config key continuum.overrides.angle: set by each run"),
+    ("missing parameter file", [(("continuum", "parameters"), "no/such.yaml")],
+     "config key continuum.parameters = 'no/such.yaml': file not found"),
+]
+
+
+@pytest.mark.parametrize(("changes", "message"), [pytest.param(c, m, id=i)
+                                                  for i, c, m in BAD_CONFIGS])
+def test_a_bad_config_is_refused_before_any_job_naming_its_key(tmp_path, changes, message):
+    config = copy.deepcopy(FAULTS)
+    for path, value in changes:
+        _set(config, path, value)
+    work = make_workdir(tmp_path, config)
+    run = snakemake(work, "-n")
+    said = run.stdout + run.stderr  # a dry run logs to stdout
+    assert run.returncode != 0
+    for text in (message,) if isinstance(message, str) else message:
+        assert text in said, said[-3000:]
+    assert "rule " not in said  # no job was planned, none started
+    assert not (work / "results").exists()
+
+
+def test_a_misspelled_section_in_a_users_config_is_refused(tmp_path):
+    """A user's --configfile merges into config/config.yaml: a misspelled `continuum:` once
+    left the default's continuum runs in place and ran them silently."""
+    work = make_workdir(tmp_path, FAULTS)
+    mine = tmp_path / "mine.yaml"
+    mine.write_text(yaml.safe_dump({"continum": {"parameters": "paper", "runs": []}}))
+    run = snakemake(work, "-n", "--configfile", str(mine))
+    assert run.returncode != 0
+    assert "config key continum: unknown key; allowed keys at the top level" in (
+        run.stdout + run.stderr)
+    assert not (work / "results").exists()
+
+
+# The helpers behind the checks above, on exact inputs.
+
+def test_deck_lines_drop_comments_and_whitespace_outside_quotes_only():
+    text = ('variable  a   index 1   # the knob\n\n   # only a comment\n'
+            'print "a # not a comment"  # but this is\n'
+            "fix 1 all print 10 'x  #y'\n")
+    assert provenance.deck_lines(text) == [
+        "variable a index 1", 'print "a # not a comment"', "fix 1 all print 10 'x  #y'"]
+
+
+def test_a_switched_include_counts_only_when_the_runner_switches_it_on(tmp_path):
+    (tmp_path / "main.in").write_text(
+        "variable s index 0\ninclude ${deckdir}/always.in\n"
+        'if "${s} == 1" then "include ${deckdir}/sometimes.in"\n')
+    (tmp_path / "always.in").write_text("include ${deckdir}/deeper.in\n")
+    for name in ("sometimes.in", "deeper.in"):
+        (tmp_path / name).write_text("print hi\n")
+    names = [p.name for p in provenance.deck_files(tmp_path, "main.in", {})]
+    assert names == ["main.in", "always.in", "deeper.in"]
+    names = [p.name for p in provenance.deck_files(tmp_path, "main.in", {"s": 1})]
+    assert names == ["main.in", "always.in", "sometimes.in", "deeper.in"]
+    (tmp_path / "main.in").write_text("include somewhere/else.in\n")
+    with pytest.raises(provenance.TrackingError, match="cannot follow"):
+        provenance.deck_files(tmp_path, "main.in", {})
+
+
+def test_the_code_hash_ignores_comments_and_docstrings_not_code(tmp_path):
+    package = tmp_path / "pkg"
+    package.mkdir()
+    (package / "__init__.py").write_text("")
+    module = package / "mod.py"
+    roots = {"pkg": package}
+
+    def digest(text: str) -> str:
+        module.write_text(text)
+        return provenance.source_hash([module], roots)
+
+    base = digest('"""Doc."""\n\ndef f():\n    """Doc."""\n    return 1\n')
+    assert digest('"""Other."""\n# c\n\n\ndef f():  # c\n    """x"""\n    return 1\n') == base
+    assert digest('"""Doc."""\n\ndef f():\n    """Doc."""\n    return 2\n') != base
+
+
+def test_the_code_of_a_cli_is_every_module_it_imports():
+    roots = provenance.locate_packages(("lammps_inputs", "analysis", "continuum"), cwd=REPO)
+    files = {p.relative_to(REPO).as_posix()
+             for p in provenance.module_closure(roots, "lammps_inputs.__main__")}
+    # the runner writes through analysis.atomic_io; the figures are not part of a DEM run
+    assert {"lammps_inputs/runner.py", "analysis/__init__.py", "analysis/atomic_io.py"} <= files
+    assert "analysis/figures.py" not in files
+    files = {p.relative_to(REPO).as_posix()
+             for p in provenance.module_closure(roots, "analysis.__main__")}
+    assert {"analysis/figures_case.py", "continuum/scene.py",
+            "continuum/data/paper_values.yaml"} <= files
+    assert "continuum/stepping.py" not in files
+
+
+def test_override_values_survive_the_continuums_yaml_reading():
+    settings = config_checks.override_settings(
+        {"numerics.rtol": 1e-6, "bed.h_min": 50, "effects.slip": "none", "effects.n1": False})
+    assert settings == ["bed.h_min=50", "effects.n1=false", "effects.slip=none",
+                        "numerics.rtol=1.0e-06"]
+    assert yaml.safe_load(settings[-1].split("=", 1)[1]) == 1e-6

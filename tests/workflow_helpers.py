@@ -1,0 +1,76 @@
+"""Work folders, the tiny config and a Snakemake runner for the tests of the real workflow."""
+
+from __future__ import annotations
+
+import os
+import re
+import shutil
+import subprocess
+import sys
+from pathlib import Path
+
+import yaml
+
+REPO = Path(__file__).resolve().parents[1]
+PACKAGES = ("lammps_inputs", "analysis", "continuum")
+
+#: Five angles of one e_n on the tiny bed, 12 time units: the whole DAG in about 30 s.
+TINY = {
+    "dem": {
+        "size": "tiny",
+        "seed": 1,
+        "t_final": 12,
+        "report_times": [12],
+        "stress": True,
+        "chunks": False,
+        "cases": [{"e_n": 0.5, "angles": [20, 23, 26, 29, 32]}],
+    },
+    "compare": {"scene": "mk_n1", "parameters": "dem"},
+    "continuum": {
+        "parameters": "paper",
+        "runs": [{"scene": "mk_n1", "e_n": 0.5, "angles": [28, 36]}],
+    },
+}
+
+
+def make_workdir(tmp_path: Path, config: dict, packages: bool = False) -> Path:
+    """A copy of the workflow with ``config`` as config/config.yaml; with ``packages`` also
+    a copy of our packages, which the rules' ``python -m`` then runs (the test may edit it)."""
+    work = tmp_path / "work"
+    work.mkdir()
+    shutil.copy(REPO / "Snakefile", work / "Snakefile")
+    shutil.copytree(REPO / "workflow", work / "workflow",
+                    ignore=shutil.ignore_patterns("__pycache__"))
+    shutil.copytree(REPO / "config", work / "config")
+    (work / "config" / "config.yaml").write_text(yaml.safe_dump(config))
+    if packages:
+        for name in PACKAGES:
+            shutil.copytree(REPO / name, work / name, ignore=shutil.ignore_patterns("__pycache__"))
+    return work
+
+
+def snakemake(work: Path, *args: str) -> subprocess.CompletedProcess:
+    """The venv's snakemake in ``work`` on two cores, its python first on PATH."""
+    env = dict(os.environ)
+    env["PATH"] = f"{Path(sys.executable).parent}{os.pathsep}{env.get('PATH', '')}"
+    env["PYTHONDONTWRITEBYTECODE"] = "1"
+    return subprocess.run(
+        [str(Path(sys.executable).parent / "snakemake"), "--cores", "2", *args],
+        cwd=work, env=env, capture_output=True, text=True, timeout=900,
+    )
+
+
+_STATS_ROW = re.compile(r"^(\w+)\s+(\d+)$")
+
+
+def planned_jobs(work: Path, *args: str) -> dict[str, int]:
+    """``{rule: jobs}`` a dry run plans (its job-stats table), without ``all``; {} if none.
+    ``args``: targets (or options), before the dry-run options."""
+    run = snakemake(work, *args, "-n", "--quiet", "rules")
+    assert run.returncode == 0, run.stderr[-4000:]
+    text = run.stdout + run.stderr
+    if "Nothing to be done" in text:
+        return {}
+    table = text.split("Job stats:", 1)[1].split("total", 1)[0]
+    rows = (_STATS_ROW.match(line.strip()) for line in table.splitlines())
+    return {m.group(1): int(m.group(2)) for m in rows if m and m.group(1) != "all"}
