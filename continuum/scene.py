@@ -163,6 +163,12 @@ def load_scene(source: str | Path | Mapping, overrides: Iterable = ()) -> Scene:
     ``(key, value)`` pairs. Every problem raises :class:`SceneError` naming the key (and the
     file for a scene or parameter file), before any work.
     """
+    raw, name = _read(source, overrides)
+    return validate_scene(raw, name)
+
+
+def _read(source: str | Path | Mapping, overrides: Iterable) -> tuple[dict, str]:
+    """The raw scene (file or mapping) with the overrides applied, and its name."""
     if isinstance(source, Mapping):
         raw = dict(source)
         default_name = "scene"
@@ -174,7 +180,7 @@ def load_scene(source: str | Path | Mapping, overrides: Iterable = ()) -> Scene:
     name = raw.get("name", default_name)
     if not isinstance(name, str) or not name or "/" in name:
         raise SceneError(f"name = {name!r}: must be a non-empty text without '/'")
-    return validate_scene(raw, name)
+    return raw, name
 
 
 def _section(raw: Mapping, key: str) -> Mapping:
@@ -266,6 +272,24 @@ def _check_continuous_switch(n1: dict, source: str, e_n: float) -> None:
 
 def validate_scene(raw: Mapping, name: str = "scene") -> Scene:
     """Check every key and range; resolve the rheology parameters of the switched-on laws."""
+    scene = _validate(raw, name, resolve=True)
+    assert scene is not None
+    return scene
+
+
+def check_scene(source: str | Path | Mapping, overrides: Iterable = ()) -> None:
+    """Every check of :func:`load_scene` except reading the parameter source.
+
+    For a workflow that validates a template and its overrides before the fit file the scene
+    names exists: the keys, types and ranges of the scene and of ``overrides`` (as given to
+    ``--set``) are checked, ``parameters`` only for being text. Raises :class:`SceneError`.
+    """
+    raw, name = _read(source, overrides)
+    _validate(raw, name, resolve=False)
+
+
+def _validate(raw: Mapping, name: str, resolve: bool) -> Scene | None:
+    """validate_scene; with ``resolve`` false the parameter source is not read (None returned)."""
     _unknown(raw, TOP_KEYS, "", "scene key")
     angle = _number(raw, "angle", "")
     if not 0.0 < angle < 90.0:
@@ -347,6 +371,10 @@ def validate_scene(raw: Mapping, name: str = "scene") -> Scene:
     h_min = _number(bed, "h_min", "bed.")
     if h_min <= 0:
         raise SceneError(f"bed.h_min = {h_min:g}: must be > 0")
+    if not resolve:
+        if bed["phi"] is not None and not 0 < _number(bed, "phi", "bed.") <= 1:
+            raise SceneError(f"bed.phi = {bed['phi']}: must be in (0, 1]")
+        return None
 
     try:
         table = load_parameters(source)

@@ -13,7 +13,7 @@ import yaml
 
 from continuum.__main__ import main
 from continuum.parameters import PAPER_VALUES
-from continuum.scene import SceneError, load_scene
+from continuum.scene import SceneError, check_scene, load_scene
 
 ROOT = Path(__file__).resolve().parents[1]
 SCENES = ROOT / "config" / "scenes"
@@ -97,6 +97,26 @@ def test_overrides_and_templates():
         load_scene(SCENES / "mk_n1.yaml", ["angle"])
     for path in sorted(SCENES.glob("*.yaml")):
         load_scene(path)  # every template is valid
+
+
+@pytest.mark.parametrize("overrides", [["numerics.elemnts=30"], ["angle=95"], ["e_n=1.5"],
+                                       ["numerics.t_final=100"], ["effects.slip=sticky"],
+                                       ["bed.phi=2"], ["numerics=5"], ["angle=[1"]])
+def test_check_scene_refuses_what_load_scene_refuses(overrides):
+    """The workflow's config check: same error as the run would give, before any job."""
+    with pytest.raises(SceneError) as checked:
+        check_scene(SCENES / "mk_n1.yaml", overrides)
+    with pytest.raises(SceneError) as loaded:
+        load_scene(SCENES / "mk_n1.yaml", overrides)
+    assert str(checked.value) == str(loaded.value)
+
+
+def test_check_scene_does_not_read_the_parameter_source(tmp_path):
+    """A fit file the workflow has not made yet, at an e_n the paper does not tabulate."""
+    later = tmp_path / "fits" / "rheology_en0.3.yaml"
+    check_scene(SCENES / "mk_n1.yaml", [f"parameters={later}", "e_n=0.3", "numerics.elements=30"])
+    with pytest.raises(SceneError, match="not found"):
+        load_scene(SCENES / "mk_n1.yaml", [f"parameters={later}", "e_n=0.3"])
 
 
 def test_cli_run_writes_the_csvs_and_summary(tmp_path):
