@@ -10,9 +10,13 @@ from __future__ import annotations
 
 import copy
 import math
+import os
 import re
 import shutil
+import signal
+import subprocess
 import sys
+import time
 from pathlib import Path
 
 import pytest
@@ -326,3 +330,31 @@ def test_override_values_survive_the_continuums_yaml_reading():
     assert settings == ["bed.h_min=50", "effects.n1=false", "effects.slip=none",
                         "numerics.rtol=1.0e-06"]
     assert yaml.safe_load(settings[-1].split("=", 1)[1]) == 1e-6
+
+
+def test_an_interrupt_needs_rerun_incomplete_which_make_results_sets(finished, tmp_path):
+    """Ctrl-C while a case runs: Snakemake refuses to go on until told --rerun-incomplete;
+    the profile `make results` uses sets it, and plans that case again."""
+    work = _copy(finished, tmp_path)
+    case = "results/dem/en0.5/tiny/theta20"
+    log = work / "results/logs/dem/chute_en0.5_tiny_theta20.log"
+    log.unlink()
+    env = dict(os.environ, PATH=f"{Path(sys.executable).parent}{os.pathsep}{os.environ['PATH']}")
+    job = subprocess.Popen(
+        [str(Path(sys.executable).parent / "snakemake"), "--cores", "1", case, "--forcerun",
+         case], cwd=work, env=env, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL,
+        preexec_fn=lambda: signal.signal(signal.SIGINT, signal.SIG_DFL))  # as in a terminal
+    deadline = time.monotonic() + 120
+    while not (log.is_file() and log.stat().st_size) and time.monotonic() < deadline:
+        time.sleep(0.02)  # the runner has started once it writes progress
+    job.send_signal(signal.SIGINT)
+    job.wait(timeout=120)
+    assert job.returncode != 0
+    run = snakemake(work, "-n")
+    assert run.returncode != 0
+    assert "--rerun-incomplete" in run.stdout + run.stderr
+    assert "--workflow-profile workflow/profiles/default" in (REPO / "Makefile").read_text()
+    profile = yaml.safe_load((work / "workflow/profiles/default/config.yaml").read_text())
+    assert profile["rerun-incomplete"] is True
+    assert planned_jobs(work, "--workflow-profile", "workflow/profiles/default") == {
+        "dem_chute": 1, **{rule: 1 for rule in ANALYSIS}}
