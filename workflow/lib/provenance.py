@@ -8,9 +8,9 @@ change a result reruns the rule, and an edit that cannot does not:
   between words; a deck included only under a switch the workflow leaves off (``if
   "${chunks} == 1" then "include ..."`` with chunks off) is not part of the run;
 * Python: the module's syntax tree without docstrings, so comments, formatting and
-  docstrings do not count; the modules are the CLI's ``__main__`` and every module of our
-  packages it imports (at any depth, including imports inside functions), and each
-  package's ``data/`` files (e.g. the paper's parameter table).
+  docstrings do not count; the modules are every module of the CLI's package and every
+  module of our other packages they import (at any depth, including imports inside
+  functions), and each package's ``data/`` files (e.g. the paper's parameter table).
 
 The packages are those the rules' ``python -m`` finds from the working directory.
 """
@@ -200,10 +200,25 @@ def _imports(tree: ast.AST, module: str, is_package: bool) -> list[str]:
     return names
 
 
-def module_closure(roots: Mapping[str, Path], entry: str) -> list[Path]:
-    """Files of ``entry`` and of every module of ``roots``'s packages it imports, sorted."""
+def _package_modules(root: Path, package: str) -> list[str]:
+    """Dotted names of every module file in the package folder ``root``."""
+    names = []
+    for path in sorted(root.rglob("*.py")):
+        if "__pycache__" in path.parts:
+            continue
+        parts = path.relative_to(root).with_suffix("").parts
+        if parts[-1] == "__init__":
+            parts = parts[:-1]
+        names.append(".".join((package, *parts)))
+    return names
+
+
+def module_closure(roots: Mapping[str, Path], package: str) -> list[Path]:
+    """What ``python -m <package>`` runs: every module of ``package`` (also those it runs as
+    scripts, like lammps_inputs/guard.py), every module of the other packages in ``roots``
+    they import, and the ``data/`` files of each package involved; sorted."""
     seen: dict[str, Path] = {}
-    pending = _with_parents(entry)
+    pending = _package_modules(roots[package], package)
     while pending:
         name = pending.pop()
         if name in seen:

@@ -195,7 +195,7 @@ def deck_digest(deck):
 @cache
 def code_files(package):
     """The Python modules (and package data) ``python -m <package>`` runs."""
-    return tuple(provenance.module_closure(PACKAGES, f"{package}.__main__"))
+    return tuple(provenance.module_closure(PACKAGES, package))
 
 
 def code_inputs(package):
