@@ -17,6 +17,7 @@ import signal
 import subprocess
 import sys
 import time
+from concurrent.futures import ThreadPoolExecutor
 from pathlib import Path
 
 import pytest
@@ -239,14 +240,25 @@ BAD_CONFIGS = [
 ]
 
 
-@pytest.mark.parametrize(("changes", "message"), [pytest.param(c, m, id=i)
-                                                  for i, c, m in BAD_CONFIGS])
-def test_a_bad_config_is_refused_before_any_job_naming_its_key(tmp_path, changes, message):
-    config = copy.deepcopy(FAULTS)
-    for path, value in changes:
-        _set(config, path, value)
-    work = make_workdir(tmp_path, config)
-    run = snakemake(work, "-n")
+@pytest.fixture(scope="module")
+def refusals(tmp_path_factory) -> dict[str, tuple[Path, subprocess.CompletedProcess]]:
+    """Every bad config's dry run, two at a time (each is a Snakemake start-up, no job)."""
+    def attempt(case: tuple) -> tuple[str, Path, subprocess.CompletedProcess]:
+        ident, changes, _ = case
+        config = copy.deepcopy(FAULTS)
+        for path, value in changes:
+            _set(config, path, value)
+        work = make_workdir(tmp_path_factory.mktemp("bad"), config)
+        return ident, work, snakemake(work, "-n")
+
+    with ThreadPoolExecutor(max_workers=2) as pool:
+        return {ident: (work, run) for ident, work, run in pool.map(attempt, BAD_CONFIGS)}
+
+
+@pytest.mark.parametrize(("ident", "message"), [pytest.param(i, m, id=i)
+                                                for i, _, m in BAD_CONFIGS])
+def test_a_bad_config_is_refused_before_any_job_naming_its_key(refusals, ident, message):
+    work, run = refusals[ident]
     said = run.stdout + run.stderr  # a dry run logs to stdout
     assert run.returncode != 0
     for text in (message,) if isinstance(message, str) else message:
