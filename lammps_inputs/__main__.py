@@ -8,6 +8,7 @@ import signal
 import sys
 
 from . import contact
+from .engines import DEFAULT_ENGINE, ENGINES
 from .lmp import LammpsRunError
 from .params import SIZES, DeckInputError
 from .runner import chute, collide, settle
@@ -38,6 +39,11 @@ def _parser() -> argparse.ArgumentParser:
         p.add_argument("--var", type=_var, action="append", default=[], metavar="NAME=VALUE",
                        help="set any deck knob (see the deck's header)")
         p.add_argument("--quiet", action="store_true", help="no progress on stderr")
+        engine(p)
+
+    def engine(p: argparse.ArgumentParser) -> None:
+        p.add_argument("--engine", choices=sorted(ENGINES), default=DEFAULT_ENGINE,
+                       help="DEM engine: lammps (default) or liggghts (the decks in liggghts/)")
 
     p = sub.add_parser("settle", help="build and settle a bed (settle.in)")
     p.add_argument("--e-n", type=float, required=True, help="normal restitution, (0, 1]")
@@ -45,6 +51,8 @@ def _parser() -> argparse.ArgumentParser:
                    help="; ".join(f"{k}: L={v['L']}, n_flow={v['n_flow']}"
                                   for k, v in SIZES.items()))
     p.add_argument("--seed", type=int, default=1)
+    p.add_argument("--from-bed", help="--engine liggghts: settle this LAMMPS bed of the same "
+                   "e_n, size and seed again (default: settle it with LAMMPS first)")
     common(p)
 
     p = sub.add_parser("chute", help="tilt a settled bed and let it flow (chute.in)")
@@ -62,6 +70,7 @@ def _parser() -> argparse.ArgumentParser:
     p.add_argument("--partner", choices=["mobile", "frozen"], default="mobile")
     p.add_argument("--dt", type=float, default=1e-4)
     p.add_argument("--k-n", type=float, default=contact.K_N_PAPER)
+    engine(p)
 
     p = sub.add_parser("gamma-n", help="print gamma_n for e_n (for running a deck by hand)")
     p.add_argument("--e-n", type=float, required=True)
@@ -81,15 +90,17 @@ def main(argv: list[str] | None = None) -> int:
     try:
         if args.command == "settle":
             info = settle(args.out, args.e_n, args.size, args.seed, ranks=args.np,
-                          overrides=dict(args.var), progress=not args.quiet)
+                          overrides=dict(args.var), progress=not args.quiet,
+                          engine=args.engine, from_bed=args.from_bed)
             print(json.dumps({"settled": info["settled"], "run": info["run"]}))
         elif args.command == "chute":
             info = chute(args.out, args.bed, args.theta, args.t_final, args.report_times,
                          stress=args.stress, chunks=args.chunks, ranks=args.np,
-                         overrides=dict(args.var), progress=not args.quiet)
+                         overrides=dict(args.var), progress=not args.quiet,
+                         engine=args.engine)
             print(json.dumps({"run": info["run"]}))
         elif args.command == "collide":
-            e = collide(args.e_n, args.partner, dt=args.dt, k_n=args.k_n)
+            e = collide(args.e_n, args.partner, dt=args.dt, k_n=args.k_n, engine=args.engine)
             print(json.dumps({"e_n": args.e_n, "partner": args.partner, "mean": e.mean(),
                               "min": e.min(), "max": e.max()}))
         else:

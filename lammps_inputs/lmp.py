@@ -24,7 +24,7 @@ DECK_DIR = Path(__file__).resolve().parent
 #: A thermo line of our decks starts with the step and the time (``thermo_style custom step time``).
 _THERMO = re.compile(r"^\s*(\d+)\s+([-+0-9.eE]+)\s")
 _LOOP = re.compile(r"^Loop time of ([0-9.eE+-]+) on (\d+) procs for (\d+) steps with (\d+) atoms")
-_VERSION = re.compile(r"^LAMMPS \((.+)\)")
+_VERSION = re.compile(r"^(?:LAMMPS|LIGGGHTS) \((.+)\)")
 
 
 class LammpsRunError(RuntimeError):
@@ -154,9 +154,11 @@ def run_lammps(
     t_end: float | None = None,
     progress: bool = True,
     progress_every_s: float = 5.0,
+    launcher: Sequence[str] | None = None,
 ) -> tuple[RunStats, list[str]]:
     """Run ``deck`` with ``-var`` settings in ``workdir`` (log: ``workdir/log.lammps``), on
-    ``ranks`` MPI ranks (``mpirun -np ranks lmp``) when more than one.
+    ``ranks`` MPI ranks (``mpirun -np ranks lmp``) when more than one.  ``launcher`` replaces
+    ``lmp -nocite -nonbuf`` (another engine's binary, see ``engines.py``).
 
     Returns the run statistics and the screen output lines.  Raises :class:`LammpsRunError`
     on a non-zero exit, on any line starting with ``ERROR`` (which includes LAMMPS's "Lost
@@ -164,8 +166,8 @@ def run_lammps(
     """
     workdir = Path(workdir)
     log = workdir / "log.lammps"
-    cmd = [find_executable("lmp"), "-in", str(Path(deck).resolve()), "-log", log.name,
-           "-nocite", "-nonbuf"]
+    prefix = list(launcher) if launcher else [find_executable("lmp"), "-nocite", "-nonbuf"]
+    cmd = [*prefix, "-in", str(Path(deck).resolve()), "-log", log.name]
     for name, value in variables.items():
         values = value if isinstance(value, (list, tuple)) else [value]
         words = [str(v) for v in values]

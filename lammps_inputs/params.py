@@ -44,14 +44,15 @@ class DeckInputError(ValueError):
 
 
 def deck_knobs(deck: str) -> dict[str, str]:
-    """The ``variable NAME index DEFAULT`` knobs of ``deck`` and every deck it includes."""
+    """The ``variable NAME index DEFAULT`` knobs of ``deck`` (relative to this folder, e.g.
+    ``chute.in`` or ``liggghts/chute.in``) and every deck it includes (relative to its own)."""
     knobs: dict[str, str] = {}
     text = (DECK_DIR / deck).read_text()
     for line in text.splitlines():
         if m := _INDEX_VAR.match(line):
             knobs.setdefault(m.group(1), m.group(2))
-        for inc in re.findall(r"include\s+\$\{deckdir\}/([\w.]+)", line):
-            for name, default in deck_knobs(inc).items():
+        for inc in re.findall(r"include\s+\$\{deckdir\}/([\w./]+)", line):
+            for name, default in deck_knobs(str(Path(deck).parent / inc)).items():
                 knobs.setdefault(name, default)
     return knobs
 

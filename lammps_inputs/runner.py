@@ -21,6 +21,7 @@ import numpy as np
 from analysis.atomic_io import atomic_directory, write_text_atomic
 
 from . import contact
+from .engines import get_engine
 from .lmp import DECK_DIR, LammpsRunError, RunStats, require_outputs, run_lammps
 from .params import (
     CONTACT,
@@ -98,12 +99,22 @@ def _settled_line(lines: Sequence[str]) -> dict[str, float]:
 
 
 def settle(out: str | Path, e_n: float, size: str = "small", seed: int = 1, *, ranks: int = 1,
-           overrides: Mapping[str, object] | None = None, progress: bool = True) -> dict:
+           overrides: Mapping[str, object] | None = None, progress: bool = True,
+           engine: str | None = None, from_bed: str | Path | None = None) -> dict:
     """Build and settle a bed (settle.in); write ``out/`` = bed.restart, bed.dump, log, run.json.
 
     ``overrides`` sets further deck knobs (``--var``); the contact model follows from ``e_n``,
-    ``k_n`` (default 2e5, k_t = 2/7 k_n unless given) and the time step ``dt``.
+    ``k_n`` (default 2e5, k_t = 2/7 k_n unless given) and the time step ``dt``.  ``engine =
+    'liggghts'``: the same bed settled again by LIGGGHTS (``liggghts_runner.settle``; ``from_bed``
+    = an existing LAMMPS bed to start from).
     """
+    if get_engine(engine).name == "liggghts":
+        from .liggghts_runner import settle as settle_liggghts  # it calls this function
+
+        return settle_liggghts(out, e_n, size, seed, ranks=ranks, overrides=overrides,
+                               progress=progress, from_bed=from_bed)
+    if from_bed is not None:
+        raise DeckInputError("from_bed is for engine = 'liggghts' (LAMMPS builds its own bed)")
     out = check_path(Path(out), "out")
     ranks = _check_ranks(ranks)
     e_n = check_e_n(e_n)
@@ -140,6 +151,7 @@ def settle(out: str | Path, e_n: float, size: str = "small", seed: int = 1, *, r
                                  f"{settled.get('n_flow')}\n" + "\n".join(lines[-20:]))
         info = {
             "kind": "settle",
+            "engine": "lammps",
             "e_n": e_n,
             "size": size,
             "seed": int(seed_value),
@@ -215,19 +227,22 @@ def _check_density_series(path: Path, t_final: float, series_dt: float, n_flow: 
 def chute(out: str | Path, bed: str | Path, theta: float, t_final: float,
           report_times: Iterable[float], *, stress: bool = False, chunks: bool = False,
           ranks: int = 1, overrides: Mapping[str, object] | None = None,
-          progress: bool = True) -> dict:
+          progress: bool = True, engine: str | None = None) -> dict:
     """Tilt the settled ``bed`` (a settle output folder) to ``theta`` and run to ``t_final``.
 
     Writes ``out/`` = series.dat, density_series.dat, dumps/window_t<T>.lammpstrj per report
     time, chunks.dat (if ``chunks``), log.lammps, run.json.  ``stress`` adds the contact
-    stress to the dumps.
+    stress to the dumps.  ``engine``: 'lammps' (default) or 'liggghts' (the twin decks in
+    liggghts/, same outputs; the bed must have been settled by the same engine).
     """
+    eng = get_engine(engine)
     out = check_path(Path(out), "out")
     ranks = _check_ranks(ranks)
+    eng.check_ranks(ranks)
     bed = check_path(Path(bed).resolve(), "bed")
     theta = check_theta(theta)
     t_final = check_value("t_final", t_final)
-    overrides = check_overrides("chute.in", overrides or {})
+    overrides = check_overrides(eng.deck_key("chute.in"), overrides or {})
     fixed = sorted(set(overrides) & set(CONTACT))
     if fixed:
         raise DeckInputError(f"--var {', '.join(fixed)}: the contact model belongs to the bed "
@@ -235,7 +250,11 @@ def chute(out: str | Path, bed: str | Path, theta: float, t_final: float,
     bed_info = read_run_info(bed)
     if bed_info.get("kind") != "settle" or not (bed / "bed.restart").is_file():
         raise DeckInputError(f"bed = {bed} is not a settle output folder (no bed.restart)")
-    defaults = deck_knobs("chute.in")
+    bed_engine = bed_info.get("engine", "lammps")
+    if bed_engine != eng.name:
+        raise DeckInputError(f"bed = {bed} was settled by {bed_engine}, whose restart {eng.name} "
+                             f"cannot read: settle it with --engine {eng.name}")
+    defaults = deck_knobs(eng.deck_key("chute.in"))
     variables: dict[str, object] = dict(overrides)
     dt = _knob(variables, defaults, "dt")
     n_snap = int(_knob(variables, defaults, "n_snap"))
@@ -254,7 +273,7 @@ def chute(out: str | Path, bed: str | Path, theta: float, t_final: float,
     variables.update({k: repr(float(v)) for k, v in contact_vars.items()})
     names = [format_time(t) for t in times]
     variables.update({
-        "deckdir": str(check_path(DECK_DIR, "deckdir")), "out": ".",
+        "deckdir": str(check_path(eng.deck_dir, "deckdir")), "out": ".",
         "bed": str(bed / "bed.restart"), "theta": repr(theta), "t_final": repr(t_final),
         "report_times": names, "stress": int(stress), "chunks": int(chunks),
     })
@@ -262,12 +281,19 @@ def chute(out: str | Path, bed: str | Path, theta: float, t_final: float,
     with_outputs = int(_knob(variables, defaults, "outputs")) != 0
     with_density = with_outputs and int(_knob(variables, defaults, "density_series")) != 0
     dumps = {name: f"dumps/window_t{name}.lammpstrj" for name in names} if with_outputs else {}
+    launcher = eng.launcher()  # a missing binary is named before anything starts
 
     def run(tmp: Path) -> dict:
         (tmp / "dumps").mkdir()
         stats: RunStats
-        stats, _ = run_lammps(DECK_DIR / "chute.in", variables, tmp, ranks=ranks,
-                              label=f"chute {out.name}", t_end=t_final, progress=progress)
+        stats, _ = run_lammps(eng.deck("chute.in"), variables, tmp, ranks=ranks,
+                              label=f"chute {out.name}", t_end=t_final, progress=progress,
+                              launcher=launcher)
+        eng.finish_chute(tmp, dt=dt, dumps=list(dumps.values()), names=names,
+                         outputs=with_outputs, density=with_density, chunks=chunks,
+                         density_ymax=_knob(variables, defaults, "density_ymax"),
+                         chunk_dy=_knob(variables, defaults, "chunk_dy"),
+                         chunk_ymax=_knob(variables, defaults, "chunk_ymax"))
         expected = [tmp / "series.dat", *(tmp / p for p in dumps.values())]
         if with_density:
             expected.append(tmp / DENSITY_SERIES)
@@ -284,6 +310,7 @@ def chute(out: str | Path, bed: str | Path, theta: float, t_final: float,
                 raise LammpsRunError(f"{rel}: {found} snapshots instead of {n_snap} (T = {name})")
         info = {
             "kind": "chute",
+            "engine": eng.name,
             "theta": theta,
             "e_n": bed_info["e_n"],
             "bed": str(bed),
@@ -318,12 +345,17 @@ def chute(out: str | Path, bed: str | Path, theta: float, t_final: float,
 
 def collide(e_n: float, partner: str = "mobile", *, dt: float = 1e-4,
             k_n: float = contact.K_N_PAPER, n_pairs: int = 8,
-            gamma_n: float | None = None) -> np.ndarray:
+            gamma_n: float | None = None, engine: str | None = None) -> np.ndarray:
     """Restitution of ``n_pairs`` head-on collisions (one per start phase) with the decks'
     contact model (collide.in includes contact.in).  ``partner``: 'mobile' or 'frozen'."""
     e_n = check_e_n(e_n)
     if partner not in ("mobile", "frozen"):
         raise DeckInputError(f"partner = {partner!r} must be 'mobile' or 'frozen'")
+    eng = get_engine(engine)
+    if eng.name == "liggghts":
+        from .liggghts_runner import collide as collide_liggghts
+
+        return collide_liggghts(e_n, partner, dt=dt, k_n=k_n, n_pairs=n_pairs, gamma_n=gamma_n)
     contact_vars = _contact_vars(e_n, dt, k_n=k_n)
     if gamma_n is not None:
         contact_vars["gamma_n"] = gamma_n
