@@ -5,6 +5,7 @@
 # DEM (issue 3) and its analysis (issue 4): one settled bed per e_n, tilted once per angle.
 dem:
   size: small                  # lammps_inputs bed: tiny | small (L = 20 d, 500 disks) | paper
+  engine: lammps               # lammps | liggghts (twin decks, apt-get install liggghts)
   seed: 1
   t_final: 300                 # sqrt(d/g); about 0.25 s of one core per time unit per case
   report_times: [100, 200, 300]  # each ends a 60-snapshot dump window (6 time units)

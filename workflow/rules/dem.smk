@@ -1,4 +1,4 @@
-"""DEM: settle one bed per (e_n, size), then tilt it once per angle (LAMMPS)."""
+"""DEM: settle one bed per (e_n, size), then tilt it once per angle (dem.engine: LAMMPS or LIGGGHTS)."""
 
 
 rule dem_settle:
@@ -6,13 +6,14 @@ rule dem_settle:
         directory("results/dem/en{en}/{size}/bed"),
     params:
         seed=config["dem"]["seed"],
+        engine=config["dem"]["engine"],
     conda:
         "../envs/chuteflow.yaml"
     log:
         "results/logs/dem/settle_en{en}_{size}.log",
     shell:
         "python -m lammps_inputs settle --e-n {wildcards.en} --size {wildcards.size}"
-        " --seed {params.seed} --out {output} 2> {log}"
+        " --seed {params.seed} --engine {params.engine} --out {output} 2> {log}"
 
 
 rule dem_chute:
@@ -24,6 +25,7 @@ rule dem_chute:
         t_final=config["dem"]["t_final"],
         report_times=",".join(fmt(t) for t in config["dem"]["report_times"]),
         flags=dem_flags(),
+        engine=config["dem"]["engine"],
     conda:
         "../envs/chuteflow.yaml"
     log:
@@ -31,4 +33,4 @@ rule dem_chute:
     shell:
         "python -m lammps_inputs chute --bed {input.bed} --theta {wildcards.theta}"
         " --t-final {params.t_final} --report-times {params.report_times} {params.flags}"
-        " --out {output} 2> {log}"
+        " --engine {params.engine} --out {output} 2> {log}"

@@ -24,6 +24,10 @@ properties:
       size:
         description: bed size of lammps_inputs (tiny, small, paper)
         enum: [tiny, small, paper]
+      engine:
+        description: "DEM engine: lammps, or liggghts (the twin decks in lammps_inputs/liggghts/, needs apt-get install liggghts)"
+        enum: [lammps, liggghts]
+        default: lammps
       seed: {type: integer, minimum: 1}
       t_final:
         description: end of each chute run, in sqrt(d/g)
