@@ -21,7 +21,7 @@ from pathlib import Path
 
 import numpy as np
 
-from analysis.atomic_io import atomic_directory, write_text_atomic
+from analysis.atomic_io import write_text_atomic
 from analysis.dumps import read_dump
 
 from . import contact, liggghts_io
@@ -35,21 +35,13 @@ from .params import (
     check_value,
     deck_knobs,
 )
-from .runner import read_run_info
+from .runner import _run_into, _settled_line, read_run_info
 from .runner import settle as settle_lammps
 
 #: The LAMMPS bed a LIGGGHTS bed was settled from, kept inside it (when the runner made it).
 LAMMPS_BED = "lammps_bed"
 #: The LIGGGHTS data file of that bed (read by liggghts/settle.in), kept for the record.
 BED_DATA = "bed.data"
-
-
-def _settled_line(lines: list[str]) -> dict[str, float]:
-    for line in reversed(lines):
-        if line.startswith("SETTLED "):
-            words = line.split()[1:]
-            return {words[i]: float(words[i + 1]) for i in range(0, len(words) - 1, 2)}
-    return {}
 
 
 def _export_bed(lammps_bed: Path, data: Path, rho_p: float) -> liggghts_io.BedAtoms:
@@ -148,16 +140,7 @@ def settle(out: str | Path, e_n: float, size: str = "small", seed: int = 1, *, r
         write_text_atomic(tmp / "run.json", json.dumps(info, indent=2, sort_keys=True) + "\n")
         return info
 
-    with atomic_directory(out) as tmp:
-        try:
-            return run(tmp)
-        except LammpsRunError as err:
-            log = tmp / "log.lammps"
-            kept = out.with_name(f"{out.name}.failed.log")
-            if log.is_file():
-                kept.write_bytes(log.read_bytes())
-                raise LammpsRunError(f"{err}\n(full log kept in {kept})") from None
-            raise
+    return _run_into(out, "settle (liggghts)", run)  # the runner's atomic folder + failed log
 
 
 def _run_collide(variables: dict[str, object], tmp: str) -> list[str]:

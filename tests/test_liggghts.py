@@ -203,3 +203,41 @@ def test_missing_binary_says_how_to_install(tmp_path, monkeypatch):
                            "--engine", "liggghts"], capture_output=True, text=True, timeout=60)
     assert done.returncode != 0
     assert LIGGGHTS_ENV in done.stderr and "apt-get install liggghts" in done.stderr
+
+
+def test_ave_spatial_blocks_become_the_contract_density_series(tmp_path):
+    """Without the binary: LIGGGHTS's fix ave/spatial output (every bin of the box, also below
+    y = 0) becomes the compressed, bounded fix ave/chunk file of OUTPUTS.md."""
+    from lammps_inputs.liggghts_io import finish_density_series
+
+    raw = ["# Spatial-averaged data for fix density_series and group flow",
+           "# Timestep Number-of-bins", "# Bin Coord Ncount density/mass"]
+    for step, counts in ((0, (0, 0, 3, 0, 2, 1)), (1000, (0, 0, 4, 1, 1, 0))):
+        raw.append(f"{step} 6")
+        raw += [f"  {k + 1} {k - 1.5:g} {n} {0.1 * n:g}" for k, n in enumerate(counts)]
+    (tmp_path / "density_series.raw").write_text("\n".join(raw) + "\n")
+    finish_density_series(tmp_path, density_ymax=3.0)
+    assert not (tmp_path / "density_series.raw").exists()
+    dens = read_density_series(tmp_path / "density_series.dat")
+    np.testing.assert_array_equal(dens.steps, [0, 1000])
+    np.testing.assert_allclose(dens.y_mid[:3], [0.5, 1.5, 2.5])
+    np.testing.assert_allclose(dens.phi[:, :3], [[0.3, 0.0, 0.2], [0.4, 0.1, 0.1]])
+    np.testing.assert_array_equal(dens.count, [5, 6])  # the disk above density_ymax is out
+
+
+def test_bed_masses_must_be_disk_masses(tmp_path):
+    from lammps_inputs.liggghts_io import ConversionError, write_liggghts_data
+
+    def data(density: float) -> str:
+        return "\n".join(["LAMMPS data file", "", "1 atoms", "2 atom types", "",
+                          "0 10 xlo xhi", "-2 5 ylo yhi", "-0.5 0.5 zlo zhi", "",
+                          "Atoms # sphere", "", f"1 1 1.0 {density!r} 5 0.5 0 0 0 0", "",
+                          "Velocities", "", "1 0.1 0 0 0 0 0.2", ""])
+
+    (tmp_path / "ok.data").write_text(data(1.5))  # LAMMPS's 2025 write_data: m / (4/3 pi r^3)
+    write_liggghts_data(tmp_path / "ok.data", tmp_path / "bed.data", rho_p=1.0)
+    atoms = (tmp_path / "bed.data").read_text().split("Atoms")[1].split()
+    assert atoms[:4] == ["1", "1", "1.0", "1.0"]  # density rho_p: LIGGGHTS's pi r^2 rho
+    (tmp_path / "bad.data").write_text(data(2.0))  # neither convention gives pi r^2
+    with pytest.raises(ConversionError, match="rho_p pi r"):
+        write_liggghts_data(tmp_path / "bad.data", tmp_path / "bed2.data", rho_p=1.0)
