@@ -5,18 +5,23 @@ binary.  Where LIGGGHTS is not installed the tests that need it are skipped, rea
 
 import json
 import math
+import shutil
 import subprocess
 import sys
+from pathlib import Path
 
 import numpy as np
 import pandas as pd
 import pytest
+import yaml
 
 from analysis.bulk_series import read_density_series
 from analysis.dumps import read_dump
 from analysis.series import read_series
 from lammps_inputs import contact
 from lammps_inputs.engines import LIGGGHTS_ENV, LiggghtsNotFoundError, liggghts_available
+from lammps_inputs.liggghts_io import ConversionError, finish_density_series, write_liggghts_data
+from lammps_inputs.liggghts_runner import spin_inertia_ratio
 from lammps_inputs.lmp import LammpsRunError
 from lammps_inputs.params import DeckInputError
 from lammps_inputs.runner import chute, collide, settle
@@ -57,8 +62,6 @@ def test_frozen_partner_has_m_eff_of_the_mobile_disk():
 @pytest.mark.timeout(60)
 def test_disks_have_disk_inertia_in_2d():
     """No 'disc' keyword in LIGGGHTS's fix nve/sphere, yet m r^2 / I = 2 (a sphere: 2.5)."""
-    from lammps_inputs.liggghts_runner import spin_inertia_ratio
-
     np.testing.assert_allclose(spin_inertia_ratio(e_n=0.5, offset=0.5), 2.0, rtol=1e-6)
 
 
@@ -208,8 +211,6 @@ def test_missing_binary_says_how_to_install(tmp_path, monkeypatch):
 def test_ave_spatial_blocks_become_the_contract_density_series(tmp_path):
     """Without the binary: LIGGGHTS's fix ave/spatial output (every bin of the box, also below
     y = 0) becomes the compressed, bounded fix ave/chunk file of OUTPUTS.md."""
-    from lammps_inputs.liggghts_io import finish_density_series
-
     raw = ["# Spatial-averaged data for fix density_series and group flow",
            "# Timestep Number-of-bins", "# Bin Coord Ncount density/mass"]
     for step, counts in ((0, (0, 0, 3, 0, 2, 1)), (1000, (0, 0, 4, 1, 1, 0))):
@@ -226,8 +227,6 @@ def test_ave_spatial_blocks_become_the_contract_density_series(tmp_path):
 
 
 def test_bed_masses_must_be_disk_masses(tmp_path):
-    from lammps_inputs.liggghts_io import ConversionError, write_liggghts_data
-
     def data(density: float) -> str:
         return "\n".join(["LAMMPS data file", "", "1 atoms", "2 atom types", "",
                           "0 10 xlo xhi", "-2 5 ylo yhi", "-0.5 0.5 zlo zhi", "",
@@ -241,3 +240,25 @@ def test_bed_masses_must_be_disk_masses(tmp_path):
     (tmp_path / "bad.data").write_text(data(2.0))  # neither convention gives pi r^2
     with pytest.raises(ConversionError, match="rho_p pi r"):
         write_liggghts_data(tmp_path / "bad.data", tmp_path / "bed2.data", rho_p=1.0)
+
+
+@pytest.mark.timeout(120)
+@pytest.mark.parametrize("engine", [None, "liggghts"])
+def test_workflow_passes_the_configured_engine(tmp_path, engine):
+    """dem.engine reaches both DEM rules; without the key the schema's default is LAMMPS."""
+    repo = Path(__file__).resolve().parents[1]
+    for name in ("Snakefile", "workflow", "config"):
+        copy = shutil.copytree if (repo / name).is_dir() else shutil.copy
+        copy(repo / name, tmp_path / name)
+    config = yaml.safe_load((repo / "config" / "config.yaml").read_text())
+    config["dem"].pop("engine", None)
+    if engine:
+        config["dem"]["engine"] = engine
+    (tmp_path / "config" / "config.yaml").write_text(yaml.safe_dump(config))
+    done = subprocess.run([str(Path(sys.executable).parent / "snakemake"), "-n", "-p",
+                           "--cores", "1"], cwd=tmp_path, capture_output=True, text=True,
+                          timeout=100)
+    assert done.returncode == 0, done.stderr
+    commands = [line for line in done.stdout.splitlines() if "python -m lammps_inputs" in line]
+    assert any(" settle " in c for c in commands) and any(" chute " in c for c in commands)
+    assert all(f"--engine {engine or 'lammps'} " in c for c in commands)
