@@ -27,7 +27,7 @@ import subprocess
 from collections.abc import Iterable, Mapping
 from pathlib import Path
 
-_DECKDIR_NAME = re.compile(r"\$\{deckdir\}/([\w.]+)")
+_DECKDIR_NAME = re.compile(r"\$\{deckdir\}/([\w./]+)")
 _SWITCHED_INCLUDE = re.compile(
     r'^if "\$\{(\w+)\} == ([\w.+-]+)" then "include \$\{deckdir\}/([\w.]+)"$')
 _INDEX_VARIABLE = re.compile(r"^variable (\w+) index (\S+)")
@@ -128,7 +128,7 @@ def deck_files(deck_dir: Path, deck: str, switches: Mapping[str, object]) -> lis
     values: dict[str, object] = {k: str(v) for k, v in switches.items()}
     while pending:
         name = pending.pop(0)
-        path = deck_dir / name
+        path = Path(os.path.normpath(deck_dir / name))  # LIGGGHTS decks include ../NAME.in
         if path in order:
             continue
         if not path.is_file():

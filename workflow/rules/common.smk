@@ -175,11 +175,27 @@ wildcard_constraints:
     size=r"[a-z]+",
 
 
+def dem_engine():
+    """The DEM engine of the config: lammps (default) or liggghts."""
+    return config["dem"].get("engine", "lammps")
+
+
 @cache
 def deck_files(deck):
-    """The decks a run of ``deck`` reads, for the config's runner switches."""
+    """The decks a run of ``deck`` reads, for the config's engine and runner switches.
+
+    LIGGGHTS runs its twins in lammps_inputs/liggghts/; its settle starts from LAMMPS's bed of
+    the same seed (settle.in, then export_bed.in), so those decks count too.
+    """
     switches = {"stress": int(config["dem"]["stress"]), "chunks": int(config["dem"]["chunks"])}
-    return tuple(provenance.deck_files(PACKAGES["lammps_inputs"], deck, switches))
+    root = PACKAGES["lammps_inputs"]
+    if dem_engine() == "lammps":
+        return tuple(provenance.deck_files(root, deck, switches))
+    files = provenance.deck_files(root / "liggghts", deck, switches)
+    if deck == "settle.in":
+        files = [*provenance.deck_files(root, deck, switches),
+                 *provenance.deck_files(root / "liggghts", "export_bed.in", switches), *files]
+    return tuple(dict.fromkeys(files))
 
 
 def deck_inputs(deck):

@@ -1,4 +1,5 @@
-"""DEM: settle one bed per (e_n, size), then tilt it once per angle (LAMMPS).
+"""DEM: settle one bed per (e_n, size), then tilt it once per angle (dem.engine: LAMMPS or
+LIGGGHTS).
 
 The decks and the runner's code are inputs (ancient: their times alone rerun nothing) and
 hashes in params (an edited value reruns; a comment does not): see workflow/lib/provenance.py.
@@ -15,13 +16,14 @@ rule dem_settle:
         seed=config["dem"]["seed"],
         decks=deck_digest("settle.in"),
         code=code_digest("lammps_inputs"),
+        engine=dem_engine(),
     conda:
         "../envs/chuteflow.yaml"
     log:
         "results/logs/dem/settle_en{en}_{size}.log",
     shell:
         "python -m lammps_inputs settle --e-n {wildcards.en} --size {wildcards.size}"
-        " --seed {params.seed} --out {output} 2> {log}"
+        " --seed {params.seed} --engine {params.engine} --out {output} 2> {log}"
 
 
 rule dem_chute:
@@ -37,6 +39,7 @@ rule dem_chute:
         flags=dem_flags(),
         decks=deck_digest("chute.in"),
         code=code_digest("lammps_inputs"),
+        engine=dem_engine(),
     conda:
         "../envs/chuteflow.yaml"
     log:
@@ -44,4 +47,4 @@ rule dem_chute:
     shell:
         "python -m lammps_inputs chute --bed {input.bed} --theta {wildcards.theta}"
         " --t-final {params.t_final} --report-times {params.report_times} {params.flags}"
-        " --out {output} 2> {log}"
+        " --engine {params.engine} --out {output} 2> {log}"
