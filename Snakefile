@@ -15,6 +15,7 @@ validate(config, "workflow/schemas/config.schema.yaml")
 
 
 include: "workflow/rules/common.smk"
+include: "workflow/rules/cluster.smk"
 include: "workflow/rules/dem.smk"
 include: "workflow/rules/analysis.smk"
 include: "workflow/rules/continuum.smk"

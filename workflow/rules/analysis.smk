@@ -12,6 +12,9 @@ rule analysis_case:
         layer="results/analysis/en{en}/{size}/theta{theta}/layer.csv",
     params:
         out=subpath(output.steady, parent=True),
+    resources:
+        runtime=runtime_of(analysis_cost),
+        mem_mb=mem_of(analysis_cost),
     conda:
         "../envs/chuteflow.yaml"
     log:

@@ -6,6 +6,10 @@ rule dem_settle:
         directory("results/dem/en{en}/{size}/bed"),
     params:
         seed=config["dem"]["seed"],
+    threads: 1
+    resources:
+        runtime=runtime_of(settle_cost),
+        mem_mb=mem_of(settle_cost),
     conda:
         "../envs/chuteflow.yaml"
     log:
@@ -24,6 +28,10 @@ rule dem_chute:
         t_final=config["dem"]["t_final"],
         report_times=",".join(fmt(t) for t in config["dem"]["report_times"]),
         flags=dem_flags(),
+    threads: 1
+    resources:
+        runtime=runtime_of(chute_cost),
+        mem_mb=mem_of(chute_cost),
     conda:
         "../envs/chuteflow.yaml"
     log:

@@ -1,0 +1,117 @@
+"""What a job of the workflow costs: wall time and memory, for SLURM requests and grid estimates.
+
+A LAMMPS run costs atoms x steps / rate on one core (2D hooke/history, one rank per case).
+Beds come from :data:`lammps_inputs.params.SIZES` and the decks' own defaults (``d_base``,
+``dt``, ``n_snap``, ``t_settle_max``), so an edited deck changes the estimate too.
+
+Measured here (2-core machine shared with other jobs; ``run.json`` of each run):
+
+- chute, paper bed (2020 atoms) at 28 deg to t = 40, stress dumps: 15.7 M atom-steps/s wall,
+  19.0 M per CPU second; to t = 12, every step inside a dump window: 15.5 M wall;
+- settle: paper bed 18.8 M/s (187,000 steps, t = 18.7), tiny and small beds 18-21 M/s
+  (92,000-137,000 steps);
+- peak RSS of one LAMMPS job (runner + lmp): 110 MB (tiny) to 118 MB (paper); of the analysis
+  of one case: 118 MB (tiny, 2 windows) to 178 MB (paper, 2 windows of 60 snapshots), 0.7-1.1 s.
+
+The estimate takes the slowest measured rate; a request adds :data:`MARGIN`, never asks for
+less than :data:`MIN_RUNTIME_MIN` minutes or :data:`MIN_MEM_MB`, and a settle asks for the
+deck's own limit ``t_settle_max`` so SLURM never ends a bed before LAMMPS itself gives up.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+from .params import check_size, check_value, deck_knobs
+
+#: Atom-steps per second of one LAMMPS rank (slowest measured paper-bed rate, see above).
+RATE = 15.0e6
+#: Settle duration in sqrt(d/g) expected for the estimate (measured 9.2-18.7, tiny to paper).
+SETTLE_TIME = 20.0
+#: Requested runtime = MARGIN x estimate (a loaded node, a slower CPU).
+MARGIN = 1.5
+MIN_RUNTIME_MIN = 10
+MIN_MEM_MB = 1000
+#: Memory of one job: a fixed part (Python, LAMMPS, MPI libraries) and a per-atom part
+#: (118 - 110 MB over 1,900 more atoms, rounded up), doubled in the request.
+BASE_MB = 120.0
+MB_PER_ATOM = 0.005
+#: The analysis holds the dump windows: 60 MB for 242,400 atom-snapshots (paper, 2 windows).
+MB_PER_ATOM_SNAPSHOT = 0.00025
+#: Analysis wall time: start-up plus dump parsing (paper, 2 windows: 1.05 s; tiny: 0.66 s).
+ANALYSIS_BASE_S = 1.0
+ANALYSIS_S_PER_ATOM_SNAPSHOT = 2.0e-6
+#: Sub-second rules (continuum run, fits, figures, scenes; about 1.5 s with Python's start).
+LOCAL_JOB_S = 3.0
+
+
+@dataclass(frozen=True)
+class JobCost:
+    """One job: the estimate (seconds on one core, MB) and what it asks SLURM for."""
+
+    seconds: float
+    mem_mb: float
+    request_seconds: float
+
+    @property
+    def runtime_min(self) -> int:
+        """SLURM runtime request in minutes (Snakemake's ``runtime`` resource)."""
+        return max(MIN_RUNTIME_MIN, math.ceil(MARGIN * self.request_seconds / 60.0))
+
+    @property
+    def mem_request_mb(self) -> int:
+        """SLURM memory request in MB (Snakemake's ``mem_mb`` resource)."""
+        return max(MIN_MEM_MB, math.ceil(2.0 * self.mem_mb))
+
+
+def atoms(size: str) -> int:
+    """Flowing disks plus the frozen base disks, floor(L / d_base) of them (settle.in)."""
+    bed = check_size(size)
+    d_base = check_value("d_base", deck_knobs("settle.in")["d_base"])
+    return bed["n_flow"] + math.floor(bed["L"] / d_base)
+
+
+def steps(t: float, deck: str) -> int:
+    """Time steps to reach ``t`` (sqrt(d/g)) at the deck's dt."""
+    dt = check_value("dt", deck_knobs(deck)["dt"])
+    return math.ceil(check_value("t", t) / dt - 1e-9)
+
+
+def _lammps_seconds(size: str, t: float, deck: str) -> float:
+    return atoms(size) * steps(t, deck) / RATE
+
+
+def _lammps_mem(size: str) -> float:
+    return BASE_MB + MB_PER_ATOM * atoms(size)
+
+
+def settle(size: str) -> JobCost:
+    """Settling one bed: estimate at :data:`SETTLE_TIME`, request up to ``t_settle_max``."""
+    t_max = check_value("t_settle_max", deck_knobs("settle.in")["t_settle_max"])
+    return JobCost(seconds=_lammps_seconds(size, SETTLE_TIME, "settle.in"),
+                   mem_mb=_lammps_mem(size),
+                   request_seconds=_lammps_seconds(size, t_max, "settle.in"))
+
+
+def chute(size: str, t_final: float) -> JobCost:
+    """One chute case on one rank: the bed tilted and run to ``t_final``."""
+    seconds = _lammps_seconds(size, t_final, "chute.in")
+    return JobCost(seconds=seconds, mem_mb=_lammps_mem(size), request_seconds=seconds)
+
+
+def analysis(size: str, n_report_times: int) -> JobCost:
+    """The analysis of one case: its dump windows (n_snap snapshots each) and its series."""
+    n_snap = int(check_value("n_snap", deck_knobs("chute.in")["n_snap"]))
+    atom_snapshots = atoms(size) * n_snap * int(n_report_times)
+    seconds = ANALYSIS_BASE_S + ANALYSIS_S_PER_ATOM_SNAPSHOT * atom_snapshots
+    return JobCost(seconds=seconds, mem_mb=BASE_MB + MB_PER_ATOM_SNAPSHOT * atom_snapshots,
+                   request_seconds=seconds)
+
+
+def local() -> JobCost:
+    """A sub-second job run on the submitting host (continuum, fits, figures, scenes)."""
+    return JobCost(seconds=LOCAL_JOB_S, mem_mb=BASE_MB, request_seconds=LOCAL_JOB_S)
+
+
+__all__ = ["RATE", "JobCost", "analysis", "atoms", "chute", "local", "settle", "steps"]

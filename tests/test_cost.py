@@ -1,0 +1,135 @@
+"""The cost model (lammps_inputs.cost), the rules' SLURM requests and the grid estimate."""
+
+from __future__ import annotations
+
+import importlib.util
+import math
+import re
+import subprocess
+import sys
+from pathlib import Path
+
+import pytest
+import yaml
+
+from lammps_inputs import cost
+
+REPO = Path(__file__).resolve().parents[1]
+PAPER = REPO / "config" / "paper.yaml"
+
+
+def _grid_cost():
+    spec = importlib.util.spec_from_file_location(
+        "grid_cost", REPO / "workflow" / "scripts" / "grid_cost.py")
+    module = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(module)
+    return module
+
+
+def test_bed_atoms_and_steps_come_from_the_decks():
+    # paper bed: 2000 flowing disks and floor(40 / 2) = 20 base disks; tiny: 100 + 5
+    assert cost.atoms("paper") == 2020
+    assert cost.atoms("small") == 510
+    assert cost.atoms("tiny") == 105
+    assert cost.steps(2000, "chute.in") == 20_000_000  # dt = 1e-4
+    assert cost.steps(12, "chute.in") == 120_000
+    with pytest.raises(ValueError, match="size"):
+        cost.atoms("huge")
+
+
+def test_chute_estimate_and_request_of_a_paper_case():
+    case = cost.chute("paper", 2000)
+    assert case.seconds == pytest.approx(2020 * 2e7 / cost.RATE)
+    assert case.runtime_min == math.ceil(cost.MARGIN * case.seconds / 60) == 68
+    assert case.mem_request_mb == cost.MIN_MEM_MB
+    # five times longer: five times the cost (t = 10000: 3.7 core-hours)
+    assert cost.chute("paper", 10000).seconds == pytest.approx(5 * case.seconds)
+    assert cost.chute("paper", 10000).seconds / 3600 == pytest.approx(3.74, abs=0.01)
+
+
+def test_requests_have_floors_and_a_settle_asks_for_the_decks_limit():
+    tiny = cost.chute("tiny", 12)
+    assert tiny.seconds < 1 and tiny.runtime_min == cost.MIN_RUNTIME_MIN
+    bed = cost.settle("paper")
+    assert bed.seconds == pytest.approx(2020 * cost.SETTLE_TIME / 1e-4 / cost.RATE)
+    # t_settle_max = 2000 in settle.in: SLURM never ends a bed before LAMMPS gives up
+    assert bed.request_seconds == pytest.approx(2020 * 2000 / 1e-4 / cost.RATE)
+    assert bed.runtime_min >= bed.request_seconds / 60
+
+
+def test_memory_grows_with_the_dump_windows():
+    few, many = cost.analysis("paper", 1), cost.analysis("paper", 600)
+    assert many.mem_mb > few.mem_mb
+    assert many.mem_request_mb == math.ceil(2 * many.mem_mb) > cost.MIN_MEM_MB
+    assert many.seconds > few.seconds
+
+
+def test_the_rules_request_what_the_cost_model_says():
+    """Snakemake's own dry run of the paper grid shows the model's runtime and mem_mb."""
+    run = subprocess.run(
+        [sys.executable, "-m", "snakemake", "-n", "--forceall", "--configfile", str(PAPER)],
+        cwd=REPO, capture_output=True, text=True, timeout=120)
+    assert run.returncode == 0, run.stderr[-3000:]
+    requests: dict[str, set[tuple[int, int]]] = {}
+    rule = None
+    for line in (run.stdout + run.stderr).splitlines():
+        if header := re.match(r"\s*rule (\w+):$", line):
+            rule = header.group(1)
+        elif rule and line.strip().startswith("resources: "):
+            values = dict(item.split("=", 1) for item in line.split(": ", 1)[1].split(", "))
+            if "runtime" in values:  # without a profile only the cluster rules set one
+                requests.setdefault(rule, set()).add((int(values["runtime"]),
+                                                      int(values["mem_mb"])))
+            rule = None
+    chute, settle = cost.chute("paper", 2000), cost.settle("paper")
+    analysis = cost.analysis("paper", 6)
+    assert requests["dem_chute"] == {(chute.runtime_min, chute.mem_request_mb)}
+    assert requests["dem_settle"] == {(settle.runtime_min, settle.mem_request_mb)}
+    assert requests["analysis_case"] == {(analysis.runtime_min, analysis.mem_request_mb)}
+    assert set(requests) == {"dem_chute", "dem_settle", "analysis_case"}
+
+
+def test_makespan_schedules_longest_first():
+    grid = _grid_cost()
+    assert grid.makespan([4, 3, 3, 2], 2) == 6
+    assert grid.makespan([5, 1, 1], 8) == 5
+    assert grid.makespan([1.0] * 23, 23) == 1.0
+    assert grid.makespan([1.0] * 23, 2) == 12.0
+
+
+def test_grid_estimate_adds_up_the_jobs():
+    grid = _grid_cost()
+    counts = {"dem_settle": 2, "dem_chute": 23, "analysis_case": 23, "compare_figure": 2,
+              "total": 50}
+    config = {"dem": {"size": "paper", "t_final": 2000, "report_times": [1, 2, 3, 4, 5, 6]}}
+    grouped = grid.estimate(counts, config, cores=23,
+                            groups={"dem_chute": "dem_case", "analysis_case": "dem_case"})
+    chute, settle = cost.chute("paper", 2000), cost.settle("paper")
+    analysis, local = cost.analysis("paper", 6), cost.local()
+    core_s = 23 * (chute.seconds + analysis.seconds) + 2 * settle.seconds + 2 * local.seconds
+    assert grouped["core_hours"] == pytest.approx(core_s / 3600)
+    assert grouped["slurm_jobs"] == 2 + 23 and grouped["local_jobs"] == 2
+    assert grouped["wall_hours"] == pytest.approx(
+        (settle.seconds + chute.seconds + analysis.seconds + 2 * local.seconds / 23) / 3600)
+    assert grouped["requested_core_hours"] == pytest.approx(
+        (2 * settle.runtime_min + 23 * (chute.runtime_min + analysis.runtime_min)) / 60)
+    assert grid.estimate(counts, config, cores=23, groups={})["slurm_jobs"] == 48
+
+
+def test_grid_cost_command_on_the_paper_grid():
+    run = subprocess.run(
+        [sys.executable, str(REPO / "workflow" / "scripts" / "grid_cost.py"),
+         "--configfile", str(PAPER), "--cores", "23"],
+        capture_output=True, text=True, timeout=120)
+    assert run.returncode == 0, run.stderr
+    cases = yaml.safe_load(PAPER.read_text())["dem"]["cases"]
+    n_cases = sum(len(case["angles"]) for case in cases)
+    assert n_cases == 23
+    assert f"on SLURM {len(cases) + n_cases} jobs" in run.stdout  # one per bed, one per case
+    chute_hours = 23 * cost.chute("paper", 2000).seconds / 3600
+    printed = float(re.search(r"estimated: ([\d.]+) core-hours", run.stdout).group(1))
+    assert chute_hours < printed < chute_hours + 0.2  # the chutes are nearly all of it
+    bad = subprocess.run(
+        [sys.executable, str(REPO / "workflow" / "scripts" / "grid_cost.py"), "--cores", "0"],
+        capture_output=True, text=True, timeout=60)
+    assert bad.returncode != 0 and "--cores 0" in bad.stderr

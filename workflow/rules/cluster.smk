@@ -1,0 +1,43 @@
+"""Cluster resources: each job's runtime (minutes) and memory (MB) from lammps_inputs.cost.
+
+The same cost model prints the grid's core-hours (workflow/scripts/grid_cost.py). LAMMPS runs
+one rank per case (two cases side by side: 2.1x one case; one case on two ranks: 1.04x), so
+the DEM rules ask for one thread. The sub-second jobs run on the submitting host (localrules)
+instead of queueing one SLURM job each.
+"""
+
+from lammps_inputs import cost
+
+
+def settle_cost(wildcards):
+    return cost.settle(wildcards.size)
+
+
+def chute_cost(wildcards):
+    return cost.chute(wildcards.size, config["dem"]["t_final"])
+
+
+def analysis_cost(wildcards):
+    return cost.analysis(wildcards.size, len(config["dem"]["report_times"]))
+
+
+def runtime_of(job_cost):
+    """A rule's ``runtime`` resource: the request of ``job_cost(wildcards)``, in minutes."""
+    return lambda wildcards: job_cost(wildcards).runtime_min
+
+
+def mem_of(job_cost):
+    """A rule's ``mem_mb`` resource: the request of ``job_cost(wildcards)``, in MB."""
+    return lambda wildcards: job_cost(wildcards).mem_request_mb
+
+
+localrules:
+    all,
+    analysis_fit,
+    analysis_case_figure,
+    analysis_rheology_figure,
+    compare_scene,
+    compare_continuum,
+    compare_figure,
+    continuum_run,
+    continuum_figure,

@@ -1,0 +1,141 @@
+"""The grid's job count, core-hours and wall time on K cores, from the workflow's cost model.
+
+    python workflow/scripts/grid_cost.py --configfile config/paper.yaml --cores 64
+
+Job counts come from Snakemake's own dry run of the DAG (``snakemake -n --forceall``); the
+cost of each job from ``lammps_inputs.cost``, the functions the rules' ``resources:`` use
+(workflow/rules/cluster.smk). Rules that are not DEM or analysis jobs run on the submitting
+host (localrules) at ``cost.LOCAL_JOB_S`` each. SLURM jobs are counted as the SLURM profile
+groups them (a case's chute and analysis in one job).
+"""
+
+from __future__ import annotations
+
+import argparse
+import heapq
+import re
+import subprocess
+import sys
+from pathlib import Path
+
+import yaml
+from snakemake.utils import update_config
+
+from lammps_inputs import cost
+
+REPO = Path(__file__).resolve().parents[2]
+PROFILE = REPO / "workflow" / "profiles" / "slurm" / "config.yaml"
+#: The rules that run as SLURM jobs, in DAG order, with their cost given the config.
+CLUSTER_RULES = {
+    "dem_settle": lambda dem: cost.settle(dem["size"]),
+    "dem_chute": lambda dem: cost.chute(dem["size"], dem["t_final"]),
+    "analysis_case": lambda dem: cost.analysis(dem["size"], len(dem["report_times"])),
+}
+_STATS_ROW = re.compile(r"^(\w+)\s+(\d+)$")
+
+
+def job_counts(configfile: Path, workdir: Path = REPO) -> dict[str, int]:
+    """Jobs per rule of the whole DAG for ``configfile``, from Snakemake's dry run."""
+    run = subprocess.run(
+        [sys.executable, "-m", "snakemake", "-n", "--forceall", "--quiet", "rules",
+         "--configfile", str(configfile)],
+        cwd=workdir, capture_output=True, text=True, check=False)
+    if run.returncode != 0:
+        raise RuntimeError(f"snakemake -n failed for {configfile}:\n{run.stderr[-3000:]}")
+    counts: dict[str, int] = {}
+    for line in (run.stdout + run.stderr).splitlines():
+        if match := _STATS_ROW.match(line.strip()):
+            counts[match.group(1)] = int(match.group(2))
+    if "total" not in counts:
+        raise RuntimeError(f"no job stats in the dry run of {configfile}")
+    return counts
+
+
+def effective_config(configfile: Path, workdir: Path = REPO) -> dict:
+    """config/config.yaml updated by ``configfile``, as Snakemake merges them."""
+    config = yaml.safe_load((workdir / "config" / "config.yaml").read_text())
+    update_config(config, yaml.safe_load(Path(configfile).read_text()))
+    return config
+
+
+def makespan(durations: list[float], cores: int) -> float:
+    """Longest-first list scheduling of independent jobs on ``cores`` cores."""
+    free = [0.0] * max(1, cores)
+    for d in sorted(durations, reverse=True):
+        heapq.heappush(free, heapq.heappop(free) + d)
+    return max(free)
+
+
+def slurm_groups(profile: Path = PROFILE) -> dict[str, str]:
+    """Rule -> group of the SLURM profile (a case's chute and analysis: one job)."""
+    return yaml.safe_load(profile.read_text()).get("groups", {}) if profile.is_file() else {}
+
+
+def estimate(counts: dict[str, int], config: dict, cores: int,
+             groups: dict[str, str] | None = None) -> dict:
+    """Per rule: jobs, cost; totals: core-hours, requested core-hours, wall time on ``cores``."""
+    dem = config["dem"]
+    groups = slurm_groups() if groups is None else groups
+    rows = []
+    for rule, n in counts.items():
+        if rule == "total":
+            continue
+        job = CLUSTER_RULES[rule](dem) if rule in CLUSTER_RULES else cost.local()
+        rows.append({"rule": rule, "jobs": n, "cluster": rule in CLUSTER_RULES, "cost": job})
+    cluster = {r["rule"]: r for r in rows if r["cluster"]}
+    grouped = {}
+    for rule, group in groups.items():
+        if rule in cluster:
+            grouped.setdefault(group, []).append(cluster[rule]["jobs"])
+    ungrouped = sum(r["jobs"] for rule, r in cluster.items() if rule not in groups)
+    slurm_jobs = ungrouped + sum(max(ns) for ns in grouped.values())
+    core_s = sum(r["jobs"] * r["cost"].seconds for r in rows)
+    requested_s = sum(r["jobs"] * r["cost"].runtime_min * 60.0 for r in cluster.values())
+    # wall: the beds, then every case (chute + analysis) on `cores`, then the local jobs
+    stage = {rule: [r["cost"].seconds] * r["jobs"] for rule, r in cluster.items()}
+    n_cases = len(stage.get("dem_chute", []))
+    cases = [c + a for c, a in zip(stage.get("dem_chute", []),
+                                   stage.get("analysis_case", [0.0] * n_cases), strict=True)]
+    local_s = sum(r["jobs"] * r["cost"].seconds for r in rows if not r["cluster"])
+    wall = makespan(stage.get("dem_settle", []), cores) + makespan(cases, cores) + local_s / cores
+    return {"rows": rows, "jobs": counts["total"], "slurm_jobs": slurm_jobs,
+            "local_jobs": sum(r["jobs"] for r in rows if not r["cluster"]),
+            "core_hours": core_s / 3600.0, "requested_core_hours": requested_s / 3600.0,
+            "wall_hours": wall / 3600.0, "cores": cores}
+
+
+def report(result: dict, configfile: Path) -> str:
+    lines = [f"{configfile}: {result['jobs']} jobs; on SLURM {result['slurm_jobs']} jobs "
+             f"(beds, and one per case: chute + analysis), {result['local_jobs']} local",
+             f"{'rule':<26}{'jobs':>6}{'estimate/job':>16}{'core-h':>9}   request/job"]
+    for r in result["rows"]:
+        c = r["cost"]
+        request = f"{c.runtime_min} min, {c.mem_request_mb} MB" if r["cluster"] else "local"
+        lines.append(f"{r['rule']:<26}{r['jobs']:>6}{c.seconds:>14.1f} s"
+                     f"{r['jobs'] * c.seconds / 3600:>9.2f}   {request}")
+    lines += [
+        f"estimated: {result['core_hours']:.1f} core-hours at {cost.RATE / 1e6:g} M "
+        f"atom-steps/s (requested from SLURM: {result['requested_core_hours']:.1f})",
+        f"wall time on {result['cores']} cores: {result['wall_hours']:.2f} h "
+        "(the beds, then one case per core, then the local jobs)",
+    ]
+    return "\n".join(lines)
+
+
+def main(argv: list[str] | None = None) -> int:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--configfile", type=Path, default=REPO / "config" / "config.yaml")
+    parser.add_argument("--cores", type=int, default=2, help="cores (SLURM or local), K")
+    args = parser.parse_args(argv)
+    if args.cores < 1:
+        parser.error(f"--cores {args.cores}: give at least one core")
+    configfile = args.configfile.resolve()
+    if not configfile.is_file():
+        parser.error(f"--configfile {args.configfile}: no such file")
+    result = estimate(job_counts(configfile), effective_config(configfile), args.cores)
+    print(report(result, args.configfile))
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
