@@ -20,9 +20,15 @@ include: "workflow/rules/dem.smk"
 include: "workflow/rules/analysis.smk"
 include: "workflow/rules/continuum.smk"
 include: "workflow/rules/compare.smk"
+include: "workflow/rules/report_common.smk"
+include: "workflow/rules/report.smk"
+
+
+report: "workflow/report/workflow.rst"
 
 
 rule all:
     input:
         dem_targets(),
         continuum_targets(),
+        report_targets(),

@@ -40,7 +40,13 @@ rule analysis_case_figure:
     input:
         "results/analysis/en{en}/{size}/theta{theta}/steady.csv",
     output:
-        "results/figures/dem_en{en}_{size}_theta{theta}.png",
+        report(
+            "results/figures/dem_en{en}_{size}_theta{theta}.png",
+            caption="../report/dem_case.rst",
+            category="DEM cases",
+            subcategory="e_n = {en}",
+            labels={"e_n": "{en}", "theta": "{theta}", "bed": "{size}"},
+        ),
     conda:
         "../envs/chuteflow.yaml"
     log:
@@ -54,7 +60,12 @@ rule analysis_rheology_figure:
         fit="results/analysis/en{en}/{size}/fit.yaml",
         steady=dem_steady_files,
     output:
-        "results/figures/rheology_en{en}_{size}.png",
+        report(
+            "results/figures/rheology_en{en}_{size}.png",
+            caption="../report/rheology.rst",
+            category="Rheology",
+            labels={"e_n": "{en}", "bed": "{size}"},
+        ),
     conda:
         "../envs/chuteflow.yaml"
     log:

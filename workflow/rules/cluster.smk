@@ -41,3 +41,5 @@ localrules:
     compare_figure,
     continuum_run,
     continuum_figure,
+    report_config,
+    report_fit_table,

@@ -42,7 +42,12 @@ rule compare_figure:
         dem=dem_steady_files,
         continuum=compare_continuum_files,
     output:
-        "results/figures/compare_{scene}_en{en}_{size}.png",
+        report(
+            "results/figures/compare_{scene}_en{en}_{size}.png",
+            caption="../report/compare.rst",
+            category="DEM vs continuum",
+            labels={"scene": "{scene}", "e_n": "{en}", "bed": "{size}"},
+        ),
     conda:
         "../envs/chuteflow.yaml"
     log:

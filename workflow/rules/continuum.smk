@@ -27,7 +27,12 @@ rule continuum_figure:
     input:
         continuum_angles,
     output:
-        "results/figures/continuum_{scene}_en{en}.png",
+        report(
+            "results/figures/continuum_{scene}_en{en}.png",
+            caption="../report/continuum.rst",
+            category="Continuum",
+            labels={"scene": "{scene}", "e_n": "{en}"},
+        ),
     conda:
         "../envs/chuteflow.yaml"
     log:

@@ -1,0 +1,44 @@
+"""The report's tables: each rheology fit beside the paper's values, and the run's config.
+
+After a run, `snakemake --report report.html` collects them with every figure and its caption
+(workflow/report/*.rst) into one HTML file. Its targets: report_targets (report_common.smk).
+"""
+
+import json
+
+
+rule report_config:
+    output:
+        report(
+            "results/report/config.html",
+            caption="../report/config.rst",
+            category="Configuration",
+        ),
+    params:
+        config=json.dumps(config, sort_keys=True),
+        sources=" ".join(str(f) for f in workflow.configfiles),
+    conda:
+        "../envs/chuteflow.yaml"
+    log:
+        "results/logs/report/config.log",
+    shell:
+        "python -m analysis.report_tables config --json {params.config:q}"
+        " --source {params.sources} --out {output} 2> {log}"
+
+
+rule report_fit_table:
+    input:
+        "results/analysis/en{en}/{size}/fit.yaml",
+    output:
+        report(
+            "results/report/fit_en{en}_{size}.html",
+            caption="../report/fit_table.rst",
+            category="Rheology fits",
+            labels={"e_n": "{en}", "bed": "{size}"},
+        ),
+    conda:
+        "../envs/chuteflow.yaml"
+    log:
+        "results/logs/report/fit_en{en}_{size}.log",
+    shell:
+        "python -m analysis.report_tables fit {input} --out {output} 2> {log}"

@@ -1,0 +1,9 @@
+"""Targets of the report's tables (workflow/rules/report.smk)."""
+
+
+def report_targets():
+    """The config page and one fit table per e_n of the DEM grid."""
+    size = config["dem"]["size"]
+    e_ns = sorted({e for e, _ in dem_cases()})
+    return ["results/report/config.html",
+            *(f"results/report/fit_en{e}_{size}.html" for e in e_ns)]
