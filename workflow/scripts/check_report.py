@@ -101,14 +101,20 @@ class Browser:
         self._buffer = b""
         self._next_id = 0
         self.events: list[dict] = []
-        target = self.call("Target.createTarget", {"url": "about:blank"})["targetId"]
-        self.session = self.call("Target.attachToTarget",
-                                 {"targetId": target, "flatten": True})["sessionId"]
-        self.call("Page.enable", session=True)
-        self.call("Runtime.enable", session=True)
-        self.call("Emulation.setDeviceMetricsOverride", {
-            "width": width, "height": height, "deviceScaleFactor": 1, "mobile": False},
-            session=True)
+        try:
+            target = self.call("Target.createTarget", {"url": "about:blank"})["targetId"]
+            self.session = self.call("Target.attachToTarget",
+                                     {"targetId": target, "flatten": True})["sessionId"]
+            self.call("Page.enable", session=True)
+            self.call("Runtime.enable", session=True)
+            self.call("Emulation.setDeviceMetricsOverride", {
+                "width": width, "height": height, "deviceScaleFactor": 1, "mobile": False},
+                session=True)
+        except (ChromiumError, OSError) as err:
+            log = self.stderr()
+            self.close()
+            raise ChromiumError(
+                f"Chromium did not answer on its DevTools pipe: {err}\n{log}") from None
 
     def _read_message(self, deadline: float) -> dict:
         while b"\0" not in self._buffer:
@@ -169,10 +175,11 @@ class Browser:
         return (Path(self.profile) / "chromium.log").read_text(errors="replace")[-2000:]
 
     def close(self) -> None:
-        try:
-            self.call("Browser.close", timeout=10)
-        except (ChromiumError, OSError):
-            pass
+        if self.proc.poll() is None:
+            try:
+                self.call("Browser.close", timeout=10)
+            except (ChromiumError, OSError):
+                pass
         try:
             self.proc.wait(timeout=10)
         except subprocess.TimeoutExpired:
