@@ -114,6 +114,15 @@ def test_grid_estimate_adds_up_the_jobs():
     assert grouped["requested_core_hours"] == pytest.approx(
         (2 * settle.runtime_min + 23 * (chute.runtime_min + analysis.runtime_min)) / 60)
     assert grid.estimate(counts, config, cores=23, groups={})["slurm_jobs"] == 48
+    with pytest.raises(RuntimeError, match="rule new_rule is neither in the localrules"):
+        grid.estimate({**counts, "new_rule": 1}, config, cores=2)
+
+
+def test_localrules_are_every_rule_but_the_dem_and_analysis_jobs():
+    grid = _grid_cost()
+    local = grid.local_rules()
+    assert {"all", "analysis_fit", "continuum_run", "compare_figure"} <= local
+    assert not local & set(grid.CLUSTER_RULES)
 
 
 def test_grid_cost_command_on_the_paper_grid():

@@ -5,7 +5,8 @@
 Job counts come from Snakemake's own dry run of the DAG (``snakemake -n --forceall``); the
 cost of each job from ``lammps_inputs.cost``, the functions the rules' ``resources:`` use
 (workflow/rules/cluster.smk). Rules that are not DEM or analysis jobs run on the submitting
-host (localrules) at ``cost.LOCAL_JOB_S`` each. SLURM jobs are counted as the SLURM profile
+host (the localrules of workflow/rules/cluster.smk) at ``cost.LOCAL_JOB_S`` each; a rule that
+is neither local nor has a cost here is an error. SLURM jobs are counted as the SLURM profile
 groups them (a case's chute and analysis in one job).
 """
 
@@ -25,6 +26,7 @@ from lammps_inputs import cost
 
 REPO = Path(__file__).resolve().parents[2]
 PROFILE = REPO / "workflow" / "profiles" / "slurm" / "config.yaml"
+CLUSTER_SMK = REPO / "workflow" / "rules" / "cluster.smk"
 #: The rules that run as SLURM jobs, in DAG order, with their cost given the config.
 CLUSTER_RULES = {
     "dem_settle": lambda dem: cost.settle(dem["size"]),
@@ -32,6 +34,15 @@ CLUSTER_RULES = {
     "analysis_case": lambda dem: cost.analysis(dem["size"], len(dem["report_times"])),
 }
 _STATS_ROW = re.compile(r"^(\w+)\s+(\d+)$")
+_LOCALRULES = re.compile(r"^localrules:\n((?:[ \t]+\w+,?\n)+)", re.M)
+
+
+def local_rules(smk: Path = CLUSTER_SMK) -> set[str]:
+    """The rules of the ``localrules:`` directive in workflow/rules/cluster.smk."""
+    match = _LOCALRULES.search(smk.read_text())
+    if match is None:
+        raise RuntimeError(f"{smk}: no localrules: directive")
+    return {name.strip(" \t,") for name in match.group(1).splitlines()}
 
 
 def job_counts(configfile: Path, workdir: Path = REPO) -> dict[str, int]:
@@ -76,12 +87,16 @@ def estimate(counts: dict[str, int], config: dict, cores: int,
     """Per rule: jobs, cost; totals: core-hours, requested core-hours, wall time on ``cores``."""
     dem = config["dem"]
     groups = slurm_groups() if groups is None else groups
+    local = local_rules()
     rows = []
     for rule, n in counts.items():
         if rule == "total":
             continue
-        job = CLUSTER_RULES[rule](dem) if rule in CLUSTER_RULES else cost.local()
-        rows.append({"rule": rule, "jobs": n, "cluster": rule in CLUSTER_RULES, "cost": job})
+        if rule not in local and rule not in CLUSTER_RULES:
+            raise RuntimeError(f"rule {rule} is neither in the localrules of {CLUSTER_SMK.name}"
+                               " nor has a cost in grid_cost.CLUSTER_RULES")
+        job = cost.local() if rule in local else CLUSTER_RULES[rule](dem)
+        rows.append({"rule": rule, "jobs": n, "cluster": rule not in local, "cost": job})
     cluster = {r["rule"]: r for r in rows if r["cluster"]}
     grouped = {}
     for rule, group in groups.items():
