@@ -14,6 +14,9 @@ rule analysis_case:
     params:
         out=subpath(output.steady, parent=True),
         code=code_digest("analysis"),
+    resources:
+        runtime=runtime_of(analysis_cost),
+        mem_mb=mem_of(analysis_cost),
     conda:
         "../envs/chuteflow.yaml"
     log:
@@ -43,7 +46,13 @@ rule analysis_case_figure:
         **case_tables("results/analysis/en{en}/{size}/theta{theta}"),
         code=code_inputs("analysis"),
     output:
-        "results/figures/dem_en{en}_{size}_theta{theta}.png",
+        report(
+            "results/figures/dem_en{en}_{size}_theta{theta}.png",
+            caption="../report/dem_case.rst",
+            category="DEM cases",
+            subcategory="e_n = {en}",
+            labels={"e_n": "{en}", "theta": "{theta}", "bed": "{size}"},
+        ),
     params:
         code=code_digest("analysis"),
     conda:
@@ -60,7 +69,12 @@ rule analysis_rheology_figure:
         steady=dem_steady_files,
         code=code_inputs("analysis"),
     output:
-        "results/figures/rheology_en{en}_{size}.png",
+        report(
+            "results/figures/rheology_en{en}_{size}.png",
+            caption="../report/rheology.rst",
+            category="Rheology",
+            labels={"e_n": "{en}", "bed": "{size}"},
+        ),
     params:
         code=code_digest("analysis"),
     conda:

@@ -56,7 +56,12 @@ rule compare_figure:
         continuum_series=lambda w: compare_continuum_files(w, "timeseries.csv"),
         code=code_inputs("analysis"),
     output:
-        "results/figures/compare_{scene}_en{en}_{size}.png",
+        report(
+            "results/figures/compare_{scene}_en{en}_{size}.png",
+            caption="../report/compare.rst",
+            category="DEM vs continuum",
+            labels={"scene": "{scene}", "e_n": "{en}", "bed": "{size}"},
+        ),
     params:
         code=code_digest("analysis"),
     conda:

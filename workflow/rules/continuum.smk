@@ -35,7 +35,12 @@ rule continuum_figure:
         profiles=lambda w: continuum_angles(w, "profiles.csv"),
         code=code_inputs("continuum"),
     output:
-        "results/figures/continuum_{scene}_en{en}.png",
+        report(
+            "results/figures/continuum_{scene}_en{en}.png",
+            caption="../report/continuum.rst",
+            category="Continuum",
+            labels={"scene": "{scene}", "e_n": "{en}"},
+        ),
     params:
         code=code_digest("continuum"),
     conda:

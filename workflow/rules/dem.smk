@@ -16,14 +16,18 @@ rule dem_settle:
         seed=config["dem"]["seed"],
         decks=deck_digest("settle.in"),
         code=code_digest("lammps_inputs"),
-        engine=dem_engine(),
+        engine=f"--engine {dem_engine()}",
+    threads: 1
+    resources:
+        runtime=runtime_of(settle_cost),
+        mem_mb=mem_of(settle_cost),
     conda:
         "../envs/chuteflow.yaml"
     log:
         "results/logs/dem/settle_en{en}_{size}.log",
     shell:
         "python -m lammps_inputs settle --e-n {wildcards.en} --size {wildcards.size}"
-        " --seed {params.seed} --engine {params.engine} --out {output} 2> {log}"
+        " --seed {params.seed} {params.engine} --out {output} 2> {log}"
 
 
 rule dem_chute:
@@ -39,7 +43,11 @@ rule dem_chute:
         flags=dem_flags(),
         decks=deck_digest("chute.in"),
         code=code_digest("lammps_inputs"),
-        engine=dem_engine(),
+        engine=f"--engine {dem_engine()}",
+    threads: 1
+    resources:
+        runtime=runtime_of(chute_cost),
+        mem_mb=mem_of(chute_cost),
     conda:
         "../envs/chuteflow.yaml"
     log:
@@ -47,4 +55,4 @@ rule dem_chute:
     shell:
         "python -m lammps_inputs chute --bed {input.bed} --theta {wildcards.theta}"
         " --t-final {params.t_final} --report-times {params.report_times} {params.flags}"
-        " --engine {params.engine} --out {output} 2> {log}"
+        " {params.engine} --out {output} 2> {log}"
