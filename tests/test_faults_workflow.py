@@ -235,6 +235,8 @@ BAD_CONFIGS = [
      ("config key continuum.overrides, in continuum.runs[0]", "bed.h_min")),
     ("override: a run's own key", [(("continuum", "overrides"), {"angle": 30})],
      "config key continuum.overrides.angle: set by each run"),
+    ("e_n the paper's table lacks", [(("continuum", "runs", 0, "e_n"), 0.3)],
+     ("config key continuum.runs[0] (scene mk_n1, e_n 0.3, angle 28)", "e_n = 0.3")),
     ("missing parameter file", [(("continuum", "parameters"), "no/such.yaml")],
      "config key continuum.parameters = 'no/such.yaml': file not found"),
 ]
@@ -372,3 +374,15 @@ def test_an_interrupt_needs_rerun_incomplete_which_make_results_sets(finished, t
     assert profile["rerun-incomplete"] is True
     assert planned_jobs(work, "--workflow-profile", "workflow/profiles/default") == {
         "dem_chute": 1, **{rule: 1 for rule in ANALYSIS}}
+
+
+def test_with_the_workflows_own_fit_the_scenes_are_checked_without_it():
+    """continuum.parameters: dem: the fit is made later, so an e_n the paper's table lacks
+    passes; a bad override is still refused."""
+    config = copy.deepcopy(FAULTS)
+    config["continuum"]["parameters"] = "dem"
+    config["continuum"]["runs"][0]["e_n"] = 0.3
+    assert config_checks.check_continuum(config, REPO / "config" / "scenes") == []
+    config["continuum"]["overrides"] = {"bed.h_min": -1}
+    with pytest.raises(config_checks.ConfigError, match=r"continuum\.overrides.*bed\.h_min"):
+        config_checks.check_continuum(config, REPO / "config" / "scenes")

@@ -9,7 +9,7 @@ continuum run --set ...`` will.
 from __future__ import annotations
 
 import math
-from collections.abc import Callable, Iterable, Mapping
+from collections.abc import Iterable, Mapping
 from pathlib import Path
 
 import yaml
@@ -116,25 +116,11 @@ def override_settings(overrides: Mapping[str, object]) -> list[str]:
     return settings
 
 
-def _stand_in(source: str, e_n: float, tabulated: Callable[[], list[float]]) -> tuple[str, float]:
-    """The parameter source and e_n to check a scene with before the source exists (the
-    workflow's own fit): the paper's table, at its tabulated e_n nearest to ``e_n``."""
-    if source == "paper" or Path(source).is_file():
-        return source, e_n
-    known = tabulated()
-    return "paper", (e_n if e_n in known else min(known, key=lambda e: abs(e - e_n)))
-
-
 def check_continuum(config: Mapping, scene_dir: Path) -> list[str]:
     """Load every continuum run's scene (template + run settings + overrides) as the rule
-    will, and the comparison's template; return the override settings."""
-    from continuum.parameters import LAW_KEYS, load_parameters
-    from continuum.scene import SceneError, load_scene
-
-    def tabulated() -> list[float]:
-        table = load_parameters("paper")
-        common = set.intersection(*(set(table.e_n_values(law)) for law in LAW_KEYS))
-        return sorted(float(e) for e in common)
+    will, and the comparison's template; return the override settings. With
+    ``continuum.parameters: dem`` the fit is made later: everything but it is checked."""
+    from continuum.scene import SceneError, check_scene, load_scene
 
     continuum = config["continuum"]
     source = str(continuum["parameters"])
@@ -147,19 +133,23 @@ def check_continuum(config: Mapping, scene_dir: Path) -> list[str]:
         load_scene(template)
     except SceneError as err:
         raise ConfigError(f"config key compare.scene: {template}: {err}") from None
+    size = config["dem"]["size"]
     for i, run in enumerate(continuum["runs"]):
         template = scene_dir / f"{run['scene']}.yaml"
+        e_n = float(run["e_n"])
+        check = load_scene
+        used = source
+        if source == "dem":
+            check, used = check_scene, f"results/analysis/en{e_n:g}/{size}/fit.yaml"
         for angle in run["angles"]:
-            used, e_n = _stand_in(source, float(run["e_n"]), tabulated)
             base = [("angle", angle), ("e_n", e_n), ("parameters", used)]
-            where = (f"continuum.runs[{i}] (scene {run['scene']}, e_n {run['e_n']:g}, "
-                     f"angle {angle:g})")
+            where = f"continuum.runs[{i}] (scene {run['scene']}, e_n {e_n:g}, angle {angle:g})"
             try:
-                load_scene(template, base)
+                check(template, base)
             except SceneError as err:
                 raise ConfigError(f"config key {where}: {err}") from None
             try:
-                load_scene(template, [*base, *settings])
+                check(template, [*base, *settings])
             except SceneError as err:
                 raise ConfigError(f"config key continuum.overrides, in {where}: {err}") from None
     return settings
