@@ -19,7 +19,9 @@ from pathlib import Path
 
 import yaml
 
-from .atomic_io import check_output_target, write_text_atomic
+from chuteflow.atomic_io import check_output_target, write_text_atomic
+from chuteflow.definitions import BULK_BAND, SNAPSHOTS_PER_WINDOW
+
 from .case import CaseSettings, analyse_case, write_case
 from .fits import fit_rheology
 from .readers import read_steady_files
@@ -176,8 +178,9 @@ def build_parser() -> argparse.ArgumentParser:
     case.add_argument("--dt", type=float, help="MD time step if dumps lack ITEM: TIME")
     case.add_argument("--rho-p", type=float, default=1.0, dest="rho_p")
     case.add_argument("--strip", type=float, default=1.0, help="strip thickness in d")
-    case.add_argument("--snapshots", type=int, default=60, help="snapshots per dump window")
-    case.add_argument("--bulk", type=float, nargs=2, default=(0.2, 0.8), metavar=("LO", "HI"))
+    case.add_argument("--snapshots", type=int, default=SNAPSHOTS_PER_WINDOW,
+                      help="snapshots per dump window")
+    case.add_argument("--bulk", type=float, nargs=2, default=BULK_BAND, metavar=("LO", "HI"))
     case.add_argument("--steady-block", type=float, default=20.0, dest="steady_block",
                       help="block length (time units) of the KE steady test")
     case.add_argument("--steady-tol", type=float, default=0.05, dest="steady_tol")

@@ -43,10 +43,10 @@ import numpy as np
 import pandas as pd
 import yaml
 
+from chuteflow.atomic_io import write_text_atomic
 from continuum.parameters import ParameterError, load_parameters
 from continuum.scene import Scene, SceneError, load_scene, validate_scene
 
-from .atomic_io import write_text_atomic
 from .layer import slip_undetermined_reason
 from .readers import read_csv_checked, read_json_checked, read_yaml_checked
 

@@ -20,9 +20,11 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 
+from chuteflow.atomic_io import blank_undefined, csv_text, write_files_atomic
+from chuteflow.definitions import SNAPSHOTS_PER_WINDOW
+from chuteflow.dumps import REQUIRED_COLUMNS, STRESS_COLUMNS, DumpError, read_dump
+
 from . import bulk_series, chunks, layer, series
-from .atomic_io import blank_undefined, csv_text, write_files_atomic
-from .dumps import REQUIRED_COLUMNS, STRESS_COLUMNS, DumpError, read_dump
 from .profiles import n_strips_for, strip_profile
 from .reynolds import reynolds_number
 
@@ -41,7 +43,7 @@ class CaseSettings:
     dt: float | None = None  # MD time step, only needed if dumps lack ITEM: TIME
     rho_p: float = 1.0
     thickness: float = 1.0
-    snapshots: int = 60
+    snapshots: int = SNAPSHOTS_PER_WINDOW
     bulk: tuple[float, float] = layer.BULK_RANGE
     steady_block: float = 20.0
     steady_tol: float = 0.05

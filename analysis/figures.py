@@ -1,4 +1,5 @@
-"""Shared pieces of the analysis figures: Agg backend, atomic PNG saving (readers re-exported).
+"""Shared pieces of the analysis figures: Agg backend, the saver of chuteflow.figure_io and
+the readers (re-exported).
 
 The plotting functions live in ``figures_rheology`` (Figs. 1, 3a: mu, phi, N1/P against I),
 ``figures_case`` (one DEM case: profiles, series, spectra) and ``figures_compare`` (DEM
@@ -10,41 +11,18 @@ and writes PNGs.
 
 from __future__ import annotations
 
-import io
-from pathlib import Path
-
 import matplotlib
 
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 from matplotlib.figure import Figure  # noqa: E402
 
-from .atomic_io import write_bytes_atomic  # noqa: E402
+from chuteflow.figure_io import save_figure  # noqa: E402
+
 from .readers import read_csv_checked, read_json_checked, require_columns  # noqa: E402
 
 __all__ = ["Figure", "plt", "read_csv_checked", "read_json_checked", "require_columns",
            "save_figure", "artists_by_gid"]
-
-#: dots per inch of every saved PNG
-DPI = 110
-
-
-def save_figure(fig: Figure, out: str | Path) -> Path:
-    """Render ``fig`` as PNG in memory, then write it atomically to ``out``; close it.
-
-    Nothing touches the disk before the PNG is complete, so a failed rendering leaves no
-    temporary file (and an earlier ``out`` unchanged).
-    """
-    out = Path(out)
-    try:
-        if out.suffix.lower() != ".png":
-            raise ValueError(f"--out {out}: figures are PNG, the name must end in .png")
-        buffer = io.BytesIO()
-        fig.savefig(buffer, format="png", dpi=DPI)
-        return write_bytes_atomic(out, buffer.getvalue())
-    finally:
-        plt.close(fig)
-
 
 def artists_by_gid(fig: Figure, gid: str) -> list:
     """Every line or collection of ``fig`` whose gid is ``gid`` (for tests and checks)."""

@@ -7,7 +7,7 @@ from pathlib import Path
 
 import pandas as pd
 
-from continuum.parameters import PAPER_VALUES
+from chuteflow.paper import PAPER_VALUES
 
 from . import figures_case, figures_compare, readers
 from .readers import read_csv_checked, read_json_checked

@@ -2,7 +2,7 @@
 
 DEM points are the steady.csv rows of every angle (with their standard errors as error bars
 when the ``*_err`` columns exist); curves are the fitted laws of a fit file and the paper's
-laws (``continuum/data/paper_values.yaml``), both in the ``rheology:`` schema, evaluated with
+laws (``chuteflow/data/paper_values.yaml``), both in the ``rheology:`` schema, evaluated with
 the continuum's own functions (Eqs. 8-10; the N1/P law with the paper's literal switch at
 I* as in Eq. 13, which is how the DEM data are binned).
 """

@@ -4,7 +4,7 @@ Input: one row per angle with ``theta_deg, I_bulk, mu_bulk, phi_bulk, N1_over_P_
 optional standard errors ``*_err`` (columns of steady.csv). Each fit uses
 ``scipy.optimize.curve_fit``; with errors given they are used as absolute sigmas, otherwise
 the parameter covariance is scaled by the residuals. Output follows the ``rheology:``
-section of continuum/data/paper_values.yaml, plus a parallel ``uncertainty:`` section
+section of chuteflow/data/paper_values.yaml, plus a parallel ``uncertainty:`` section
 (1-sigma) and ``fit_info:``.
 """
 

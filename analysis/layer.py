@@ -22,7 +22,9 @@ import numpy as np
 import pandas as pd
 from scipy.optimize import OptimizeWarning, curve_fit
 
-BULK_RANGE = (0.2, 0.8)
+from chuteflow.definitions import BULK_BAND
+
+BULK_RANGE = BULK_BAND
 
 
 def check_bulk_range(lo: float, hi: float) -> None:

@@ -18,9 +18,8 @@ from pathlib import Path
 
 import yaml
 
+from chuteflow.atomic_io import write_text_atomic
 from continuum.parameters import LAW_KEYS, ParameterError, load_parameters
-
-from .atomic_io import write_text_atomic
 
 #: The laws of a fit file, with the paper's equation or table they correspond to.
 LAWS = {

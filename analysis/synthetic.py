@@ -14,7 +14,7 @@ from pathlib import Path
 
 import numpy as np
 
-from .dumps import write_dump
+from chuteflow.dumps import write_dump
 
 DUMP_COLUMNS = ("id", "type", "radius", "x", "y", "vx", "vy", "omegaz", "sxx", "syy", "sxy")
 

@@ -22,9 +22,9 @@ from pathlib import Path
 
 import numpy as np
 
-from analysis.dumps import read_dump, write_dump
 from analysis.profiles import strip_profile
 from analysis.synthetic import DUMP_COLUMNS, SyntheticBed, snapshots
+from chuteflow.dumps import read_dump, write_dump
 
 WINDOW = 60
 

@@ -24,7 +24,7 @@ compare:
 # Continuum predictions (issue 2). Each run names a scene template in config/scenes/,
 # the restitution coefficient whose parameter table it takes, and the angles in degrees.
 continuum:
-  parameters: paper            # 'paper' = continuum/data/paper_values.yaml
+  parameters: paper            # 'paper' = chuteflow/data/paper_values.yaml
   runs:
     - {scene: mk_n1, e_n: 0.5, angles: [20, 24, 28, 32, 36, 40, 42]}
     - {scene: mk_n1, e_n: 0.1, angles: [20, 28, 36, 42]}

@@ -81,7 +81,7 @@ def _run(args) -> None:
     scene = load_scene(args.scene, args.set)
     check_writable(args.out, folder=True)
 
-    from analysis.atomic_io import NonFiniteOutputError, atomic_directory
+    from chuteflow.atomic_io import NonFiniteOutputError, atomic_directory
 
     from .outputs import write_outputs
     from .stepping import Integrator
@@ -104,13 +104,19 @@ def _run(args) -> None:
 
 
 def _figure(args) -> None:
-    from .plots import figure_runs
+    from chuteflow.figure_io import save_figure
+
+    from .plots import plot_runs
+    from .run_files import read_run
 
     check_writable(args.out, folder=False)
+    runs = [read_run(path) for path in args.runs]
     try:
-        figure_runs(args.runs, args.out)
+        save_figure(plot_runs(runs), args.out)
+    except ValueError as err:  # not a .png name
+        raise OutputError(str(err)) from None
     except OSError as err:
-        raise OutputError(f"--out {args.out}: cannot write the figure ({err.strerror})"
+        raise OutputError(f"--out {args.out}: cannot write the figure ({err.strerror or err})"
                           ) from None
 
 

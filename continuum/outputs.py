@@ -14,7 +14,7 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 
-from analysis.atomic_io import write_csv_atomic, write_text_atomic
+from chuteflow.atomic_io import write_csv_atomic, write_text_atomic
 
 from .references import exact_steady, ill_posed_at, nan_to_none, steady_dict, steady_errors
 from .run_files import PROFILE_COLUMNS, TIMESERIES_COLUMNS

@@ -1,6 +1,6 @@
 """Rheology parameter tables: the paper's (Tables I-IV, Fig. 3a) or a fitted file, same schema.
 
-The schema is the ``rheology:`` block of ``continuum/data/paper_values.yaml``: one mapping per
+The schema is the ``rheology:`` block of ``chuteflow/data/paper_values.yaml``: one mapping per
 law (``linear``, ``jfp``, ``mk``, ``dilatancy``, ``normal_stress_difference``), each keyed by the
 restitution coefficient as text (``"0.5"``). All values are dimensionless.
 
@@ -16,10 +16,10 @@ import math
 from dataclasses import dataclass
 from pathlib import Path
 
+from chuteflow.paper import PAPER_VALUES
+
 from .rheology import validate_n1_parameters
 from .yaml_files import read_mapping
-
-PAPER_VALUES = Path(__file__).with_name("data") / "paper_values.yaml"
 
 #: parameters each law needs (the keys of the table rows)
 LAW_KEYS: dict[str, tuple[str, ...]] = {

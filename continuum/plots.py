@@ -1,63 +1,29 @@
-"""Figures of continuum runs (matplotlib, Agg): v_avg(t), I_bulk(t), h(t), final profiles.
+"""Figures of continuum runs: v_avg(t), I_bulk(t), h(t), final profiles (tables in, Figure out).
 
-Every run folder is read and checked (``run_files``) before matplotlib is loaded or anything is
-drawn; the PNG is written whole through a unique temporary file.
+:func:`plot_runs` draws runs already read (``run_files.read_run``); the CLI reads and checks
+every run folder before matplotlib is loaded, and saves through ``chuteflow.figure_io``.
 """
 
 from __future__ import annotations
 
-import contextlib
-import io
-import os
-import tempfile
-from pathlib import Path
+from collections.abc import Sequence
+from typing import TYPE_CHECKING
 
 import numpy as np
 
-from .run_files import read_run
+from chuteflow.figure_io import pyplot
+
+from .run_files import RunFiles
+
+if TYPE_CHECKING:
+    from matplotlib.figure import Figure
 
 
-def _pyplot():
-    """matplotlib.pyplot on the Agg backend, imported only once the runs have been read."""
-    import matplotlib
-
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-
-    return plt
-
-
-def write_bytes_atomic(path: Path, data: bytes) -> Path:
-    """Write ``data`` through a uniquely named temporary file beside ``path`` and os.replace.
-
-    Two writers never share a temporary file, a reader never sees half a file, and a failed
-    write leaves no temporary file behind.
-    """
-    fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".tmp", dir=path.parent)
-    try:
-        mask = os.umask(0)
-        os.umask(mask)
-        os.fchmod(fd, 0o666 & ~mask)  # as open() would (mkstemp alone gives 0600)
-        with os.fdopen(fd, "wb") as handle:
-            handle.write(data)
-            handle.flush()
-            os.fsync(handle.fileno())
-        os.replace(tmp, path)
-    except BaseException:
-        with contextlib.suppress(FileNotFoundError):
-            os.unlink(tmp)
-        raise
-    return path
-
-
-def figure_runs(paths: list[str | Path], out: str | Path) -> Path:
+def plot_runs(runs: Sequence[RunFiles]) -> Figure:
     """One figure for several runs (e.g. the angles of one scene); exact steady states dashed."""
-    runs = []
-    for path in paths:
-        run = read_run(path)
-        runs.append((run.summary, run.timeseries, run.profiles))
-    runs.sort(key=lambda r: r[0]["angle"])
-    plt = _pyplot()
+    runs = sorted(((r.summary, r.timeseries, r.profiles) for r in runs),
+                  key=lambda r: r[0]["angle"])
+    plt = pyplot()
     fig, axes = plt.subplots(2, 2, figsize=(10, 7.5))
     (ax_v, ax_i), (ax_h, ax_p) = axes
     colours = plt.cm.viridis(np.linspace(0, 0.9, max(len(runs), 1)))
@@ -93,9 +59,4 @@ def figure_runs(paths: list[str | Path], out: str | Path) -> Path:
         fig.suptitle(f"continuum {s['scene']}, e_n = {s['e_n']:g} "
                      "(lines: solver, dashed: exact steady state)")
     fig.tight_layout()
-    buffer = io.BytesIO()
-    fig.savefig(buffer, format="png", dpi=110)
-    plt.close(fig)
-    out = Path(out)
-    out.parent.mkdir(parents=True, exist_ok=True)
-    return write_bytes_atomic(out, buffer.getvalue())
+    return fig

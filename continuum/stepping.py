@@ -32,6 +32,8 @@ from dataclasses import dataclass, field
 import numpy as np
 from scipy.linalg import solve_banded
 
+from chuteflow.definitions import CONTINUUM_BULK_BAND
+
 from .closure import Closure, ElementState
 from .dilation import LayerGeometry, mass_integral
 from .fem import Assembled, P1Layer, assemble
@@ -39,7 +41,7 @@ from .limits import ModelLimit, reached_limit
 from .scene import Scene
 from .slip import slip_velocity
 
-BULK_REGION = (0.2, 0.8)  # paper_values.yaml continuum.bulk_region
+BULK_REGION = CONTINUUM_BULK_BAND  # paper_values.yaml continuum.bulk_region
 
 
 class SolverError(RuntimeError):

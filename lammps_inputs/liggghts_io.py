@@ -19,7 +19,7 @@ from pathlib import Path
 
 import numpy as np
 
-from analysis.atomic_io import write_text_atomic
+from chuteflow.atomic_io import write_text_atomic
 
 SERIES_HEADER = "# step time ke ke_rot com_x com_y vcom_x vcom_y h_max n_flow"
 N_SERIES_COLUMNS = len(SERIES_HEADER.split()) - 1

@@ -21,8 +21,8 @@ from pathlib import Path
 
 import numpy as np
 
-from analysis.atomic_io import write_text_atomic
-from analysis.dumps import read_dump
+from chuteflow.atomic_io import write_text_atomic
+from chuteflow.dumps import read_dump
 
 from . import contact, liggghts_io
 from .engines import get_engine

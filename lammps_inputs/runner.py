@@ -1,6 +1,6 @@
 """Run the decks: settle a bed once, tilt it per angle, and measure the restitution.
 
-Every output folder is written through :func:`analysis.atomic_io.atomic_directory`: LAMMPS
+Every output folder is written through :func:`chuteflow.atomic_io.atomic_directory`: LAMMPS
 writes into a hidden temporary sibling folder that replaces ``out`` only when the run succeeded
 and every documented output is there, so a failed, cancelled (SIGTERM, SIGINT) or killed run
 leaves nothing finished-looking behind.  Run by hand, the previous good ``out`` then stays as it
@@ -26,7 +26,7 @@ from pathlib import Path
 
 import numpy as np
 
-from analysis.atomic_io import atomic_directory, write_text_atomic
+from chuteflow.atomic_io import atomic_directory, write_text_atomic
 
 from . import contact
 from .engines import ENGINES, get_engine

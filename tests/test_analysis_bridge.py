@@ -21,8 +21,8 @@ from analysis import laws, synthetic
 from analysis.__main__ import main
 from analysis.bridge import compose_scene, mass_per_width
 from analysis.case import CaseSettings, analyse_case, write_case
-from analysis.dumps import read_dump, write_dump
 from analysis.fits import fit_rheology
+from chuteflow.dumps import read_dump, write_dump
 from continuum.scene import load_scene
 
 REPO = Path(__file__).resolve().parents[1]

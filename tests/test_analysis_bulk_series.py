@@ -19,9 +19,9 @@ from analysis.bulk_series import (
     read_density_series,
 )
 from analysis.case import CaseSettings, analyse_case
-from analysis.dumps import read_dump
 from analysis.series import amplitude_spectrum
 from analysis.synthetic import SyntheticBed, write_case
+from chuteflow.dumps import read_dump
 
 
 def uniform_layer(area_per_length: float, phi_b: np.ndarray, n_bins: int,

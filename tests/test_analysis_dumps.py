@@ -9,8 +9,8 @@ import pandas as pd
 import pytest
 
 from analysis.case import CaseSettings, analyse_case
-from analysis.dumps import DumpError, read_dump, write_dump
 from analysis.synthetic import DUMP_COLUMNS, SyntheticBed, snapshots, write_case
+from chuteflow.dumps import DumpError, read_dump, write_dump
 
 
 def _dump(tmp_path, name="w.lammpstrj", n_snap=4, columns=DUMP_COLUMNS, times=True):

@@ -12,7 +12,7 @@ import yaml
 from analysis import laws
 from analysis.fits import fit_rheology
 
-PAPER = yaml.safe_load(resources.files("continuum").joinpath("data/paper_values.yaml").read_text())
+PAPER = yaml.safe_load(resources.files("chuteflow").joinpath("data/paper_values.yaml").read_text())
 RHEO = PAPER["rheology"]
 ANGLES = PAPER["dem"]["angles_e05"]  # 16 ... 42 deg, 14 angles
 NOISE = {"mu": 0.004, "phi": 0.003, "n1": 0.006}

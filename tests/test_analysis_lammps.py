@@ -22,10 +22,10 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from analysis.dumps import read_dump
 from analysis.layer import h_max_of_snapshots
 from analysis.profiles import strip_profile
 from analysis.strips import strip_overlaps
+from chuteflow.dumps import read_dump
 
 LMP = Path(sys.executable).parent / "lmp"
 N_COLS, N_ROWS, L = 10, 10, 10.0

@@ -2,7 +2,7 @@ import numpy as np
 import pandas as pd
 import pytest
 
-from analysis.atomic_io import NonFiniteOutputError, atomic_directory, write_csv_atomic
+from chuteflow.atomic_io import NonFiniteOutputError, atomic_directory, write_csv_atomic
 
 
 def test_csv_with_nan_is_refused_and_old_file_kept(tmp_path):
@@ -41,7 +41,7 @@ def test_directories_are_readable_like_plain_mkdir(tmp_path):
 
 
 def test_empty_cells_only_where_their_flag_says_undefined(tmp_path):
-    from analysis.atomic_io import blank_undefined
+    from chuteflow.atomic_io import blank_undefined
 
     frame = pd.DataFrame({"ok": [1, 0], "v": [1.5, np.nan], "w": [2.0, 3.0]})
     path = write_csv_atomic(blank_undefined(frame, {"ok": ["v"]}), tmp_path / "t.csv")
@@ -55,7 +55,7 @@ def test_empty_cells_only_where_their_flag_says_undefined(tmp_path):
 
 
 def test_several_files_are_written_all_or_none(tmp_path):
-    from analysis.atomic_io import OutputFolderError, write_files_atomic
+    from chuteflow.atomic_io import OutputFolderError, write_files_atomic
 
     (tmp_path / "a.txt").write_text("old a")
     (tmp_path / "b.txt").mkdir()  # the second target cannot be a file

@@ -30,7 +30,7 @@ from continuum.rheology import (
 def test_paper_yaml_matches_the_tables_used_here():
     import yaml
 
-    from continuum import __file__ as pkg
+    from chuteflow import __file__ as pkg
 
     data = yaml.safe_load(open(pkg.replace("__init__.py", "data/paper_values.yaml")))
     rh = data["rheology"]

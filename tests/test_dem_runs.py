@@ -8,8 +8,8 @@ import numpy as np
 import pytest
 
 from analysis.bulk_series import read_density_series
-from analysis.dumps import read_dump
 from analysis.series import read_series
+from chuteflow.dumps import read_dump
 from lammps_inputs.runner import chute, settle
 
 SERIES_COLUMNS = ["step", "time", "ke", "ke_rot", "com_x", "com_y", "vcom_x", "vcom_y",

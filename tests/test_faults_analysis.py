@@ -29,16 +29,16 @@ import pytest
 import yaml
 
 from analysis import series
-from analysis.atomic_io import NonFiniteOutputError, atomic_directory
 from analysis.bridge import slip_problem
 from analysis.bulk_series import bulk_height_series
 from analysis.case import CaseSettings, analyse_case, unflagged_gaps, write_case
-from analysis.dumps import write_dump
 from analysis.figures import plt, save_figure
 from analysis.figures_case import summary_lines
 from analysis.fits import LAWS
 from analysis.synthetic import DUMP_COLUMNS, SyntheticBed, snapshots
 from analysis.synthetic import write_case as write_synthetic_case
+from chuteflow.atomic_io import NonFiniteOutputError, atomic_directory
+from chuteflow.dumps import write_dump
 
 REPO = Path(__file__).resolve().parents[1]
 TEMPLATE = REPO / "config" / "scenes" / "mk_n1.yaml"
@@ -409,7 +409,7 @@ def test_a_late_nan_leaves_every_earlier_table_unchanged(good, tmp_path):
 
 HOLD = """
 import sys, time
-from analysis.atomic_io import atomic_directory
+from chuteflow.atomic_io import atomic_directory
 with atomic_directory(sys.argv[1]) as tmp:
     (tmp / "half.txt").write_text("half")
     print(tmp, flush=True)

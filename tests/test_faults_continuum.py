@@ -24,8 +24,8 @@ import pandas as pd
 import pytest
 import yaml
 
+from chuteflow.atomic_io import write_bytes_atomic
 from continuum.parameters import PAPER_VALUES
-from continuum.plots import write_bytes_atomic
 from continuum.references import exact_steady
 from continuum.scene import load_scene
 
@@ -385,7 +385,7 @@ def test_failed_png_write_leaves_no_temporary_file(tmp_path):
     target = tmp_path / "fig.png"
     target.write_bytes(PNG + b"old figure")
     with pytest.raises(TypeError):
-        write_bytes_atomic(target, "text, not bytes")  # fails inside the write
+        write_bytes_atomic(target, object())  # not bytes: fails before the file is replaced
     assert [p.name for p in tmp_path.iterdir()] == ["fig.png"]
     assert target.read_bytes() == PNG + b"old figure"
 

@@ -325,18 +325,20 @@ def test_the_code_hash_ignores_comments_and_docstrings_not_code(tmp_path):
 
 
 def test_the_code_of_a_cli_is_every_module_it_imports():
-    roots = provenance.locate_packages(("lammps_inputs", "analysis", "continuum"), cwd=REPO)
+    roots = provenance.locate_packages(
+        ("chuteflow", "lammps_inputs", "continuum", "analysis"), cwd=REPO)
     files = {p.relative_to(REPO).as_posix()
              for p in provenance.module_closure(roots, "lammps_inputs")}
-    # the runner writes through analysis.atomic_io and starts LAMMPS through guard.py (run as a
+    # the runner writes through chuteflow.atomic_io and starts LAMMPS through guard.py (run as a
     # script, never imported); the figures are not part of a DEM run
-    assert {"lammps_inputs/runner.py", "lammps_inputs/guard.py", "analysis/__init__.py",
-            "analysis/atomic_io.py"} <= files
+    assert {"lammps_inputs/runner.py", "lammps_inputs/guard.py", "chuteflow/__init__.py",
+            "chuteflow/atomic_io.py"} <= files
     assert "analysis/figures.py" not in files
+    assert not any(f.startswith(("analysis/", "continuum/")) for f in files)
     files = {p.relative_to(REPO).as_posix()
              for p in provenance.module_closure(roots, "analysis")}
     assert {"analysis/figures_case.py", "continuum/scene.py",
-            "continuum/data/paper_values.yaml"} <= files
+            "chuteflow/data/paper_values.yaml"} <= files
     assert "continuum/stepping.py" not in files
 
 

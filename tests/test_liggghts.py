@@ -16,8 +16,8 @@ import pytest
 import yaml
 
 from analysis.bulk_series import read_density_series
-from analysis.dumps import read_dump
 from analysis.series import read_series
+from chuteflow.dumps import read_dump
 from lammps_inputs import contact
 from lammps_inputs.engines import LIGGGHTS_ENV, LiggghtsNotFoundError, liggghts_available
 from lammps_inputs.liggghts_io import ConversionError, finish_density_series, write_liggghts_data

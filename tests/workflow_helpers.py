@@ -12,7 +12,7 @@ from pathlib import Path
 import yaml
 
 REPO = Path(__file__).resolve().parents[1]
-PACKAGES = ("lammps_inputs", "analysis", "continuum")
+PACKAGES = ("chuteflow", "lammps_inputs", "continuum", "analysis")
 
 #: Five angles of one e_n on the tiny bed, 12 time units: the whole DAG in about 30 s.
 TINY = {

@@ -13,7 +13,8 @@ import fit_notes  # noqa: E402
 import provenance  # noqa: E402
 
 #: Our packages as the rules' `python -m` imports them from the working directory.
-PACKAGES = provenance.locate_packages(("lammps_inputs", "analysis", "continuum"))
+PACKAGES = provenance.locate_packages(
+    ("chuteflow", "lammps_inputs", "continuum", "analysis"))
 
 
 def fmt(value):
