@@ -5,10 +5,8 @@
     python -m analysis figure rheology --e-n 0.5 [--fit FIT.yaml] [--no-paper] --out fig.png
            STEADY_CSV [STEADY_CSV ...]
     python -m analysis figure case ANALYSIS_DIR --out fig.png
-    python -m analysis figure compare --dem ANALYSIS_DIR... --continuum RUN_DIR... --out fig.png
-    python -m analysis scene --template config/scenes/mk_n1.yaml --dem-case DEM_CASE_DIR
-           --analysis ANALYSIS_DIR --fit FIT.yaml --out scene.yaml
-           [--fallback error|paper] [--h-min mass|settled] [--slip dem|none] [--dense-times 100]
+
+The DEM-vs-continuum step (scene of a DEM case, comparison figure) is ``python -m compare``.
 """
 
 from __future__ import annotations
@@ -19,17 +17,14 @@ from pathlib import Path
 
 import yaml
 
-from chuteflow.atomic_io import check_output_target, write_text_atomic
+from chuteflow.atomic_io import write_text_atomic
+from chuteflow.cli import run_command
 from chuteflow.definitions import BULK_BAND, SNAPSHOTS_PER_WINDOW
 
 from .case import CaseSettings, analyse_case, write_case
 from .fits import fit_rheology
 from .readers import read_steady_files
 from .series import REST_KE
-
-#: the errors bad input raises (ours derive from ValueError or OSError); anything else is
-#: a bug and keeps its traceback
-EXPECTED_ERRORS = (ValueError, OSError, yaml.YAMLError)
 
 
 def _e_n(text: str) -> float:
@@ -138,32 +133,6 @@ def _figure_case(args: argparse.Namespace) -> int:
     return 0
 
 
-def _figure_compare(args: argparse.Namespace) -> int:
-    from .figures import save_figure
-    from .figures_compare import match_cases, plot_compare
-    from .figures_io import read_continuum_run, read_dem_case
-
-    dem = [read_dem_case(p) for p in args.dem]
-    runs = [read_continuum_run(p) for p in args.continuum]
-    pairs, unmatched = match_cases(dem, runs)
-    for run in unmatched:
-        print(f"[analysis] compare: WARNING continuum run {run.source} (theta = {run.theta:g}, "
-              f"e_n = {run.e_n:g}) has no DEM case; left out", file=sys.stderr)
-    fig = plot_compare(pairs)
-    print(f"[analysis] wrote {save_figure(fig, args.out)}", file=sys.stderr)
-    return 0
-
-
-def _scene(args: argparse.Namespace) -> int:
-    from .bridge import compose_scene, write_scene
-
-    result = compose_scene(args.template, args.dem_case, args.analysis, args.fit,
-                           fallback=args.fallback, h_min=args.h_min, slip=args.slip,
-                           n_dense=args.dense_times)
-    print(f"[analysis] wrote {write_scene(result, args.out)}", file=sys.stderr)
-    return 0
-
-
 def build_parser() -> argparse.ArgumentParser:
     parser = argparse.ArgumentParser(prog="python -m analysis", description=__doc__,
                                      formatter_class=argparse.RawDescriptionHelpFormatter)
@@ -216,54 +185,14 @@ def build_parser() -> argparse.ArgumentParser:
     one.add_argument("analysis_dir", type=Path, help="output folder of `analysis case`")
     one.add_argument("--out", type=Path, required=True, help="PNG file")
     one.set_defaults(func=_figure_case)
-    comp = kinds.add_parser("compare", help="DEM against continuum v_avg, I, phi, h vs t")
-    comp.add_argument("--dem", nargs="+", type=Path, required=True,
-                      help="analysis folders (or files in them)")
-    comp.add_argument("--continuum", nargs="+", type=Path, required=True,
-                      help="continuum run folders (or files in them)")
-    comp.add_argument("--out", type=Path, required=True, help="PNG file")
-    comp.set_defaults(func=_figure_compare)
-
-    scene = sub.add_parser("scene", help="continuum scene for one DEM case (the bridge)")
-    scene.add_argument("--template", type=Path, required=True, help="config/scenes/*.yaml")
-    scene.add_argument("--dem-case", type=Path, required=True, dest="dem_case",
-                       help="chute folder of `lammps_inputs chute` (run.json)")
-    scene.add_argument("--analysis", type=Path, required=True,
-                       help="its `analysis case` folder (steady.csv, layer.csv)")
-    scene.add_argument("--fit", type=Path, required=True,
-                       help="fit_en<e>.yaml, or 'paper' for the paper's table")
-    scene.add_argument("--out", type=Path, required=True, help="scene YAML to write")
-    scene.add_argument("--fallback", choices=("error", "paper"), default="error",
-                       help="a law the scene needs is missing from the fit: error (default) "
-                       "or use the paper's table for the whole scene, with a warning")
-    scene.add_argument("--h-min", choices=("mass", "settled"), default="mass", dest="h_min",
-                       help="bed.h_min: DEM mass / phi_max (default) or the settled bed's "
-                       "h_max")
-    scene.add_argument("--slip", choices=("dem", "none"), default="dem",
-                       help="base slip: the DEM's exponential fit (default) or none")
-    scene.add_argument("--dense-times", type=int, default=100, dest="dense_times",
-                       help="evenly spaced report times added to the DEM's")
-    scene.set_defaults(func=_scene)
     return parser
 
 
 def main(argv: list[str] | None = None) -> int:
     """Run one command; bad input is ``error: <message>`` on stderr and exit code 2."""
     args = build_parser().parse_args(argv)
-    try:
-        out = Path(args.out)
-        check_output_target(out / "steady.csv" if args.command == "case" else out)
-        return args.func(args)
-    except EXPECTED_ERRORS as exc:
-        print(f"error: {_message(exc)}", file=sys.stderr)
-        return 2
-
-
-def _message(exc: BaseException) -> str:
-    """One line for the user; an OSError names its file (``[Errno 13] ...: 'x'``)."""
-    if isinstance(exc, OSError) and exc.strerror and exc.filename is not None:
-        return f"{exc.filename}: {exc.strerror}"
-    return str(exc) or type(exc).__name__
+    out = Path(args.out)
+    return run_command(args, args.func, out / "steady.csv" if args.command == "case" else out)
 
 
 if __name__ == "__main__":

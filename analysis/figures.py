@@ -2,11 +2,11 @@
 the readers (re-exported).
 
 The plotting functions live in ``figures_rheology`` (Figs. 1, 3a: mu, phi, N1/P against I),
-``figures_case`` (one DEM case: profiles, series, spectra) and ``figures_compare`` (DEM
-against continuum, Figs. 10-12). Each takes DataFrames/dicts and returns a matplotlib Figure;
-every plotted artist carries a ``gid`` (e.g. ``"dem:mu"``, ``"fit:mk"``) so tests can check
-that it shows exactly its input. Only the CLI (``python -m analysis figure ...``) reads files
-and writes PNGs.
+``figures_case`` (one DEM case: profiles, series, spectra); ``compare.figure`` (DEM against
+continuum, Figs. 10-12) uses the same pieces. Each takes DataFrames/dicts and returns a
+matplotlib Figure; every plotted artist carries a ``gid`` (e.g. ``"dem:mu"``, ``"fit:mk"``)
+so tests can check that it shows exactly its input. Only the CLI (``python -m analysis figure
+...``) reads files and writes PNGs.
 """
 
 from __future__ import annotations

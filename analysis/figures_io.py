@@ -9,8 +9,8 @@ import pandas as pd
 
 from chuteflow.paper import PAPER_VALUES
 
-from . import figures_case, figures_compare, readers
-from .readers import read_csv_checked, read_json_checked
+from . import figures_case, readers
+from .readers import read_csv_checked
 
 
 def folder_of(path: str | Path) -> Path:
@@ -76,27 +76,4 @@ def read_case_tables(analysis_dir: str | Path) -> CaseCsvs:
         spectrum=read_csv_checked(folder / "spectrum.csv", ["f"] + [
             f"A_{q}" for q in figures_case.SPECTRUM_QUANTITIES]),
         steady=steady.iloc[0],
-    )
-
-
-def read_dem_case(analysis_dir: str | Path) -> figures_compare.DemCase:
-    """theta and e_n from steady.csv, the time series from layer.csv."""
-    folder = folder_of(analysis_dir)
-    steady = read_csv_checked(folder / "steady.csv", ("theta_deg", "e_n"))
-    layer = read_csv_checked(folder / "layer.csv", figures_compare.DEM_COLUMNS)
-    return figures_compare.DemCase(source=str(folder), theta=float(steady["theta_deg"].iloc[0]),
-                                   e_n=float(steady["e_n"].iloc[0]), layer=layer)
-
-
-def read_continuum_run(run_dir: str | Path) -> figures_compare.ContinuumRun:
-    """angle, e_n and scene from summary.json, the time series from timeseries.csv."""
-    folder = folder_of(run_dir)
-    summary = read_json_checked(folder / "summary.json")
-    missing = [k for k in ("angle", "e_n") if k not in summary]
-    if missing:
-        raise ValueError(f"{folder / 'summary.json'}: missing key(s) {', '.join(missing)}")
-    ts = read_csv_checked(folder / "timeseries.csv", figures_compare.CONTINUUM_COLUMNS)
-    return figures_compare.ContinuumRun(
-        source=str(folder), theta=float(summary["angle"]), e_n=float(summary["e_n"]),
-        scene=str(summary.get("scene", folder.name)), timeseries=ts,
     )

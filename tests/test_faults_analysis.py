@@ -29,7 +29,6 @@ import pytest
 import yaml
 
 from analysis import series
-from analysis.bridge import slip_problem
 from analysis.bulk_series import bulk_height_series
 from analysis.case import CaseSettings, analyse_case, unflagged_gaps, write_case
 from analysis.figures import plt, save_figure
@@ -39,6 +38,7 @@ from analysis.synthetic import DUMP_COLUMNS, SyntheticBed, snapshots
 from analysis.synthetic import write_case as write_synthetic_case
 from chuteflow.atomic_io import NonFiniteOutputError, atomic_directory
 from chuteflow.dumps import write_dump
+from compare.scene import slip_problem
 
 REPO = Path(__file__).resolve().parents[1]
 TEMPLATE = REPO / "config" / "scenes" / "mk_n1.yaml"
@@ -47,8 +47,9 @@ REPORTS = (10.0, 20.0, 30.0, 40.0)
 CASE_TABLES = ("profiles", "layer", "timeseries", "spectrum", "steady")
 
 
-def cli(*args: object, timeout: float = 180) -> subprocess.CompletedProcess:
-    return subprocess.run([sys.executable, "-m", "analysis", *map(str, args)],
+def cli(*args: object, timeout: float = 180, module: str = "analysis"
+        ) -> subprocess.CompletedProcess:
+    return subprocess.run([sys.executable, "-m", module, *map(str, args)],
                           capture_output=True, text=True, cwd=REPO, timeout=timeout)
 
 
@@ -574,7 +575,9 @@ CASES = {
 def test_every_cli_error_is_a_message_and_exit_2(bad_inputs, name):
     root, case, an = bad_inputs
     build, needles = CASES[name]
-    assert_error(cli(*build(root, case, an)), *needles)
+    args = build(root, case, an)
+    module = "compare" if args[0] == "scene" else "analysis"  # the DEM-vs-continuum step
+    assert_error(cli(*args, module=module), *needles)
 
 
 @pytest.mark.parametrize("command", ["case", "fit", "figure"])

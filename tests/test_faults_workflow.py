@@ -326,7 +326,7 @@ def test_the_code_hash_ignores_comments_and_docstrings_not_code(tmp_path):
 
 def test_the_code_of_a_cli_is_every_module_it_imports():
     roots = provenance.locate_packages(
-        ("chuteflow", "lammps_inputs", "continuum", "analysis"), cwd=REPO)
+        ("chuteflow", "lammps_inputs", "continuum", "analysis", "compare"), cwd=REPO)
     files = {p.relative_to(REPO).as_posix()
              for p in provenance.module_closure(roots, "lammps_inputs")}
     # the runner writes through chuteflow.atomic_io and starts LAMMPS through guard.py (run as a
@@ -335,10 +335,16 @@ def test_the_code_of_a_cli_is_every_module_it_imports():
             "chuteflow/atomic_io.py"} <= files
     assert "analysis/figures.py" not in files
     assert not any(f.startswith(("analysis/", "continuum/")) for f in files)
+    assert "chuteflow/data/paper_values.yaml" not in files  # the DEM never reads the table
     files = {p.relative_to(REPO).as_posix()
              for p in provenance.module_closure(roots, "analysis")}
-    assert {"analysis/figures_case.py", "continuum/scene.py",
+    assert {"analysis/figures_case.py", "continuum/parameters.py",
             "chuteflow/data/paper_values.yaml"} <= files
+    assert "continuum/stepping.py" not in files
+    files = {p.relative_to(REPO).as_posix()
+             for p in provenance.module_closure(roots, "compare")}
+    # the bridge validates scenes with the continuum's code and reads the analysis' tables
+    assert {"compare/scene.py", "continuum/scene.py", "analysis/layer.py"} <= files
     assert "continuum/stepping.py" not in files
 
 

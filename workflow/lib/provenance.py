@@ -10,7 +10,7 @@ change a result reruns the rule, and an edit that cannot does not:
 * Python: the module's syntax tree without docstrings, so comments, formatting and
   docstrings do not count; the modules are every module of the CLI's package and every
   module of our other packages they import (at any depth, including imports inside
-  functions), and each package's ``data/`` files (e.g. the paper's parameter table).
+  functions), and the ``data/`` files these modules name (e.g. the paper's parameter table).
 
 The packages are those the rules' ``python -m`` finds from the working directory.
 """
@@ -216,7 +216,9 @@ def _package_modules(root: Path, package: str) -> list[str]:
 def module_closure(roots: Mapping[str, Path], package: str) -> list[Path]:
     """What ``python -m <package>`` runs: every module of ``package`` (also those it runs as
     scripts, like lammps_inputs/guard.py), every module of the other packages in ``roots``
-    they import, and the ``data/`` files of each package involved; sorted."""
+    they import, and the ``data/`` files of each package involved that one of these modules
+    names (the paper's table counts where ``chuteflow.paper`` runs, not for every user of
+    ``chuteflow``); sorted."""
     seen: dict[str, Path] = {}
     pending = _package_modules(roots[package], package)
     while pending:
@@ -233,9 +235,11 @@ def module_closure(roots: Mapping[str, Path], package: str) -> list[Path]:
             continue  # hashed as raw text; running it fails loudly
         pending.extend(_imports(tree, name, path.name == "__init__.py"))
     packages = {name.split(".")[0] for name in seen}
+    texts = [_python_text(path) for path in seen.values()]  # code, not docstrings
     data = [p for top in sorted(packages) if (roots[top] / "data").is_dir()
             for p in sorted((roots[top] / "data").rglob("*"))
-            if p.is_file() and "__pycache__" not in p.parts]
+            if p.is_file() and "__pycache__" not in p.parts
+            and any(p.name in text for text in texts)]
     return sorted(set(seen.values())) + data
 
 

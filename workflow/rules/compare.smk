@@ -1,5 +1,8 @@
 """DEM against continuum: one continuum scene per DEM case (same angle, e_n, mass, slip).
 
+The scene and the figure are the compare package (`python -m compare scene|figure`); the
+continuum run of each scene is the continuum package's.
+
 Every file a CLI reads is an input: the scene takes steady.csv and layer.csv of the case;
 its continuum run reads the fit file the scene names; the figure reads layer.csv beside each
 steady.csv and timeseries.csv beside each summary.json.
@@ -13,18 +16,18 @@ rule compare_scene:
         steady="results/analysis/en{en}/{size}/theta{theta}/steady.csv",
         layer="results/analysis/en{en}/{size}/theta{theta}/layer.csv",
         fit=compare_fit_file,
-        code=code_inputs("analysis"),
+        code=code_inputs("compare"),
     output:
         "results/compare/{scene}/en{en}/{size}/theta{theta}/scene.yaml",
     params:
         fit=compare_fit_source,
-        code=code_digest("analysis"),
+        code=code_digest("compare"),
     conda:
         "../envs/chuteflow.yaml"
     log:
         "results/logs/compare/scene_{scene}_en{en}_{size}_theta{theta}.log",
     shell:
-        "python -m analysis scene --template {input.template} --dem-case {input.case}"
+        "python -m compare scene --template {input.template} --dem-case {input.case}"
         " --analysis {input.steady} --fit {params.fit} --fallback paper --out {output} 2> {log}"
 
 
@@ -54,7 +57,7 @@ rule compare_figure:
         dem_layers=lambda w: dem_case_files(w, "layer.csv"),
         continuum=lambda w: compare_continuum_files(w, "summary.json"),
         continuum_series=lambda w: compare_continuum_files(w, "timeseries.csv"),
-        code=code_inputs("analysis"),
+        code=code_inputs("compare"),
     output:
         report(
             "results/figures/compare_{scene}_en{en}_{size}.png",
@@ -63,11 +66,11 @@ rule compare_figure:
             labels={"scene": "{scene}", "e_n": "{en}", "bed": "{size}"},
         ),
     params:
-        code=code_digest("analysis"),
+        code=code_digest("compare"),
     conda:
         "../envs/chuteflow.yaml"
     log:
         "results/logs/figures/compare_{scene}_en{en}_{size}.log",
     shell:
-        "python -m analysis figure compare --dem {input.dem} --continuum {input.continuum}"
+        "python -m compare figure --dem {input.dem} --continuum {input.continuum}"
         " --out {output} 2> {log}"

@@ -1,4 +1,4 @@
-"""DEM-to-continuum bridge: compose a continuum scene for one DEM case.
+"""DEM-to-continuum bridge: the continuum scene of one DEM case (``python -m compare scene``).
 
 Taken from the DEM case (chute ``run.json``) and its analysis (``steady.csv``, ``layer.csv``):
 
@@ -43,12 +43,11 @@ import numpy as np
 import pandas as pd
 import yaml
 
+from analysis.layer import slip_undetermined_reason
+from analysis.readers import read_csv_checked, read_json_checked, read_yaml_checked
 from chuteflow.atomic_io import write_text_atomic
 from continuum.parameters import ParameterError, load_parameters
 from continuum.scene import Scene, SceneError, load_scene, validate_scene
-
-from .layer import slip_undetermined_reason
-from .readers import read_csv_checked, read_json_checked, read_yaml_checked
 
 FALLBACKS = ("error", "paper")
 H_MIN_DEFINITIONS = ("mass", "settled")
@@ -291,7 +290,7 @@ def compose_scene(
 def _scene_text(raw: dict, template: Path, dem_case: Path, analysis: Path, fit: Path, how: str,
                 warnings: list[str]) -> str:
     header = [
-        "# Continuum scene composed by `python -m analysis scene` (analysis/bridge.py)",
+        "# Continuum scene composed by `python -m compare scene` (compare/scene.py)",
         f"# template: {template}",
         f"# DEM case: {dem_case} (angle, e_n, t_final, report times from run.json)",
         f"# analysis: {analysis} (slip fit from steady.csv, mass from layer.csv)",
@@ -319,5 +318,5 @@ def _check_round_trip(scene: Scene, raw: dict) -> None:
 def write_scene(result: BridgeResult, out: str | Path) -> Path:
     """Write the validated scene text atomically; warnings to stderr."""
     for warning in result.warnings:
-        print(f"[analysis] scene: {warning}", file=sys.stderr)
+        print(f"[compare] scene: {warning}", file=sys.stderr)
     return write_text_atomic(out, result.text)

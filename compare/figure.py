@@ -8,7 +8,7 @@ partner is an error naming its theta.
 
 For h the DEM gives two heights: h_bulk (filled; mass-equivalent height at the bulk solids
 fraction, the counterpart of the continuum's mass-balance h(t) = h_min phi_max / phi_avg when
-h_min is the DEM's mass-equivalent height, see analysis.bridge) and h_max (open; free surface
+h_min is the DEM's mass-equivalent height, see compare.scene) and h_max (open; free surface
 of the topmost disk).
 """
 
@@ -20,7 +20,7 @@ from dataclasses import dataclass
 import numpy as np
 import pandas as pd
 
-from .figures import Figure, plt, require_columns
+from analysis.figures import Figure, plt, require_columns
 
 DEM_COLUMNS = ("t", "v_avg", "I_bulk", "phi_bulk", "h_bulk", "h_max")
 CONTINUUM_COLUMNS = ("t", "v_avg", "I_bulk", "phi_bulk", "h")

@@ -1,4 +1,4 @@
-"""The DEM-to-continuum bridge (`python -m analysis scene`): a scene the continuum accepts, with
+"""The DEM-to-continuum bridge (`python -m compare scene`): a scene the continuum accepts, with
 the DEM case's angle, e_n, mass-equivalent h_min and fitted slip; bad input refused before
 anything is written; then one real (coarse) continuum run of the composed scene.
 """
@@ -18,11 +18,11 @@ import pytest
 import yaml
 
 from analysis import laws, synthetic
-from analysis.__main__ import main
-from analysis.bridge import compose_scene, mass_per_width
 from analysis.case import CaseSettings, analyse_case, write_case
 from analysis.fits import fit_rheology
 from chuteflow.dumps import read_dump, write_dump
+from compare.__main__ import main
+from compare.scene import compose_scene, mass_per_width
 from continuum.scene import load_scene
 
 REPO = Path(__file__).resolve().parents[1]
@@ -91,7 +91,7 @@ def dem(tmp_path_factory):
 
 def cli(*args: str) -> subprocess.CompletedProcess:
     """The real command line, in a subprocess (used once per kind of call: it costs ~1.5 s)."""
-    return subprocess.run([sys.executable, "-m", "analysis", *args], capture_output=True,
+    return subprocess.run([sys.executable, "-m", "compare", *args], capture_output=True,
                           text=True, cwd=REPO, timeout=120)
 
 
@@ -274,7 +274,7 @@ def test_composed_scene_runs_in_the_continuum_and_compares_with_the_dem(dem, tmp
     assert result.scene.h_min * result.scene.phi_max == pytest.approx(
         mass_per_width(pd.read_csv(an / "layer.csv")), rel=1e-6)
     out = tmp_path / "compare.png"
-    code, err = run_main(capsys, "figure", "compare", "--dem", str(an), "--continuum",
+    code, err = run_main(capsys, "figure", "--dem", str(an), "--continuum",
                          str(run_dir), "--out", str(out))
     assert code == 0, err
     assert out.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n" and out.stat().st_size > 20_000

@@ -1,0 +1,35 @@
+"""The error convention of the analysis and compare command lines: bad input is one line
+``error: <message>`` on stderr and exit status 2, checked before any work."""
+
+from __future__ import annotations
+
+import argparse
+import sys
+from collections.abc import Callable
+from pathlib import Path
+
+import yaml
+
+from .atomic_io import check_output_target
+
+#: the errors bad input raises (ours derive from ValueError or OSError); anything else is
+#: a bug and keeps its traceback
+EXPECTED_ERRORS = (ValueError, OSError, yaml.YAMLError)
+
+
+def error_message(exc: BaseException) -> str:
+    """One line for the user; an OSError names its file (``[Errno 13] ...: 'x'``)."""
+    if isinstance(exc, OSError) and exc.strerror and exc.filename is not None:
+        return f"{exc.filename}: {exc.strerror}"
+    return str(exc) or type(exc).__name__
+
+
+def run_command(args: argparse.Namespace, command: Callable[[argparse.Namespace], int],
+                target: str | Path) -> int:
+    """``command(args)`` once ``target`` (the output it will write) is known writable."""
+    try:
+        check_output_target(target)
+        return command(args)
+    except EXPECTED_ERRORS as exc:
+        print(f"error: {error_message(exc)}", file=sys.stderr)
+        return 2

@@ -1,0 +1,89 @@
+"""Command line of the compare package (called by the rules of workflow/rules/compare.smk).
+
+    python -m compare scene --template config/scenes/mk_n1.yaml --dem-case DEM_CASE_DIR
+           --analysis ANALYSIS_DIR --fit FIT.yaml --out scene.yaml
+           [--fallback error|paper] [--h-min mass|settled] [--slip dem|none] [--dense-times 100]
+    python -m compare figure --dem ANALYSIS_DIR... --continuum RUN_DIR... --out fig.png
+"""
+
+from __future__ import annotations
+
+import argparse
+import sys
+from pathlib import Path
+
+from chuteflow.cli import run_command
+
+
+def _say(message: str) -> None:
+    print(f"[compare] {message}", file=sys.stderr)
+
+
+def _scene(args: argparse.Namespace) -> int:
+    from .scene import compose_scene, write_scene
+
+    result = compose_scene(args.template, args.dem_case, args.analysis, args.fit,
+                           fallback=args.fallback, h_min=args.h_min, slip=args.slip,
+                           n_dense=args.dense_times)
+    _say(f"wrote {write_scene(result, args.out)}")
+    return 0
+
+
+def _figure(args: argparse.Namespace) -> int:
+    from chuteflow.figure_io import save_figure
+
+    from .figure import match_cases, plot_compare
+    from .readers import read_continuum_run, read_dem_case
+
+    dem = [read_dem_case(p) for p in args.dem]
+    runs = [read_continuum_run(p) for p in args.continuum]
+    pairs, unmatched = match_cases(dem, runs)
+    for run in unmatched:
+        _say(f"WARNING continuum run {run.source} (theta = {run.theta:g}, e_n = {run.e_n:g}) "
+             "has no DEM case; left out")
+    _say(f"wrote {save_figure(plot_compare(pairs), args.out)}")
+    return 0
+
+
+def build_parser() -> argparse.ArgumentParser:
+    parser = argparse.ArgumentParser(prog="python -m compare", description=__doc__,
+                                     formatter_class=argparse.RawDescriptionHelpFormatter)
+    sub = parser.add_subparsers(dest="command", required=True)
+    scene = sub.add_parser("scene", help="continuum scene for one DEM case (the bridge)")
+    scene.add_argument("--template", type=Path, required=True, help="config/scenes/*.yaml")
+    scene.add_argument("--dem-case", type=Path, required=True, dest="dem_case",
+                       help="chute folder of `lammps_inputs chute` (run.json)")
+    scene.add_argument("--analysis", type=Path, required=True,
+                       help="its `analysis case` folder (steady.csv, layer.csv)")
+    scene.add_argument("--fit", type=Path, required=True,
+                       help="fit_en<e>.yaml, or 'paper' for the paper's table")
+    scene.add_argument("--out", type=Path, required=True, help="scene YAML to write")
+    scene.add_argument("--fallback", choices=("error", "paper"), default="error",
+                       help="a law the scene needs is missing from the fit: error (default) "
+                       "or use the paper's table for the whole scene, with a warning")
+    scene.add_argument("--h-min", choices=("mass", "settled"), default="mass", dest="h_min",
+                       help="bed.h_min: DEM mass / phi_max (default) or the settled bed's "
+                       "h_max")
+    scene.add_argument("--slip", choices=("dem", "none"), default="dem",
+                       help="base slip: the DEM's exponential fit (default) or none")
+    scene.add_argument("--dense-times", type=int, default=100, dest="dense_times",
+                       help="evenly spaced report times added to the DEM's")
+    scene.set_defaults(func=_scene)
+    figure = sub.add_parser("figure", help="DEM against continuum v_avg, I, phi, h vs t")
+    figure.add_argument("--dem", nargs="+", type=Path, required=True,
+                        help="analysis folders (or files in them)")
+    figure.add_argument("--continuum", nargs="+", type=Path, required=True,
+                        help="continuum run folders (or files in them)")
+    figure.add_argument("--out", type=Path, required=True, help="PNG file")
+    figure.set_defaults(func=_figure)
+    return parser
+
+
+def main(argv: list[str] | None = None) -> int:
+    """Run one command; bad input is ``error: <message>`` on stderr and exit code 2."""
+    args = build_parser().parse_args(argv)
+    return run_command(args, args.func, args.out)
+
+
+if __name__ == "__main__":
+    sys.exit(main())
