@@ -12,18 +12,17 @@ from __future__ import annotations
 import numpy as np
 import pandas as pd
 
-from continuum.parameters import LAW_KEYS, ParameterError, ParameterTable
+from continuum.laws import LAWS, law_names
+from continuum.parameters import ParameterError, ParameterTable
 
-from . import laws
 from .figures import Figure, plt, require_columns
-from .fits import LINEAR_MAX_THETA
 
 STEADY_COLUMNS = ("theta_deg", "I_bulk", "mu_bulk", "phi_bulk", "N1_over_P_bulk")
-MU_LAWS = ("linear", "jfp", "mk")
-#: curve style per source: fit solid, paper dashed
+#: curve style per source: fit solid, paper dashed (colours: the law registry's)
 STYLE = {"fit": "-", "paper": "--"}
-COLOURS = {"linear": "tab:red", "jfp": "tab:blue", "mk": "tab:green",
-           "dilatancy": "tab:green", "normal_stress_difference": "tab:green"}
+#: one panel per kind of law: the steady.csv column and the axis label
+PANELS = (("mu", "mu_bulk", "mu = |tau_yx| / P"), ("phi", "phi_bulk", "phi (bulk)"),
+          ("n1", "N1_over_P_bulk", "N1 / P (bulk)"))
 
 
 def laws_for(rheology: dict, e_n: float, source: str, strict: bool) -> dict[str, dict]:
@@ -34,7 +33,7 @@ def laws_for(rheology: dict, e_n: float, source: str, strict: bool) -> dict[str,
     """
     table = ParameterTable(source=source, rheology=rheology)
     out: dict[str, dict] = {}
-    for law in LAW_KEYS:
+    for law in LAWS:
         if law not in rheology:
             continue
         try:
@@ -50,21 +49,6 @@ def laws_for(rheology: dict, e_n: float, source: str, strict: bool) -> dict[str,
     return out
 
 
-def _curve(law: str, inertial: np.ndarray, params: dict) -> np.ndarray:
-    if law == "linear":
-        return laws.mu_linear(inertial, params["tan_theta_r"], params["b"])
-    if law == "jfp":
-        return laws.mu_jfp(inertial, params["mu_s"], params["mu_m"], params["I0"])
-    if law == "mk":
-        return laws.mu_mk(inertial, params["mu_s"], params["c1"], params["c2"], params["I0"])
-    if law == "dilatancy":
-        return laws.phi_dilatancy(inertial, params["phi_max"], params["a"], params["alpha"])
-    if law == "normal_stress_difference":
-        return laws.n1_over_p(inertial, params["A"], params["B"], params["C"], params["K"],
-                              params.get("I_star", laws.I_STAR))
-    raise ValueError(f"unknown law '{law}'")
-
-
 def _points(ax, frame: pd.DataFrame, column: str, gid: str, filled: bool) -> None:
     if len(frame) == 0:
         return
@@ -75,6 +59,21 @@ def _points(ax, frame: pd.DataFrame, column: str, gid: str, filled: bool) -> Non
     container = ax.errorbar(frame["I_bulk"], frame[column], yerr=yerr, fmt="o", ms=5,
                             mfc=face, mec="k", ecolor="0.4", capsize=2, ls="none", label=label)
     container.lines[0].set_gid(gid)
+
+
+def _grid(law, frame: pd.DataFrame, inertial: np.ndarray, n_curve: int) -> np.ndarray:
+    """The I range a law is drawn over: a law fitted up to some angle only (the linear law,
+    theta <= 28 deg, Fig. 3a) over the I of those angles."""
+    if law.fit_max_theta is None:
+        return inertial
+    low = frame[frame["theta_deg"] <= law.fit_max_theta]["I_bulk"]
+    return np.linspace(0.0, 1.15 * float(low.max()), n_curve) if len(low) else inertial
+
+
+def _law_line(ax, law, params: dict, source: str, grid: np.ndarray) -> None:
+    (line,) = ax.plot(grid, law.curve(grid, params), STYLE[source], color=law.colour, lw=1.4,
+                      label=f"{law.name} ({source})")
+    line.set_gid(f"{source}:{law.name}")
 
 
 def plot_rheology(
@@ -111,37 +110,25 @@ def plot_rheology(
         good, bad = frame, frame.iloc[0:0]
     i_max = float(frame["I_bulk"].max()) if len(frame) else 1.0  # no DEM point: laws only
     inertial = np.linspace(0.0, 1.15 * max(i_max, 1e-3), n_curve)
-    low = frame[frame["theta_deg"] <= LINEAR_MAX_THETA]["I_bulk"]
-    # the linear law is fitted to theta <= 28 deg only: drawn over that range (Fig. 3a)
-    inertial_linear = (np.linspace(0.0, 1.15 * float(low.max()), n_curve) if len(low) else
-                       inertial)
-
     fig, axes = plt.subplots(1, 3, figsize=(14, 4.4))
-    panels = (
-        (axes[0], "mu_bulk", MU_LAWS, "mu = |tau_yx| / P"),
-        (axes[1], "phi_bulk", ("dilatancy",), "phi (bulk)"),
-        (axes[2], "N1_over_P_bulk", ("normal_stress_difference",), "N1 / P (bulk)"),
-    )
-    for ax, column, law_names, ylabel in panels:
+    for ax, (kind, column, ylabel) in zip(axes, PANELS, strict=True):
         _points(ax, good, column, f"dem:{column}", True)
         _points(ax, bad, column, f"dem:{column}:not_steady", False)
         for source, found in sources.items():
-            for law in law_names:
-                if law not in found:
-                    continue
-                grid = inertial_linear if law == "linear" else inertial
-                (line,) = ax.plot(grid, _curve(law, grid, found[law]), STYLE[source],
-                                  color=COLOURS[law], lw=1.4, label=f"{law} ({source})")
-                line.set_gid(f"{source}:{law}")
+            for name in law_names(kind):
+                if name in found:
+                    _law_line(ax, LAWS[name], found[name], source,
+                              _grid(LAWS[name], frame, inertial, n_curve))
         ax.set(xlabel="I (bulk)", ylabel=ylabel)
         ax.legend(fontsize=7)
     for _, row in frame.iterrows():
         axes[0].annotate(f"{row['theta_deg']:g}", (row["I_bulk"], row["mu_bulk"]),
                          textcoords="offset points", xytext=(4, -9), fontsize=6)
     n_good = len(good)
+    ranges = "".join(f" ({law.name} law: theta <= {law.fit_max_theta:g} deg only)"
+                     for law in LAWS.values() if law.fit_max_theta is not None)
     fig.suptitle(f"steady bulk rheology, e_n = {e_n:g}: {len(frame)} angles "
-                 f"({n_good} steady); solid: {fit_name}, dashed: paper "
-                 f"(linear law: theta <= {LINEAR_MAX_THETA:g} deg only)"
+                 f"({n_good} steady); solid: {fit_name}, dashed: paper{ranges}"
                  + (f"\n{note}" if note else ""), fontsize=10)
     fig.tight_layout()
     return fig

@@ -12,18 +12,21 @@ from __future__ import annotations
 
 import warnings
 from collections.abc import Callable
+from dataclasses import dataclass
 
 import numpy as np
 import pandas as pd
 from scipy.optimize import OptimizeWarning, curve_fit
 
-from continuum.rheology import validate_n1_parameters
+from continuum.laws import LAWS, Law, LawDomainError, get_law
 
 from . import laws
 
-LINEAR_MAX_THETA = 28.0  # the paper fits the linear law to theta <= 28 deg only (Fig. 3a)
+#: the paper fits the linear law to theta <= 28 deg only (Fig. 3a; the registry's entry)
+LINEAR_MAX_THETA = LAWS["linear"].fit_max_theta
 NEEDED = ("theta_deg", "I_bulk", "mu_bulk", "phi_bulk", "N1_over_P_bulk")
-LAWS = ("linear", "jfp", "mk", "dilatancy", "normal_stress_difference")
+#: the steady.csv column each kind of law is fitted to
+KIND_COLUMNS = {"mu": "mu_bulk", "phi": "phi_bulk", "n1": "N1_over_P_bulk"}
 
 
 def _sigma(frame: pd.DataFrame, column: str) -> np.ndarray | None:
@@ -102,33 +105,24 @@ def _n1_law(inertial, ratio, s_n1, i_star):
     return {**quad, "K": round(k, 6)}, {**quad_err, "K": round(k_err, 6)}, info
 
 
-def _require(condition: bool, law: str, what: str, value: dict) -> None:
-    if not condition:
-        raise ValueError(f"fitted {law} parameters {value} are outside the law's domain: {what}")
-
-
 def check_admissible(name: str, value: dict, i_star: float = laws.I_STAR) -> None:
-    """Refuse fitted parameters the continuum model cannot use (Eqs. 8-10, 13).
+    """Refuse fitted parameters the continuum model cannot use (its domain in the law
+    registry, ``continuum.laws``: Eqs. 8-10, 13).
 
     A least-squares fit over a handful of angles can wander off (mu_s < 0, a friction that
     falls from I = 0, an N1 law that never reaches 2): such a law is reported, not written.
     """
-    if name == "linear":
-        _require(value["b"] > 0, "linear", "b > 0", value)
-    elif name == "jfp":
-        _require(0 <= value["mu_s"] < value["mu_m"] and value["I0"] > 0, "JFP",
-                 "0 <= mu_s < mu_m, I0 > 0", value)
-    elif name == "mk":
-        _require(value["mu_s"] >= 0 and value["c1"] > 0 and value["I0"] > 0, "MK",
-                 "mu_s >= 0, c1 > 0, I0 > 0", value)
-    elif name == "dilatancy":
-        _require(0 < value["phi_max"] <= 1 and value["a"] > 0 and value["alpha"] > 0,
-                 "dilatancy", "0 < phi_max <= 1, a > 0, alpha > 0", value)
-    elif name == "normal_stress_difference":
-        try:
-            validate_n1_parameters(value["A"], value["B"], value["C"], value["K"], i_star)
-        except ValueError as exc:
-            raise ValueError(f"fitted N1 law {value} is outside its domain: {exc}") from None
+    law = get_law(name)
+    params = dict(value)
+    if "I_star" in law.optional:
+        params.setdefault("I_star", i_star)
+    try:
+        law.check_domain(params)
+    except LawDomainError as err:
+        broken = law.violations(params) if err.key else []
+        reason = ", ".join(allowed for _, _, allowed in broken) or str(err)
+        raise ValueError(f"fitted {law.short} parameters {value} are outside its domain: "
+                         f"{reason}") from None
 
 
 def check_determined(name: str, value: dict, error: dict) -> None:
@@ -143,10 +137,43 @@ def check_determined(name: str, value: dict, error: dict) -> None:
                          f"covariance; values {value})")
 
 
+@dataclass(frozen=True)
+class FitData:
+    """The steady bulk data of one e_n, sorted by I: values and sigmas per kind of law."""
+
+    inertial: np.ndarray
+    theta: np.ndarray
+    values: dict[str, np.ndarray]
+    sigma: dict[str, np.ndarray | None]
+
+
+def _fit_law(law: Law, data: FitData, i_star: float) -> tuple[dict, dict, dict]:
+    """Fit one registered law: its start values and bounds from the registry; the N1 law by
+    its two pieces (Eq. 13)."""
+    y, sigma = data.values[law.kind], data.sigma[law.kind]
+    if law.kind == "n1":
+        return _n1_law(data.inertial, y, sigma, i_star)
+    if law.fit_start is None:
+        raise ValueError(f"{law.name}: the registry gives no fit start values")
+    x, what = data.inertial, law.fit_label or law.short
+    if law.fit_max_theta is not None:
+        keep = data.theta <= law.fit_max_theta
+        x, what = x[keep], f"{what} (theta <= {law.fit_max_theta:g} deg)"
+        y_fit, sigma = y[keep], None if sigma is None else sigma[keep]
+    else:
+        y_fit = y
+
+    def model(inertial, *params):
+        return law.curve(inertial, dict(zip(law.parameters, params, strict=True)))
+
+    return _fit(model, x, y_fit, sigma, law.fit_start(data.inertial, y), law.parameters, what,
+                bounds=law.fit_bounds(data.inertial, y))
+
+
 def fit_rheology(
     frame: pd.DataFrame, e_n: str, i_star: float = laws.I_STAR, partial: bool = False
 ) -> dict:
-    """All five fits for one restitution coefficient; returns the YAML-ready dict.
+    """A fit of every registered law for one restitution coefficient; the YAML-ready dict.
 
     With ``partial=True`` a law that cannot be fitted (too few angles, none at all, no
     convergence, parameters not determined or outside the law's domain) is left out and the
@@ -170,41 +197,17 @@ def fit_rheology(
         raise ValueError(f"steady data hold non-finite values in {NEEDED}")
     if np.any(inertial <= 0):
         raise ValueError("I_bulk must be > 0 for the fits")
-    mu = frame["mu_bulk"].to_numpy(dtype=float)
-    phi = frame["phi_bulk"].to_numpy(dtype=float)
-    ratio = frame["N1_over_P_bulk"].to_numpy(dtype=float)
-    theta = frame["theta_deg"].to_numpy(dtype=float)
-    s_mu, s_phi, s_n1 = (_sigma(frame, c) for c in ("mu_bulk", "phi_bulk", "N1_over_P_bulk"))
-    info: dict = {"e_n": e_n, "angles_deg": sorted(float(t) for t in theta)}
-    low = theta <= LINEAR_MAX_THETA
-    mu_lo, mu_hi = float(mu.min()), float(mu.max())
-    jobs = {
-        "linear": lambda: _fit(
-            laws.mu_linear, inertial[low], mu[low], None if s_mu is None else s_mu[low],
-            [mu_lo, 1.0], ("tan_theta_r", "b"),
-            f"linear mu(I) (theta <= {LINEAR_MAX_THETA:g} deg)",
-        ),
-        "jfp": lambda: _fit(
-            laws.mu_jfp, inertial, mu, s_mu, [mu_lo, mu_hi, 0.3], ("mu_s", "mu_m", "I0"), "JFP",
-            bounds=([-np.inf, -np.inf, 1e-6], [np.inf, np.inf, np.inf]),
-        ),
-        "mk": lambda: _fit(
-            laws.mu_mk, inertial, mu, s_mu, [mu_lo, mu_hi - mu_lo, 0.1, 0.3],
-            ("mu_s", "c1", "c2", "I0"), "MK",
-            bounds=([-np.inf, -np.inf, -np.inf, 1e-6], [np.inf, np.inf, np.inf, np.inf]),
-        ),
-        "dilatancy": lambda: _fit(
-            laws.phi_dilatancy, inertial, phi, s_phi, [float(phi.max()) + 0.01, 0.3, 1.0],
-            ("phi_max", "a", "alpha"), "dilatancy",
-            bounds=([0.0, -np.inf, 1e-3], [1.0, np.inf, 10.0]),
-        ),
-        "normal_stress_difference": lambda: _n1_law(inertial, ratio, s_n1, i_star),
-    }
+    data = FitData(
+        inertial=inertial, theta=frame["theta_deg"].to_numpy(dtype=float),
+        values={k: frame[c].to_numpy(dtype=float) for k, c in KIND_COLUMNS.items()},
+        sigma={k: _sigma(frame, c) for k, c in KIND_COLUMNS.items()},
+    )
+    info: dict = {"e_n": e_n, "angles_deg": sorted(float(t) for t in data.theta)}
     rheology: dict = {}
     uncertainty: dict = {}
-    for name, job in jobs.items():
+    for name, law in LAWS.items():
         try:
-            value, error, info[name] = job()
+            value, error, info[name] = _fit_law(law, data, i_star)
             check_admissible(name, value, i_star)
             check_determined(name, value, error)
         except (ValueError, RuntimeError) as exc:
@@ -216,7 +219,7 @@ def fit_rheology(
         uncertainty[name] = {e_n: error}
     if not rheology and not partial:
         raise ValueError(f"no law could be fitted: {info}")
-    if "normal_stress_difference" in rheology:
-        rheology["normal_stress_difference"] = {"I_star": i_star, **rheology[
-            "normal_stress_difference"]}
+    for name in rheology:  # the switch of Eq. 13 is the law's, not one e_n's
+        if "I_star" in LAWS[name].optional:
+            rheology[name] = {"I_star": i_star, **rheology[name]}
     return {"rheology": rheology, "uncertainty": uncertainty, "fit_info": info}

@@ -1,9 +1,11 @@
-"""The constitutive laws that :mod:`analysis.fits` fits to the DEM data.
+"""The constitutive laws as the analysis evaluates them on DEM data.
 
-One copy of each law lives in :mod:`continuum.rheology` (equation numbers there); the fits
-use exactly the functions the continuum solver evaluates, so a fitted file plugs into a
-scene unchanged. Only the upper branch of the N1/P law is added here, because the fit
-determines A, B, C from the data above I* alone (Eq. 13).
+One copy of each law lives in :mod:`continuum.rheology` (equation numbers there), declared
+once in the law registry (:mod:`continuum.laws`) that :mod:`analysis.fits` and the figures
+read; the fits use exactly the functions the continuum solver evaluates, so a fitted file
+plugs into a scene unchanged. Re-exported here for the analysis' users; only the upper
+branch of the N1/P law is added, because the fit determines A, B, C from the data above I*
+alone (Eq. 13).
 """
 
 from __future__ import annotations

@@ -19,16 +19,9 @@ from pathlib import Path
 import yaml
 
 from chuteflow.atomic_io import write_text_atomic
-from continuum.parameters import LAW_KEYS, ParameterError, load_parameters
+from continuum.laws import LAWS
+from continuum.parameters import ParameterError, load_parameters
 
-#: The laws of a fit file, with the paper's equation or table they correspond to.
-LAWS = {
-    "linear": "linear mu(I) = tan(theta_r) + b I (Fig. 3a)",
-    "jfp": "JFP mu(I) (Table I)",
-    "mk": "MK mu(I) (Table II)",
-    "dilatancy": "dilatancy phi(I) = phi_max - a I^alpha (Table III)",
-    "normal_stress_difference": "N1/P = f(I) (Table IV)",
-}
 STYLE = ("body{font-family:sans-serif;font-size:14px;margin:1em}"
          "table{border-collapse:collapse;margin:0.5em 0 1.5em}"
          "th,td{border:1px solid #bbb;padding:3px 8px;text-align:left}"
@@ -68,7 +61,8 @@ def fit_table_html(fit: Mapping, source: str = "fit.yaml") -> str:
     parts = [f"<p>e_n = {html.escape(e_n)}; angles: {html.escape(angles)} deg; cases used: "
              f"{html.escape(str(info.get('cases_used', 'n/a')))}; source: "
              f"<code>{html.escape(source)}</code></p>"]
-    for law, title in LAWS.items():
+    for law, entry in LAWS.items():  # each with the paper's equation or table
+        title = entry.title
         law_info = info.get(law) or {}
         parts.append(f"<h3>{html.escape(title)}</h3>")
         if law not in rheology:
@@ -80,7 +74,7 @@ def fit_table_html(fit: Mapping, source: str = "fit.yaml") -> str:
         paper = _paper_row(law, e_n)
         poor = set(law_info.get("poorly_determined", []))
         rows = ["<tr><th>parameter</th><th>this fit</th><th>1 sigma</th><th>paper</th></tr>"]
-        for key in LAW_KEYS[law]:
+        for key in entry.parameters:
             if key not in fitted:
                 continue
             mark = " class=\"poor\"" if key in poor else ""

@@ -19,25 +19,20 @@ from dataclasses import dataclass
 import numpy as np
 
 from . import inertial, rheology
+from .laws import get_law
 from .scene import Scene
-
-MU_LAWS = {
-    "linear": ("mu_linear", "dmu_linear_dI"),
-    "jfp": ("mu_jfp", "dmu_jfp_dI"),
-    "mk": ("mu_mk", "dmu_mk_dI"),
-}
 
 
 def scene_laws(scene: Scene):
     """(mu, dmu, f, phi) callables of I for the switched-on effects (f, phi None when off)."""
-    name, dname = MU_LAWS[scene.rheology]
+    law = get_law(scene.rheology)
     params = scene.mu_params
 
     def mu(I):
-        return getattr(rheology, name)(I, **params)
+        return law.function(I, **params)
 
     def dmu(I):
-        return getattr(rheology, dname)(I, **params)
+        return law.derivative(I, **params)
 
     f = None
     if scene.n1:

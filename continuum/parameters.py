@@ -5,9 +5,10 @@ law (``linear``, ``jfp``, ``mk``, ``dilatancy``, ``normal_stress_difference``), 
 restitution coefficient as text (``"0.5"``). All values are dimensionless.
 
 Every row a scene uses is checked when the scene is loaded, before any work: each parameter is
-a finite number inside its law's domain (``LAW_DOMAINS``, the same as ``analysis fit`` keeps:
-a friction law that yields and grows from I = 0, a solids fraction in (0, 1], an N1 law whose
-pressure stays positive and reaches f = 2 at finite I); an error names the file and the key.
+a finite number inside its law's domain (the law registry, ``continuum.laws``, which
+``analysis fit`` keeps too: a friction law that yields and grows from I = 0, a solids fraction
+in (0, 1], an N1 law whose pressure stays positive and reaches f = 2 at finite I); an error
+names the file and the key.
 """
 
 from __future__ import annotations
@@ -18,33 +19,8 @@ from pathlib import Path
 
 from chuteflow.paper import PAPER_VALUES
 
-from .rheology import validate_n1_parameters
+from .laws import LawDomainError, get_law
 from .yaml_files import read_mapping
-
-#: parameters each law needs (the keys of the table rows)
-LAW_KEYS: dict[str, tuple[str, ...]] = {
-    "linear": ("tan_theta_r", "b"),
-    "jfp": ("mu_s", "mu_m", "I0"),
-    "mk": ("mu_s", "c1", "c2", "I0"),
-    "dilatancy": ("phi_max", "a", "alpha"),
-    "normal_stress_difference": ("A", "B", "C", "K"),
-}
-
-#: law -> (key, test of the row, the allowed range as text); N1 is checked by
-#: ``rheology.validate_n1_parameters`` (K < 2, C < 2, A > 0 or A = 0 < B, I_star > 0)
-LAW_DOMAINS = {
-    "linear": (("tan_theta_r", lambda p: p["tan_theta_r"] >= 0, "tan_theta_r >= 0"),
-               ("b", lambda p: p["b"] > 0, "b > 0 (mu grows with I)")),
-    "jfp": (("mu_s", lambda p: p["mu_s"] >= 0, "mu_s >= 0"),
-            ("mu_m", lambda p: p["mu_m"] > p["mu_s"], "mu_m > mu_s (mu grows with I)"),
-            ("I0", lambda p: p["I0"] > 0, "I0 > 0")),
-    "mk": (("mu_s", lambda p: p["mu_s"] >= 0, "mu_s >= 0"),
-           ("c1", lambda p: p["c1"] > 0, "c1 > 0 (mu grows from I = 0)"),
-           ("I0", lambda p: p["I0"] > 0, "I0 > 0")),
-    "dilatancy": (("phi_max", lambda p: 0 < p["phi_max"] <= 1, "0 < phi_max <= 1"),
-                  ("a", lambda p: p["a"] >= 0, "a >= 0 (phi falls with I)"),
-                  ("alpha", lambda p: p["alpha"] > 0, "alpha > 0")),
-}
 
 
 class ParameterError(ValueError):
@@ -65,8 +41,10 @@ class ParameterTable:
 
     def law(self, law: str, e_n: float) -> dict[str, float]:
         """Parameters of ``law`` at restitution coefficient ``e_n``; clear error if absent."""
-        if law not in LAW_KEYS:
-            raise ParameterError(f"unknown law '{law}'; known laws: {', '.join(LAW_KEYS)}")
+        try:
+            entry = get_law(law)
+        except ValueError as err:
+            raise ParameterError(str(err)) from None
         table = self.rheology.get(law)
         if table is None:
             raise ParameterError(f"{self.source}: rheology.{law} is missing")
@@ -85,28 +63,21 @@ class ParameterTable:
                 f"'parameters: PATH'"
             )
         where = f"{self.source}: rheology.{law}.\"{e_n:g}\""
+        needs = ", ".join(entry.parameters)
         if not isinstance(row, dict):
-            raise ParameterError(f"{where} must be a mapping of {', '.join(LAW_KEYS[law])}")
+            raise ParameterError(f"{where} must be a mapping of {needs}")
         out: dict[str, float] = {}
-        for key in LAW_KEYS[law]:
+        for key in entry.parameters:
             if key not in row:
-                raise ParameterError(
-                    f"{where} lacks parameter '{key}' (needs {', '.join(LAW_KEYS[law])})"
-                )
+                raise ParameterError(f"{where} lacks parameter '{key}' (needs {needs})")
             out[key] = _number(row[key], f"{where}.{key}")
-        if law == "normal_stress_difference":
-            i_star = table.get("I_star", row.get("I_star", 0.1))
-            out["I_star"] = _number(i_star, f"{self.source}: rheology.{law}.I_star")
-            try:
-                validate_n1_parameters(out["A"], out["B"], out["C"], out["K"], out["I_star"])
-            except ValueError as err:
-                raise ParameterError(f"{where}: {err}") from None
-        for key, test, allowed in LAW_DOMAINS.get(law, ()):
-            if not test(out):
-                raise ParameterError(
-                    f"{where}.{key} = {out[key]:g}: outside the {law} law's domain "
-                    f"(needs {allowed})"
-                )
+        for key, default in entry.optional.items():  # given for the law or for the row
+            out[key] = _number(table.get(key, row.get(key, default)),
+                               f"{self.source}: rheology.{law}.{key}")
+        try:
+            entry.check_domain(out)
+        except LawDomainError as err:
+            raise ParameterError(f"{where}.{err}" if err.key else f"{where}: {err}") from None
         return out
 
 

@@ -11,7 +11,7 @@ Schema (defaults in brackets)::
     parameters: paper         # 'paper' or a fitted file in the paper_values.yaml schema
     bed: {h_min: 25, phi: <dilatancy phi_max>}   # layer at rest; phi = constant solids fraction
     effects:
-      rheology: mk            # linear | jfp | mk
+      rheology: mk            # a friction law of continuum.laws: linear | jfp | mk
       n1: true                # normal-stress difference f(I) (Eq. 13) on/off
       n1_continuous: true     # single-valued I(gdot) (inertial.py) or the literal switch
       dilatancy: true         # phi(I) (Eq. 10) or constant bed.phi
@@ -35,11 +35,11 @@ from pathlib import Path
 
 import yaml
 
+from .laws import law_names
 from .parameters import ParameterError, load_parameters
 from .rheology import n1_switch_point
 from .yaml_files import read_mapping
 
-RHEOLOGIES = ("linear", "jfp", "mk")
 TOP_KEYS = ("angle", "e_n", "parameters", "bed", "effects", "numerics", "outputs", "name")
 EFFECT_DEFAULTS = {
     "rheology": "mk",
@@ -306,8 +306,9 @@ def _validate(raw: Mapping, name: str, resolve: bool) -> Scene | None:
     _unknown(given, EFFECT_DEFAULTS, "effects.", "effect")
     effects.update(given)
     rheology = str(effects["rheology"])
-    if rheology not in RHEOLOGIES:
-        raise SceneError(f"effects.rheology = '{rheology}': allowed {', '.join(RHEOLOGIES)}")
+    friction_laws = law_names("mu")
+    if rheology not in friction_laws:
+        raise SceneError(f"effects.rheology = '{rheology}': allowed {', '.join(friction_laws)}")
     n1 = _bool(effects, "n1", "effects.")
     n1_continuous = _bool(effects, "n1_continuous", "effects.")
     dilatancy = _bool(effects, "dilatancy", "effects.")
