@@ -23,12 +23,15 @@ import pandas as pd
 from chuteflow.atomic_io import blank_undefined, csv_text, write_files_atomic
 from chuteflow.definitions import SNAPSHOTS_PER_WINDOW
 from chuteflow.dumps import REQUIRED_COLUMNS, STRESS_COLUMNS, DumpError, read_dump
+from chuteflow.observables import analysis_columns
 
 from . import bulk_series, chunks, layer, series
 from .profiles import n_strips_for, strip_profile
 from .reynolds import reynolds_number
 
-SERIES_COLUMNS = ("time", "ke", "com_y", "h_max")
+#: the series.dat columns the analysis reads, and those it copies to timeseries.csv
+SERIES_COLUMNS = analysis_columns("required")
+PASSED_COLUMNS = analysis_columns("passed")
 _WINDOW = re.compile(r"^window_t(?P<t>[0-9.eE+-]+)\.lammpstrj(\.gz)?$")
 FLOWING_TYPE = 1
 
@@ -290,8 +293,8 @@ def _dense_series(case_dir: Path, frame: pd.DataFrame, area_per_length: float,
                   bulk: tuple[float, float] = layer.BULK_RANGE) -> pd.DataFrame:
     """series.dat (``frame``) with h_bulk(t): from density_series.dat when the case has it,
     else (or where its fixed point is undefined) 2 com_y."""
-    out = pd.DataFrame({"t": frame["time"], "ke": frame["ke"], "com_y": frame["com_y"],
-                        "h_max": frame["h_max"]})
+    out = pd.DataFrame({("t" if name == "time" else name): frame[name]
+                        for name in SERIES_COLUMNS})
     two_com_y = 2.0 * frame["com_y"].to_numpy()  # uniform-layer equivalent height
     try:
         dense = bulk_series.h_bulk_series(case_dir, area_per_length, two_com_y, len(frame), bulk)
@@ -305,7 +308,7 @@ def _dense_series(case_dir: Path, frame: pd.DataFrame, area_per_length: float,
     else:  # old case folders: no dense profile, the proxy (com/h_bulk ratio 1/2 by design)
         out["h_bulk"] = two_com_y
         source = "2*com_y" + why
-    for extra in ("vcom_x", "n_flow"):
+    for extra in PASSED_COLUMNS:
         if extra in frame.columns:
             out[extra] = frame[extra]
     out.attrs["h_bulk_source"] = source

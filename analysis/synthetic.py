@@ -15,6 +15,7 @@ from pathlib import Path
 import numpy as np
 
 from chuteflow.dumps import write_dump
+from chuteflow.observables import SERIES_COLUMNS, SERIES_HEADER
 
 DUMP_COLUMNS = ("id", "type", "radius", "x", "y", "vx", "vy", "omegaz", "sxx", "syy", "sxy")
 
@@ -89,9 +90,12 @@ def write_case(
     ke += rng.normal(0.0, 0.05, t.size)
     com_y = 0.5 * bed.n_rows + 0.1 * np.sin(2 * np.pi * t / ke_period) + rng.normal(0, 0.01, t.size)
     h_max = bed.n_rows + 0.5 + rng.normal(0, 0.05, t.size)
-    lines = ["# time ke com_x com_y vcom_x h_max n_flow"]
-    lines += [f"{a:.4f} {b:.8g} 0 {c:.8g} 1 {d:.8g} {bed.n_flow}"
-              for a, b, c, d in zip(t, ke, com_y, h_max, strict=True)]
+    columns = {"step": [f"{s:d}" for s in np.rint(t / dt_md).astype(int)],
+               "time": [f"{v:.4f}" for v in t], "ke": [f"{v:.8g}" for v in ke],
+               "com_y": [f"{v:.8g}" for v in com_y], "h_max": [f"{v:.8g}" for v in h_max],
+               "vcom_x": ["1"] * t.size, "n_flow": [str(bed.n_flow)] * t.size}
+    rows = zip(*(columns.get(name, ["0"] * t.size) for name in SERIES_COLUMNS), strict=True)
+    lines = [SERIES_HEADER, "", *(" ".join(row) for row in rows)]  # as fix ave/time writes
     (case_dir / "series.dat").write_text("\n".join(lines) + "\n")
     run = {"theta_deg": 24.0, "e_n": 0.5, "dt": dt_md, "L": bed.box_length, "y_origin": 0.0,
            "n_flow": bed.n_flow, "rho_p": 1.0, "report_times": list(report_times)}

@@ -20,9 +20,9 @@ from pathlib import Path
 import numpy as np
 
 from chuteflow.atomic_io import write_text_atomic
+from chuteflow.observables import SERIES_COLUMNS, SERIES_HEADER
 
-SERIES_HEADER = "# step time ke ke_rot com_x com_y vcom_x vcom_y h_max n_flow"
-N_SERIES_COLUMNS = len(SERIES_HEADER.split()) - 1
+N_SERIES_COLUMNS = len(SERIES_COLUMNS)
 
 
 class ConversionError(ValueError):

@@ -27,6 +27,7 @@ from pathlib import Path
 import numpy as np
 
 from chuteflow.atomic_io import atomic_directory, write_text_atomic
+from chuteflow.observables import SERIES_COLUMNS
 
 from . import contact
 from .engines import ENGINES, get_engine
@@ -308,13 +309,15 @@ def _count_snapshots(path: Path) -> int:
 
 
 def _check_series(path: Path, t_final: float, series_dt: float, n_flow: int) -> None:
-    """Rows every series_dt up to t_final, finite, all n_flow disks: columns by header name."""
+    """Rows every series_dt up to t_final, finite, all n_flow disks: every declared column
+    (``chuteflow.observables``) named by the header, each found by its name."""
     with path.open() as handle:
         header = handle.readline()
     names = header[1:].split() if header.startswith("#") else []
-    if not {"time", "n_flow"} <= set(names):
+    missing = [name for name in SERIES_COLUMNS if name not in names]
+    if missing:
         raise LammpsRunError(f"{path.name}: first line {header.strip()!r} does not name the "
-                             "columns time and n_flow")
+                             f"column(s) {' '.join(missing)}")
     try:
         data = np.loadtxt(path, comments="#", ndmin=2)
     except ValueError as err:
