@@ -81,3 +81,15 @@ def test_the_runner_checks_series_columns_by_name(tmp_path):
         _check_series(write_series(tmp_path / "series.dat", lacking), 1.0, 0.1, 3)
     with pytest.raises(LammpsRunError, match="n_flow differs from 4"):
         _check_series(write_series(tmp_path / "series.dat", list(SERIES_COLUMNS)), 1.0, 0.1, 4)
+
+
+def test_the_stress_decks_add_the_stress_columns_to_the_dump_list_of_chute_in():
+    def dump_cols(path: Path) -> str:
+        return re.search(r'^variable dump_cols string "([^"]+)"', path.read_text(),
+                         flags=re.M).group(1)
+
+    stress = "c_stress_atom[1] c_stress_atom[2] c_stress_atom[4]"
+    assert dump_cols(DECKS / "stress.in") == f"${{dump_cols}} {stress}"  # appended, not restated
+    for folder in (DECKS, DECKS / "liggghts"):
+        assert dump_cols(DECKS / "liggghts" / "stress.in") == (
+            f"{dump_cols(folder / 'chute.in')} {stress}")
