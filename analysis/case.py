@@ -27,6 +27,7 @@ from chuteflow.observables import analysis_columns
 
 from . import bulk_series, chunks, layer, series
 from .profiles import n_strips_for, strip_profile
+from .readers import first_number
 from .reynolds import reynolds_number
 
 #: the series.dat columns the analysis reads, and those it copies to timeseries.csv
@@ -81,16 +82,6 @@ def _run_info(case_dir: Path) -> dict:
     return info
 
 
-def _first(info: dict, *keys: str, where: str = "run.json") -> float | None:
-    for key in keys:
-        if key in info and info[key] is not None:
-            try:
-                return float(info[key])
-            except (TypeError, ValueError):
-                raise ValueError(f"{where}: key {key!r} = {info[key]!r} is not a number") from None
-    return None
-
-
 def _check_finite(name: str, value: float | None, allow_none: bool = True) -> None:
     if value is None and allow_none:
         return
@@ -117,16 +108,16 @@ def resolve_settings(case_dir: Path, settings: CaseSettings) -> CaseSettings:
     where = str(run_json)
     s = CaseSettings(**vars(settings))
     if s.theta_deg is None:
-        s.theta_deg = _first(info, "theta_deg", "theta", where=where)
+        s.theta_deg = first_number(info, ("theta_deg", "theta",), where)
         _need(s.theta_deg, "theta", "--theta", "'theta' or 'theta_deg'", run_json)
     if s.e_n is None:
-        s.e_n = _first(info, "e_n", "restitution", where=where)
+        s.e_n = first_number(info, ("e_n", "restitution",), where)
         _need(s.e_n, "e_n", "--e-n", "'e_n'", run_json)
     if s.y0 is None:
-        s.y0 = _first(info, "y_origin", "base_top", "base_origin", where=where)
+        s.y0 = first_number(info, ("y_origin", "base_top", "base_origin",), where)
         s.y0 = 0.0 if s.y0 is None else s.y0
     if s.dt is None:
-        s.dt = _first(info, "dt", "timestep", where=where)
+        s.dt = first_number(info, ("dt", "timestep",), where)
     if s.stress is None:
         stress = info.get("stress")
         if stress is not None and not isinstance(stress, bool):

@@ -15,7 +15,7 @@ from __future__ import annotations
 import csv
 import io
 import json
-from collections.abc import Iterable
+from collections.abc import Iterable, Mapping, Sequence
 from pathlib import Path
 
 import numpy as np
@@ -28,6 +28,18 @@ STEADY_NEEDED = ("theta_deg", "I_bulk", "mu_bulk", "phi_bulk", "N1_over_P_bulk")
 STEADY_OPTIONAL = ("e_n", "is_steady", "at_rest", "bulk_defined", "I_bulk_err", "mu_bulk_err",
                    "phi_bulk_err", "N1_over_P_bulk_err")
 FLAGS = ("is_steady", "at_rest", "bulk_defined")
+
+
+def first_number(info: Mapping, keys: Sequence[str], where: str) -> float | None:
+    """The first of ``keys`` that ``info`` (a run.json, a fit_info) holds, not null, as a
+    float; None if it holds none of them. A value that is not a number names ``where``."""
+    for key in keys:
+        if info.get(key) is not None:
+            try:
+                return float(info[key])
+            except (TypeError, ValueError):
+                raise ValueError(f"{where}: key {key!r} = {info[key]!r} is not a number") from None
+    return None
 
 
 def require_columns(frame: pd.DataFrame, columns: Iterable[str], what: str) -> None:

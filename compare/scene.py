@@ -44,10 +44,15 @@ import pandas as pd
 import yaml
 
 from analysis.layer import slip_undetermined_reason
-from analysis.readers import read_csv_checked, read_json_checked, read_yaml_checked
+from analysis.readers import (
+    first_number,
+    read_csv_checked,
+    read_json_checked,
+    read_yaml_checked,
+)
 from chuteflow.atomic_io import write_text_atomic
 from continuum.parameters import ParameterError, load_parameters
-from continuum.scene import Scene, SceneError, load_scene, validate_scene
+from continuum.scene import Scene, SceneError, load_scene, required_laws, validate_scene
 
 FALLBACKS = ("error", "paper")
 H_MIN_DEFINITIONS = ("mass", "settled")
@@ -65,14 +70,11 @@ class BridgeResult:
     warnings: list[str] = field(default_factory=list)
 
 
-def _first(info: dict, keys: tuple[str, ...], where: str) -> float:
-    for key in keys:
-        if info.get(key) is not None:
-            try:
-                return float(info[key])
-            except (TypeError, ValueError):
-                raise ValueError(f"{where}: {key} = {info[key]!r} is not a number") from None
-    raise ValueError(f"{where}: missing key {' or '.join(keys)}")
+def _required_number(info: dict, keys: tuple[str, ...], where: str) -> float:
+    value = first_number(info, keys, where)
+    if value is None:
+        raise ValueError(f"{where}: missing key {' or '.join(keys)}")
+    return value
 
 
 def mass_per_width(layer: pd.DataFrame, where: str = "layer.csv") -> float:
@@ -147,17 +149,6 @@ def report_times(dem_times: list[float], t_final: float, n_dense: int) -> list[f
     return times
 
 
-def _needed_laws(raw: dict) -> list[str]:
-    """The laws a scene reads from its parameter source (mirrors continuum.scene)."""
-    effects = {"rheology": "mk", "n1": True, "dilatancy": True, **(raw.get("effects") or {})}
-    needed = [str(effects["rheology"])]
-    if effects["n1"]:
-        needed.append("normal_stress_difference")
-    if effects["dilatancy"] or (raw.get("bed") or {}).get("phi") is None:
-        needed.append("dilatancy")
-    return needed
-
-
 def _missing_laws(source: str, needed: list[str], e_n: float, fit: dict) -> list[str]:
     table = load_parameters(source)
     problems = []
@@ -171,11 +162,23 @@ def _missing_laws(source: str, needed: list[str], e_n: float, fit: dict) -> list
     return problems
 
 
-def compose_scene(
-    template: str | Path, dem_case: str | Path, analysis: str | Path, fit: str | Path,
-    fallback: str = "error", h_min: str = "mass", slip: str = "dem", n_dense: int = 100,
-) -> BridgeResult:
-    """Build and validate the scene of one DEM case (nothing written); see module docstring."""
+@dataclass
+class DemCaseInputs:
+    """What the scene takes from one DEM case: its run.json and its analysis tables."""
+
+    folder: Path
+    run: dict
+    theta: float
+    e_n: float
+    t_final: float
+    report_times: list[float]
+    steady_path: Path
+    steady: pd.Series  # the one row of steady.csv
+    layer: pd.DataFrame
+    mass: float  # h_bulk phi_bulk of layer.csv
+
+
+def _check_options(fallback: str, h_min: str, slip: str, n_dense: int) -> None:
     for name, value, allowed in (("--fallback", fallback, FALLBACKS),
                                  ("--h-min", h_min, H_MIN_DEFINITIONS),
                                  ("--slip", slip, SLIP_SOURCES)):
@@ -183,8 +186,9 @@ def compose_scene(
             raise ValueError(f"{name} = {value!r}: allowed {', '.join(allowed)}")
     if n_dense < 0:
         raise ValueError(f"--dense-times = {n_dense}: must be >= 0")
-    template, fit = Path(template), Path(fit)
-    dem_case, analysis = (p.parent if p.is_file() else p for p in map(Path, (dem_case, analysis)))
+
+
+def _read_template(template: Path) -> dict:
     if not template.is_file():
         raise FileNotFoundError(f"{template}: scene template not found")
     base = read_yaml_checked(template, "scene template")
@@ -192,13 +196,18 @@ def compose_scene(
         load_scene(template)  # the template itself must be a valid scene
     except SceneError as exc:
         raise ValueError(f"scene template {template}: {exc}") from None
+    return base
+
+
+def read_case_inputs(dem_case: Path, analysis: Path) -> DemCaseInputs:
+    """run.json of the chute case and its analysis' steady.csv and layer.csv, cross-checked."""
     run = read_json_checked(dem_case / "run.json")
     where = str(dem_case / "run.json")
     if run.get("kind", "chute") != "chute":
         raise ValueError(f"{where}: kind = {run['kind']!r}, expected a chute case (not the bed)")
-    theta = _first(run, ("theta", "theta_deg"), where)
-    e_n = _first(run, ("e_n",), where)
-    t_final = _first(run, ("t_final",), where)
+    theta = _required_number(run, ("theta", "theta_deg"), where)
+    e_n = _required_number(run, ("e_n",), where)
+    t_final = _required_number(run, ("t_final",), where)
     try:
         dem_times = [float(t) for t in run.get("report_times") or []]
     except (TypeError, ValueError):
@@ -215,69 +224,102 @@ def compose_scene(
         raise ValueError(f"{steady_path}: e_n = {row['e_n']:g} but {where} has e_n = {e_n:g}")
     layer = read_csv_checked(analysis / "layer.csv", ("t", "h_bulk", "phi_bulk"))
     mass = mass_per_width(layer, str(analysis / "layer.csv"))
+    return DemCaseInputs(dem_case, run, theta, e_n, t_final, dem_times, steady_path, row, layer,
+                         mass)
+
+
+def _read_fit(fit: Path, e_n: float) -> dict:
+    """The fit file ({} for ``paper``), its fit_info.e_n checked against the case's."""
     if str(fit) == "paper":  # the paper's table on purpose (e.g. too few angles to fit)
-        fit_data = {}
-    elif not fit.is_file():
+        return {}
+    if not fit.is_file():
         raise FileNotFoundError(f"{fit}: fit file not found (or pass --fit paper)")
-    else:
-        fit_data = read_yaml_checked(fit, "fit file")
-        if not isinstance(fit_data.get("rheology"), dict):
-            raise ValueError(f"{fit}: no 'rheology:' mapping (schema of paper_values.yaml)")
+    fit_data = read_yaml_checked(fit, "fit file")
+    if not isinstance(fit_data.get("rheology"), dict):
+        raise ValueError(f"{fit}: no 'rheology:' mapping (schema of paper_values.yaml)")
     fit_info = fit_data.get("fit_info") or {}
     if not isinstance(fit_info, dict):
         raise ValueError(f"{fit}: fit_info must be a mapping")
-    fit_e_n = _first(fit_info, ("e_n",), f"{fit}: fit_info") if "e_n" in fit_info else None
+    fit_e_n = first_number(fit_info, ("e_n",), f"{fit}: fit_info")
     if fit_e_n is not None and abs(fit_e_n - e_n) > 1e-9:
         raise ValueError(f"{fit}: fit_info.e_n = {fit_e_n} but the DEM case has e_n = {e_n:g}")
+    return fit_data
 
-    warnings: list[str] = []
-    raw = {"name": f"{template.stem}_dem_en{e_n:g}_theta{theta:g}",
-           **{k: v for k, v in copy.deepcopy(base).items() if k != "name"}}
-    raw["angle"] = theta
-    raw["e_n"] = e_n
-    source = str(fit)
-    missing = _missing_laws(source, _needed_laws(raw), e_n, fit_data)
-    if missing and source == "paper":
+
+def _parameter_source(raw: dict, template: Path, fit: Path, fit_data: dict, fallback: str,
+                      warnings: list[str]) -> str:
+    """The fit file, or (``fallback = paper``, with a warning) the paper's table when the fit
+    lacks a law the scene needs; never a mix of the two."""
+    source, e_n = str(fit), raw["e_n"]
+    missing = _missing_laws(source, required_laws(raw), e_n, fit_data)
+    if not missing:
+        return source
+    if source == "paper":
         raise ValueError(f"the paper's table lacks what scene {template} needs at e_n = "
                          f"{e_n:g}: " + "; ".join(missing))
-    if missing:
-        if fallback == "error":
-            raise ValueError(f"{fit} lacks what scene {template} needs at e_n = {e_n:g}: "
-                             + "; ".join(missing)
-                             + ". Fit more angles, or pass --fallback paper to use the paper's "
-                             "table for the whole scene")
-        warnings.append(f"WARNING: {fit} lacks {'; '.join(missing)}: the whole scene uses the "
-                        "paper's table (parameters: paper), not the DEM fit")
-        source = "paper"
-    raw["parameters"] = source
+    if fallback == "error":
+        raise ValueError(f"{fit} lacks what scene {template} needs at e_n = {e_n:g}: "
+                         + "; ".join(missing)
+                         + ". Fit more angles, or pass --fallback paper to use the paper's "
+                         "table for the whole scene")
+    warnings.append(f"WARNING: {fit} lacks {'; '.join(missing)}: the whole scene uses the "
+                    "paper's table (parameters: paper), not the DEM fit")
+    return "paper"
+
+
+def _slip_effect(case: DemCaseInputs, slip: str, warnings: list[str]) -> object:
+    """effects.slip: the DEM's exponential slip fit when it is usable, else none."""
     if slip == "none":
-        raw.setdefault("effects", {})["slip"] = "none"
         warnings.append("slip: none (--slip none)")
-    else:
-        reason = slip_problem(row, float(layer["t"].max()))
-        if reason is None:
-            slip_law = {"v_ss": float(row["v_ss"]), "t_s": float(row["t_s"])}
-            raw.setdefault("effects", {})["slip"] = {"exponential": slip_law}
-        else:
-            raw.setdefault("effects", {})["slip"] = "none"
-            warnings.append(f"WARNING: no usable DEM slip fit in {steady_path} ({reason}): "
-                            "slip none")
+        return "none"
+    reason = slip_problem(case.steady, float(case.layer["t"].max()))
+    if reason is None:
+        return {"exponential": {"v_ss": float(case.steady["v_ss"]),
+                                "t_s": float(case.steady["t_s"])}}
+    warnings.append(f"WARNING: no usable DEM slip fit in {case.steady_path} ({reason}): "
+                    "slip none")
+    return "none"
+
+
+def _bed_height(raw: dict, case: DemCaseInputs, h_min: str) -> tuple[float, str]:
+    """bed.h_min (mass-equivalent or the settled height) and how it was found."""
+    raw["bed"]["h_min"] = 1.0  # placeholder: phi_max comes from the resolved scene
+    phi_max = validate_scene(raw, raw["name"]).phi_max
+    if h_min == "mass":
+        return case.mass / phi_max, (f"mass-equivalent: h_bulk*phi_bulk = {case.mass:.6g} "
+                                     f"(layer.csv) / phi_max = {phi_max:.6g}")
+    return settled_height(case.run, case.folder), (
+        f"settled.h_max of the bed (run.json); mass / phi_max would be "
+        f"{case.mass / phi_max:.6g}")
+
+
+def compose_scene(
+    template: str | Path, dem_case: str | Path, analysis: str | Path, fit: str | Path,
+    fallback: str = "error", h_min: str = "mass", slip: str = "dem", n_dense: int = 100,
+) -> BridgeResult:
+    """Build and validate the scene of one DEM case (nothing written); see module docstring."""
+    _check_options(fallback, h_min, slip, n_dense)
+    template, fit = Path(template), Path(fit)
+    dem_case, analysis = (p.parent if p.is_file() else p for p in map(Path, (dem_case, analysis)))
+    base = _read_template(template)
+    case = read_case_inputs(dem_case, analysis)
+    fit_data = _read_fit(fit, case.e_n)
+
+    warnings: list[str] = []
+    raw = {"name": f"{template.stem}_dem_en{case.e_n:g}_theta{case.theta:g}",
+           **{k: v for k, v in copy.deepcopy(base).items() if k != "name"}}
+    raw["angle"] = case.theta
+    raw["e_n"] = case.e_n
+    raw["parameters"] = _parameter_source(raw, template, fit, fit_data, fallback, warnings)
+    raw.setdefault("effects", {})["slip"] = _slip_effect(case, slip, warnings)
     numerics = dict(raw.get("numerics") or {})
-    numerics["t_final"] = t_final
-    numerics["report_times"] = report_times(dem_times or layer["t"].tolist(), t_final, n_dense)
+    numerics["t_final"] = case.t_final
+    numerics["report_times"] = report_times(case.report_times or case.layer["t"].tolist(),
+                                            case.t_final, n_dense)
     raw["numerics"] = numerics
     raw["bed"] = dict(raw.get("bed") or {})
-    raw["bed"]["h_min"] = 1.0  # placeholder: phi_max comes from the resolved scene
     try:
-        phi_max = validate_scene(raw, raw["name"]).phi_max
-        if h_min == "mass":
-            height = mass / phi_max
-            how = (f"mass-equivalent: h_bulk*phi_bulk = {mass:.6g} (layer.csv) / phi_max = "
-                   f"{phi_max:.6g}")
-        else:
-            height = settled_height(run, dem_case)
-            how = (f"settled.h_max of the bed (run.json); mass / phi_max would be "
-                   f"{mass / phi_max:.6g}")
+        height, how = _bed_height(raw, case, h_min)
         raw["bed"]["h_min"] = round(height, 6)
         text = _scene_text(raw, template, dem_case, analysis, fit, how, warnings)
         scene = validate_scene(yaml.safe_load(text), raw["name"])

@@ -300,7 +300,41 @@ def _validate(raw: Mapping, name: str, resolve: bool) -> Scene | None:
     source = raw.get("parameters", "paper")
     if not isinstance(source, str) or not source:
         raise SceneError(f"parameters = {source!r}: expected 'paper' or the path of a file")
+    effects = _effects(raw)
+    numerics = _numerics(raw)
+    outputs = dict(OUTPUT_DEFAULTS)
+    given = _section(raw, "outputs")
+    _unknown(given, OUTPUT_DEFAULTS, "outputs.", "output key")
+    outputs.update(given)
+    for key in OUTPUT_DEFAULTS:
+        _bool(outputs, key, "outputs.")
+    bed = dict(BED_DEFAULTS)
+    given = _section(raw, "bed")
+    _unknown(given, BED_DEFAULTS, "bed.", "bed key")
+    bed.update(given)
+    h_min = _number(bed, "h_min", "bed.")
+    if h_min <= 0:
+        raise SceneError(f"bed.h_min = {h_min:g}: must be > 0")
+    if not resolve:
+        if bed["phi"] is not None and not 0 < _number(bed, "phi", "bed.") <= 1:
+            raise SceneError(f"bed.phi = {bed['phi']}: must be in (0, 1]")
+        return None
+    laws = _resolve_laws(source, e_n, effects, bed)
+    phi_constant = (
+        _number(bed, "phi", "bed.") if bed["phi"] is not None else laws["dilatancy"]["phi_max"]
+    )
+    if not 0 < phi_constant <= 1:
+        raise SceneError(f"bed.phi = {phi_constant:g}: must be in (0, 1]")
+    if not effects["dilatancy"]:
+        laws.pop("dilatancy", None)
+    return Scene(
+        name=name, angle=angle, e_n=e_n, parameters=source, h_min=h_min,
+        phi_constant=phi_constant, numerics=numerics, outputs=outputs, laws=laws, **effects,
+    )
 
+
+def _effects(raw: Mapping) -> dict:
+    """The ``effects:`` section checked, with its defaults: the Scene fields it sets."""
     effects = dict(EFFECT_DEFAULTS)
     given = _section(raw, "effects")
     _unknown(given, EFFECT_DEFAULTS, "effects.", "effect")
@@ -309,14 +343,17 @@ def _validate(raw: Mapping, name: str, resolve: bool) -> Scene | None:
     friction_laws = law_names("mu")
     if rheology not in friction_laws:
         raise SceneError(f"effects.rheology = '{rheology}': allowed {', '.join(friction_laws)}")
-    n1 = _bool(effects, "n1", "effects.")
-    n1_continuous = _bool(effects, "n1_continuous", "effects.")
-    dilatancy = _bool(effects, "dilatancy", "effects.")
-    dilation = _bool(effects, "dilation", "effects.")
-    if dilation and not dilatancy:
+    checked = {"rheology": rheology}
+    for key in ("n1", "n1_continuous", "dilatancy", "dilation"):
+        checked[key] = _bool(effects, key, "effects.")
+    if checked["dilation"] and not checked["dilatancy"]:
         raise SceneError("effects.dilation = true needs effects.dilatancy = true (phi(I))")
-    slip = _slip(effects["slip"])
+    checked["slip"] = _slip(effects["slip"])
+    return checked
 
+
+def _numerics(raw: Mapping) -> dict:
+    """The ``numerics:`` section checked, with its defaults (report times sorted)."""
     numerics = dict(NUMERIC_DEFAULTS)
     given = _section(raw, "numerics")
     _unknown(given, NUMERIC_DEFAULTS, "numerics.", "numerics key")
@@ -339,8 +376,11 @@ def _validate(raw: Mapping, name: str, resolve: bool) -> Scene | None:
         if isinstance(value, bool) or not isinstance(value, int) or value < 1:
             raise SceneError(f"numerics.{key} = {value!r}: must be an integer >= 1")
     numerics["stop_at_steady"] = _bool(numerics, "stop_at_steady", "numerics.")
-    t_final = numerics["t_final"]
-    times = numerics["report_times"]
+    numerics["report_times"] = _report_times(numerics["report_times"], numerics["t_final"])
+    return numerics
+
+
+def _report_times(times: object, t_final: float) -> list[float]:
     if times is None:
         times = [t_final * k / 10 for k in range(1, 11)]
     if isinstance(times, (str, bytes, Mapping)) or not isinstance(times, Iterable):
@@ -356,48 +396,30 @@ def _validate(raw: Mapping, name: str, resolve: bool) -> Scene | None:
             raise SceneError(
                 f"numerics.report_times: {t:g} outside [0, t_final = {t_final:g}]"
             )
-    numerics["report_times"] = times
+    return times
 
-    outputs = dict(OUTPUT_DEFAULTS)
-    given = _section(raw, "outputs")
-    _unknown(given, OUTPUT_DEFAULTS, "outputs.", "output key")
-    outputs.update(given)
-    for key in OUTPUT_DEFAULTS:
-        _bool(outputs, key, "outputs.")
 
-    bed = dict(BED_DEFAULTS)
-    given = _section(raw, "bed")
-    _unknown(given, BED_DEFAULTS, "bed.", "bed key")
-    bed.update(given)
-    h_min = _number(bed, "h_min", "bed.")
-    if h_min <= 0:
-        raise SceneError(f"bed.h_min = {h_min:g}: must be > 0")
-    if not resolve:
-        if bed["phi"] is not None and not 0 < _number(bed, "phi", "bed.") <= 1:
-            raise SceneError(f"bed.phi = {bed['phi']}: must be in (0, 1]")
-        return None
+def required_laws(raw: Mapping) -> list[str]:
+    """The laws a scene (raw mapping, defaults applied) reads from its parameter source: its
+    friction law, the N1 law if N1 is on, dilatancy if it is on or bed.phi is not given."""
+    effects = {**EFFECT_DEFAULTS, **(_section(raw, "effects"))}
+    needed = [str(effects["rheology"])]
+    if effects["n1"]:
+        needed.append("normal_stress_difference")
+    if effects["dilatancy"] or _section(raw, "bed").get("phi") is None:
+        needed.append("dilatancy")
+    return needed
 
+
+def _resolve_laws(source: str, e_n: float, effects: dict, bed: dict) -> dict:
+    """The parameters of every law the scene needs (:func:`required_laws`), checked."""
     try:
         table = load_parameters(source)
-        laws = {rheology: table.law(rheology, e_n)}
-        if n1:
-            laws["normal_stress_difference"] = table.law("normal_stress_difference", e_n)
-            if n1_continuous:
-                _check_continuous_switch(laws["normal_stress_difference"], table.source, e_n)
-        if dilatancy or bed["phi"] is None:
-            laws["dilatancy"] = table.law("dilatancy", e_n)
+        laws = {}
+        for law in required_laws({"effects": effects, "bed": bed}):
+            laws[law] = table.law(law, e_n)
+            if law == "normal_stress_difference" and effects["n1_continuous"]:
+                _check_continuous_switch(laws[law], table.source, e_n)
     except ParameterError as err:
         raise SceneError(str(err)) from None
-    phi_constant = (
-        _number(bed, "phi", "bed.") if bed["phi"] is not None else laws["dilatancy"]["phi_max"]
-    )
-    if not 0 < phi_constant <= 1:
-        raise SceneError(f"bed.phi = {phi_constant:g}: must be in (0, 1]")
-    if not dilatancy:
-        laws.pop("dilatancy", None)
-    return Scene(
-        name=name, angle=angle, e_n=e_n, parameters=source, h_min=h_min,
-        phi_constant=phi_constant, rheology=rheology, n1=n1, n1_continuous=n1_continuous,
-        dilatancy=dilatancy, dilation=dilation, slip=slip, numerics=numerics,
-        outputs=outputs, laws=laws,
-    )
+    return laws
