@@ -132,18 +132,8 @@ def _parse_header(header: bytes, path: Path, snap: int) -> tuple[int, float | No
     return timestep, time, n_atoms, [box, [c.decode() for c in columns]]
 
 
-def read_dump(
-    path: str | Path,
-    required: Sequence[str] = REQUIRED_COLUMNS,
-    expected_snapshots: int | None = None,
-) -> DumpWindow:
-    """Read every snapshot of a LAMMPS text dump; validate header, columns and completeness.
-
-    ``required`` columns must all be present (error lists the missing ones and what the file
-    has). ``expected_snapshots`` (e.g. 60 for one profile window) makes a short file an error.
-    """
-    path = Path(path)
-    raw = _read_bytes(path)
+def _snapshot_starts(raw: bytes, path: Path) -> list[int]:
+    """Offsets of every ``ITEM: TIMESTEP`` and the end of the file."""
     starts = []
     pos = raw.find(_TIMESTEP)
     if pos < 0:
@@ -152,7 +142,25 @@ def read_dump(
         starts.append(pos)
         pos = raw.find(_TIMESTEP, pos + len(_TIMESTEP))
     starts.append(len(raw))
+    return starts
 
+
+@dataclass
+class _Snapshots:
+    """The checked headers of every snapshot and their atom lines (still text)."""
+
+    timesteps: list[int]
+    times: list[float | None]
+    boxes: list
+    blocks: list[bytes]
+    columns: list[str]
+    n_atoms: int
+
+
+def _split_snapshots(raw: bytes, path: Path, required: Sequence[str]) -> _Snapshots:
+    """Every snapshot's header parsed and checked against the first (columns, atom count)
+    and its atom lines counted; a truncated file is an error naming the snapshot."""
+    starts = _snapshot_starts(raw, path)
     timesteps, times, boxes, blocks = [], [], [], []
     columns: list[str] | None = None
     n_atoms0 = -1
@@ -198,42 +206,62 @@ def read_dump(
         times.append(time)
         boxes.append(box)
         blocks.append(block)
-
     if preamble.strip():
         raise DumpError(
             f"{path}: snapshot {len(blocks)} is truncated: header starts "
             f"({preamble.strip().splitlines()[0].decode(errors='replace')}) but no ITEM: TIMESTEP"
         )
-    n_snap = len(blocks)
-    if expected_snapshots is not None and n_snap != expected_snapshots:
-        raise DumpError(
-            f"{path}: {n_snap} snapshot(s), expected {expected_snapshots} (incomplete window)"
-        )
     assert columns is not None
-    n_col = len(columns)
-    if n_atoms0 == 0:
-        raise DumpError(f"{path}: empty window: snapshots hold 0 atoms")
+    return _Snapshots(timesteps, times, boxes, blocks, columns, n_atoms0)
+
+
+def _atom_table(blocks: list[bytes], path: Path, n_atoms: int, n_col: int) -> np.ndarray:
+    """The atom lines of all snapshots parsed in one call, ``(n_snap * n_atoms, n_col)``."""
+    n_snap = len(blocks)
     try:
         table = pd.read_csv(
             io.BytesIO(b"".join(blocks)), sep=r"\s+", header=None, engine="c", dtype=np.float64
         ).to_numpy()
     except (ValueError, pd.errors.ParserError) as exc:
         raise DumpError(f"{path}: corrupt atom data ({exc})") from exc
-    if table.shape != (n_snap * n_atoms0, n_col) or not np.isfinite(table).all():
+    if table.shape != (n_snap * n_atoms, n_col) or not np.isfinite(table).all():
         bad_rows = np.nonzero(~np.isfinite(table).all(axis=1))[0] if table.ndim == 2 else [0]
-        snap = int(bad_rows[0] // n_atoms0) if len(bad_rows) else -1
+        snap = int(bad_rows[0] // n_atoms) if len(bad_rows) else -1
         raise DumpError(
             f"{path}: corrupt atom data near snapshot {snap}: parsed shape {table.shape}, "
-            f"expected ({n_snap * n_atoms0}, {n_col}) finite numbers"
+            f"expected ({n_snap * n_atoms}, {n_col}) finite numbers"
         )
-    have_time = all(t is not None for t in times)
+    return table
+
+
+def read_dump(
+    path: str | Path,
+    required: Sequence[str] = REQUIRED_COLUMNS,
+    expected_snapshots: int | None = None,
+) -> DumpWindow:
+    """Read every snapshot of a LAMMPS text dump; validate header, columns and completeness.
+
+    ``required`` columns must all be present (error lists the missing ones and what the file
+    has). ``expected_snapshots`` (e.g. 60 for one profile window) makes a short file an error.
+    """
+    path = Path(path)
+    snaps = _split_snapshots(_read_bytes(path), path, required)
+    n_snap, n_atoms, n_col = len(snaps.blocks), snaps.n_atoms, len(snaps.columns)
+    if expected_snapshots is not None and n_snap != expected_snapshots:
+        raise DumpError(
+            f"{path}: {n_snap} snapshot(s), expected {expected_snapshots} (incomplete window)"
+        )
+    if n_atoms == 0:
+        raise DumpError(f"{path}: empty window: snapshots hold 0 atoms")
+    table = _atom_table(snaps.blocks, path, n_atoms, n_col)
+    have_time = all(t is not None for t in snaps.times)
     return DumpWindow(
         path=path,
-        timesteps=np.asarray(timesteps, dtype=np.int64),
-        times=np.asarray(times, dtype=float) if have_time else None,
-        box=np.asarray(boxes, dtype=float),
-        columns=tuple(columns),
-        data=table.reshape(n_snap, n_atoms0, n_col),
+        timesteps=np.asarray(snaps.timesteps, dtype=np.int64),
+        times=np.asarray(snaps.times, dtype=float) if have_time else None,
+        box=np.asarray(snaps.boxes, dtype=float),
+        columns=tuple(snaps.columns),
+        data=table.reshape(n_snap, n_atoms, n_col),
     )
 
 

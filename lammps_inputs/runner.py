@@ -22,6 +22,7 @@ import os
 import shutil
 import tempfile
 from collections.abc import Callable, Iterable, Mapping, Sequence
+from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
@@ -363,24 +364,33 @@ def _counts(word: str, n_flow: int) -> bool:
         return False
 
 
-def chute(out: str | Path, bed: str | Path, theta: float, t_final: float,
-          report_times: Iterable[float], *, stress: bool = False, chunks: bool = False,
-          ranks: int = 1, overrides: Mapping[str, object] | None = None,
-          progress: bool = True, engine: str | None = None) -> dict:
-    """Tilt the settled ``bed`` (a settle output folder) to ``theta`` and run to ``t_final``.
+@dataclass
+class ChutePlan:
+    """A chute run, every input checked: the deck variables and what the run must write."""
 
-    Writes ``out/`` = series.dat, density_series.dat, dumps/window_t<T>.lammpstrj per report
-    time, chunks.dat (if ``chunks``), log.lammps, run.json.  ``stress`` adds the contact
-    stress to the dumps.  ``engine``: 'lammps' (default) or 'liggghts' (the twin decks in
-    liggghts/, same outputs; the bed must have been settled by the same engine).
-    """
-    eng = get_engine(engine)
-    ranks = _check_ranks(ranks)
-    eng.check_ranks(ranks)
-    bed = check_path(Path(bed).resolve(), "bed")
-    theta = check_theta(theta)
-    t_final = check_value("t_final", t_final)
-    overrides = check_overrides(eng.deck_key("chute.in"), overrides or {})
+    bed_info: dict
+    defaults: dict[str, str]
+    variables: dict[str, object]
+    contact_vars: dict[str, float]
+    dt: float
+    n_snap: int
+    snap_dt: float
+    series_dt: float
+    times: list[float]
+    names: list[str]
+    outputs: bool
+    density: bool
+    dumps: dict[str, str]
+
+    def knob(self, key: str) -> float:
+        return _knob(self.variables, self.defaults, key)
+
+
+def _plan_chute(eng, bed: Path, theta: float, t_final: float, report_times: Iterable[float],
+                stress: bool, chunks: bool, overrides: Mapping[str, object]) -> ChutePlan:
+    """Check the bed and the time grid; the deck variables of the run (contact from the bed,
+    gamma_n recomputed for this run's time step)."""
+    overrides = check_overrides(eng.deck_key("chute.in"), overrides)
     fixed = sorted(set(overrides) & set(CONTACT))
     if fixed:
         raise DeckInputError(f"--var {', '.join(fixed)}: the contact model belongs to the bed "
@@ -400,10 +410,9 @@ def chute(out: str | Path, bed: str | Path, theta: float, t_final: float,
     if not is_multiple(t_final, dt):
         raise DeckInputError(f"t_final = {t_final} must be a whole multiple of dt = {dt}")
     times = check_report_times(report_times, t_final, n_snap, snap_dt, dt)
-    # same contact model as the bed, gamma_n recomputed for this run's time step
     bed_contact = bed_info["contact"]
     contact_vars = _contact_vars(bed_info["e_n"], dt, k_n=bed_contact["k_n"],
-                                        k_t=bed_contact["k_t"], gamma_t=bed_contact["gamma_t"])
+                                 k_t=bed_contact["k_t"], gamma_t=bed_contact["gamma_t"])
     contact_vars["friction"] = bed_contact["friction"]
     variables.update({k: repr(float(v)) for k, v in contact_vars.items()})
     names = [format_time(t) for t in times]
@@ -412,14 +421,56 @@ def chute(out: str | Path, bed: str | Path, theta: float, t_final: float,
         "bed": str(bed / "bed.restart"), "theta": repr(theta), "t_final": repr(t_final),
         "report_times": names, "stress": int(stress), "chunks": int(chunks),
     })
-    n_flow = bed_info["n_flow"]
-    if Path(os.path.abspath(out)).resolve() in (bed, *bed.parents):
-        raise DeckInputError(f"out = {out} would replace the bed {bed} it runs from")
-    out = check_out(out, "chute")
     with_outputs = int(_knob(variables, defaults, "outputs")) != 0
     with_density = with_outputs and int(_knob(variables, defaults, "density_series")) != 0
     dumps = {name: f"dumps/window_t{name}.lammpstrj" for name in names} if with_outputs else {}
+    return ChutePlan(bed_info, defaults, variables, contact_vars, dt, n_snap, snap_dt,
+                     series_dt, times, names, with_outputs, with_density, dumps)
+
+
+def _check_chute_outputs(tmp: Path, plan: ChutePlan, t_final: float, chunks: bool) -> None:
+    """Every documented output is there and complete (series rows, all disks, snapshots)."""
+    n_flow = plan.bed_info["n_flow"]
+    expected = [tmp / "series.dat", *(tmp / p for p in plan.dumps.values())]
+    if plan.density:
+        expected.append(tmp / DENSITY_SERIES)
+    if chunks:
+        expected.append(tmp / "chunks.dat")
+    if plan.outputs:  # outputs = 0 is the bare baseline of benchmarks/dem_cost.py
+        require_outputs(expected, "chute", tmp / "log.lammps")
+        _check_series(tmp / "series.dat", t_final, plan.series_dt, n_flow)
+        if plan.density:
+            _check_density_series(tmp / DENSITY_SERIES, t_final, plan.series_dt, n_flow)
+    for name, rel in plan.dumps.items():
+        found = _count_snapshots(tmp / rel)
+        if found != plan.n_snap:
+            raise LammpsRunError(f"{rel}: {found} snapshots instead of {plan.n_snap} "
+                                 f"(T = {name})")
+
+
+def chute(out: str | Path, bed: str | Path, theta: float, t_final: float,
+          report_times: Iterable[float], *, stress: bool = False, chunks: bool = False,
+          ranks: int = 1, overrides: Mapping[str, object] | None = None,
+          progress: bool = True, engine: str | None = None) -> dict:
+    """Tilt the settled ``bed`` (a settle output folder) to ``theta`` and run to ``t_final``.
+
+    Writes ``out/`` = series.dat, density_series.dat, dumps/window_t<T>.lammpstrj per report
+    time, chunks.dat (if ``chunks``), log.lammps, run.json.  ``stress`` adds the contact
+    stress to the dumps.  ``engine``: 'lammps' (default) or 'liggghts' (the twin decks in
+    liggghts/, same outputs; the bed must have been settled by the same engine).
+    """
+    eng = get_engine(engine)
+    ranks = _check_ranks(ranks)
+    eng.check_ranks(ranks)
+    bed = check_path(Path(bed).resolve(), "bed")
+    theta = check_theta(theta)
+    t_final = check_value("t_final", t_final)
+    plan = _plan_chute(eng, bed, theta, t_final, report_times, stress, chunks, overrides or {})
+    if Path(os.path.abspath(out)).resolve() in (bed, *bed.parents):
+        raise DeckInputError(f"out = {out} would replace the bed {bed} it runs from")
+    out = check_out(out, "chute")
     launcher = eng.launcher()  # a missing binary is named before anything starts
+    bed_info, variables = plan.bed_info, plan.variables
 
     def run(tmp: Path) -> dict:
         (tmp / "dumps").mkdir()
@@ -427,45 +478,31 @@ def chute(out: str | Path, bed: str | Path, theta: float, t_final: float,
         stats, _ = run_lammps(eng.deck("chute.in"), variables, tmp, ranks=ranks,
                               label=f"chute {out.name}", t_end=t_final, progress=progress,
                               launcher=launcher)
-        eng.finish_chute(tmp, dt=dt, dumps=list(dumps.values()), names=names,
-                         outputs=with_outputs, density=with_density, chunks=chunks,
-                         density_ymax=_knob(variables, defaults, "density_ymax"),
-                         chunk_dy=_knob(variables, defaults, "chunk_dy"),
-                         chunk_ymax=_knob(variables, defaults, "chunk_ymax"))
-        expected = [tmp / "series.dat", *(tmp / p for p in dumps.values())]
-        if with_density:
-            expected.append(tmp / DENSITY_SERIES)
-        if chunks:
-            expected.append(tmp / "chunks.dat")
-        if with_outputs:  # outputs = 0 is the bare baseline of benchmarks/dem_cost.py
-            require_outputs(expected, "chute", tmp / "log.lammps")
-            _check_series(tmp / "series.dat", t_final, series_dt, n_flow)
-            if with_density:
-                _check_density_series(tmp / DENSITY_SERIES, t_final, series_dt, n_flow)
-        for name, rel in dumps.items():
-            found = _count_snapshots(tmp / rel)
-            if found != n_snap:
-                raise LammpsRunError(f"{rel}: {found} snapshots instead of {n_snap} (T = {name})")
+        eng.finish_chute(tmp, dt=plan.dt, dumps=list(plan.dumps.values()), names=plan.names,
+                         outputs=plan.outputs, density=plan.density, chunks=chunks,
+                         density_ymax=plan.knob("density_ymax"),
+                         chunk_dy=plan.knob("chunk_dy"), chunk_ymax=plan.knob("chunk_ymax"))
+        _check_chute_outputs(tmp, plan, t_final, chunks)
         info = {
             "kind": "chute",
             "engine": eng.name,
             "theta": theta,
             "e_n": bed_info["e_n"],
             "bed": str(bed),
-            "contact": contact_vars,
-            "dt": dt,
+            "contact": plan.contact_vars,
+            "dt": plan.dt,
             "t_final": t_final,
-            "report_times": times,
-            "dumps": dumps,
-            "density_series": DENSITY_SERIES if with_density else None,
-            "n_snap": n_snap,
-            "snap_dt": snap_dt,
-            "series_dt": series_dt,
-            "outputs": with_outputs,
+            "report_times": plan.times,
+            "dumps": plan.dumps,
+            "density_series": DENSITY_SERIES if plan.density else None,
+            "n_snap": plan.n_snap,
+            "snap_dt": plan.snap_dt,
+            "series_dt": plan.series_dt,
+            "outputs": plan.outputs,
             "stress": bool(stress),
             "chunks": bool(chunks),
             "L": bed_info["L"],
-            "n_flow": n_flow,
+            "n_flow": bed_info["n_flow"],
             "n_base": bed_info["n_base"],
             "d_base": bed_info["d_base"],
             "rho_p": bed_info["rho_p"],
