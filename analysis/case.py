@@ -191,14 +191,8 @@ def _listed_windows(case_dir: Path, info: dict) -> dict[float, str] | None:
     return None
 
 
-def window_profile(
-    path: Path, report_time: float, s: CaseSettings, with_centre: bool = False
-) -> tuple[pd.DataFrame, dict, pd.DataFrame | None]:
-    """Strip profile and layer measures of one dump window (+ centre-binned table if asked)."""
-    dump = read_dump(path, REQUIRED_COLUMNS, expected_snapshots=s.snapshots)
-    flowing = dump.column("type")[0] == FLOWING_TYPE
-    if not flowing.any():
-        raise DumpError(f"{path}: empty window: no flowing (type {FLOWING_TYPE}) disks")
+def _check_window_times(dump, path: Path, report_time: float, s: CaseSettings) -> None:
+    """The window ends at the report time its file name says (times from the dump or dt)."""
     if dump.times is not None:
         times = dump.times
     elif s.dt is not None:
@@ -209,10 +203,10 @@ def window_profile(
         raise DumpError(
             f"{path}: last snapshot at t = {times[-1]:g}, file name says {report_time:g}"
         )
-    pick = (slice(None), flowing)
-    y = dump.column("y")[pick] - s.y0
-    radius = dump.column("radius")[pick]
-    stress = None
+
+
+def _contact_stress(dump, path: Path, pick: tuple, s: CaseSettings) -> np.ndarray | None:
+    """The flowing disks' sxx, syy, sxy (None without stress); all three or an error."""
     present = [c for c in STRESS_COLUMNS if dump.has(c)]
     if s.stress and len(present) < len(STRESS_COLUMNS) or 0 < len(present) < len(
             STRESS_COLUMNS):
@@ -221,17 +215,14 @@ def window_profile(
                         f"{'run.json says stress: true' if s.stress else 'some are there'}; "
                         f"the dump has {', '.join(dump.columns)} (without them P would be "
                         "the kinetic part only)")
-    if present:
-        stress = np.stack([dump.column(c)[pick] for c in STRESS_COLUMNS], axis=-1)
-    box_length = dump.box_length_x()
-    top = layer.h_max_of_snapshots(y, radius)
-    n_strips = n_strips_for(float(top.max()), 0.0, s.thickness)
-    prof = strip_profile(
-        y, radius, dump.column("vx")[pick], dump.column("vy")[pick], box_length, stress,
-        y0=0.0, thickness=s.thickness, n_strips=n_strips, rho_p=s.rho_p,
-    )
-    h_max = float(top.mean())
-    total_area = float(np.sum(math.pi * radius[0] ** 2))
+    if not present:
+        return None
+    return np.stack([dump.column(c)[pick] for c in STRESS_COLUMNS], axis=-1)
+
+
+def _layer_measures(prof: pd.DataFrame, report_time: float, h_max: float, total_area: float,
+                    box_length: float, s: CaseSettings, has_stress: bool) -> dict:
+    """One layer.csv row: heights, v_avg, slip and the bulk averages of the profile."""
     phi_bulk = layer.bulk_average(prof, "phi", h_max, s.bulk)
     # a layer thinned out at a steep angle can leave the bulk band of h_max without a disk
     # (phi_bulk = 0: h_bulk undefined) or without a strip where mu, I are defined: then the
@@ -252,7 +243,7 @@ def window_profile(
             return nan
         return reynolds_number(rho_avg, v_avg, h, eta_bulk) if eta_bulk > 0 else 0.0
 
-    measures = {
+    return {
         "t": report_time,
         "h_max": h_max,
         "h_bulk": h_bulk,
@@ -268,8 +259,33 @@ def window_profile(
         "Re_hbulk": reynolds(h_bulk),
         "n_bulk_strips": int(ok.sum()),
         "bulk_defined": int(defined),
-        "has_contact_stress": int(stress is not None),
+        "has_contact_stress": int(has_stress),
     }
+
+
+def window_profile(
+    path: Path, report_time: float, s: CaseSettings, with_centre: bool = False
+) -> tuple[pd.DataFrame, dict, pd.DataFrame | None]:
+    """Strip profile and layer measures of one dump window (+ centre-binned table if asked)."""
+    dump = read_dump(path, REQUIRED_COLUMNS, expected_snapshots=s.snapshots)
+    flowing = dump.column("type")[0] == FLOWING_TYPE
+    if not flowing.any():
+        raise DumpError(f"{path}: empty window: no flowing (type {FLOWING_TYPE}) disks")
+    _check_window_times(dump, path, report_time, s)
+    pick = (slice(None), flowing)
+    y = dump.column("y")[pick] - s.y0
+    radius = dump.column("radius")[pick]
+    stress = _contact_stress(dump, path, pick, s)
+    box_length = dump.box_length_x()
+    top = layer.h_max_of_snapshots(y, radius)
+    n_strips = n_strips_for(float(top.max()), 0.0, s.thickness)
+    prof = strip_profile(
+        y, radius, dump.column("vx")[pick], dump.column("vy")[pick], box_length, stress,
+        y0=0.0, thickness=s.thickness, n_strips=n_strips, rho_p=s.rho_p,
+    )
+    total_area = float(np.sum(math.pi * radius[0] ** 2))
+    measures = _layer_measures(prof, report_time, float(top.mean()), total_area, box_length, s,
+                               stress is not None)
     measures["area_per_length"] = total_area / box_length  # popped: for h_bulk(t), not a column
     centre = None
     if with_centre:
@@ -343,19 +359,9 @@ def _slip_row(layer_table: pd.DataFrame, say: Callable[[str], None]) -> dict:
             "slip_fit_reason": reason}
 
 
-def analyse_case(
-    case_dir: str | Path, settings: CaseSettings, progress: Callable[[str], None] | None = None
-) -> CaseTables:
-    """Compute every table of one case (nothing written).
-
-    Every input is checked before the dumps are read: the settings, run.json, the list of
-    dump windows against run.json and series.dat.
-    """
-    case_dir = Path(case_dir)
-    say = progress or (lambda msg: print(msg, file=sys.stderr, flush=True))
-    s = resolve_settings(case_dir, settings)
-    windows = window_files(case_dir, _run_info(case_dir))
-    frame = series.read_series(case_dir / "series.dat", SERIES_COLUMNS)
+def _window_tables(case_dir: Path, s: CaseSettings, windows: list[tuple[float, Path]],
+                   say: Callable[[str], None]) -> tuple[list, list, list]:
+    """Profile, layer measures and (with chunks.dat) the LAMMPS cross-check of every window."""
     profiles, measures, checks = [], [], []
     chunk_path = case_dir / "chunks.dat"
     blocks = chunks.read_ave_chunk(chunk_path) if chunk_path.exists() else None
@@ -382,18 +388,12 @@ def analyse_case(
                 "bulk undefined (no disk or no defined strip in the bulk band)")
         say(f"[analysis] window {k}/{len(windows)} t={report_time:g}: {bulk} "
             f"phi_bulk={meas['phi_bulk']:.3g}")
-    area_per_length = measures[0]["area_per_length"]
-    for meas in measures:
-        meas.pop("area_per_length")
-    layer_table = pd.DataFrame(measures)
-    dense = _dense_series(case_dir, frame, area_per_length, s.bulk)
-    say(f"[analysis] h_bulk(t) from {dense.attrs['h_bulk_source']}")
-    t = dense["t"].to_numpy()
-    dt_series = float(np.median(np.diff(t)))
-    steady = series.detect_steady(t, dense["ke"].to_numpy(), s.steady_block, s.steady_tol,
-                                  s.rest_ke)
-    t_spec = steady.t_start if steady.is_steady else float(t[-1] - 0.25 * (t[-1] - t[0]))
-    window = dense[dense["t"] >= t_spec]
+    return profiles, measures, checks
+
+
+def _spectra(window: pd.DataFrame, dt_series: float, at_rest: bool
+             ) -> tuple[pd.DataFrame, dict[str, series.Peak]]:
+    """Amplitude spectra and dominant peaks of com_y, h_bulk and KE over ``window``."""
     spectrum = {}
     peaks = {}
     for name in ("com_y", "h_bulk", "ke"):
@@ -401,11 +401,14 @@ def analyse_case(
         spectrum["f"] = freq
         spectrum[f"A_{name}"] = amp
         peak = series.dominant_peak(window[name].to_numpy(), dt_series)
-        if steady.at_rest:  # a bed at rest rings elastically; that is no flow oscillation
+        if at_rest:  # a bed at rest rings elastically; that is no flow oscillation
             peak = series.Peak(series.NO_PEAK, peak.frequency, peak.amplitude, peak.power_ratio)
         peaks[name] = peak
-    spectrum_table = pd.DataFrame(spectrum)
+    return pd.DataFrame(spectrum), peaks
 
+
+def _steady_row(s: CaseSettings, steady, layer_table: pd.DataFrame) -> dict:
+    """The steady-state (or, not steady, last-window) bulk values of steady.csv."""
     in_steady = layer_table[layer_table["t"] >= steady.t_start] if steady.is_steady else []
     if len(in_steady) == 0:
         in_steady = layer_table.iloc[[-1]]  # not steady: report the last window, flagged
@@ -421,6 +424,37 @@ def analyse_case(
         row[col] = float(defined[col].mean()) if len(defined) else math.nan
     for col in ("v_avg", "h_max", "v_slip"):
         row[col] = float(in_steady[col].mean())
+    return row
+
+
+def analyse_case(
+    case_dir: str | Path, settings: CaseSettings, progress: Callable[[str], None] | None = None
+) -> CaseTables:
+    """Compute every table of one case (nothing written).
+
+    Every input is checked before the dumps are read: the settings, run.json, the list of
+    dump windows against run.json and series.dat.
+    """
+    case_dir = Path(case_dir)
+    say = progress or (lambda msg: print(msg, file=sys.stderr, flush=True))
+    s = resolve_settings(case_dir, settings)
+    windows = window_files(case_dir, _run_info(case_dir))
+    frame = series.read_series(case_dir / "series.dat", SERIES_COLUMNS)
+    profiles, measures, checks = _window_tables(case_dir, s, windows, say)
+    area_per_length = measures[0]["area_per_length"]
+    for meas in measures:
+        meas.pop("area_per_length")
+    layer_table = pd.DataFrame(measures)
+    dense = _dense_series(case_dir, frame, area_per_length, s.bulk)
+    say(f"[analysis] h_bulk(t) from {dense.attrs['h_bulk_source']}")
+    t = dense["t"].to_numpy()
+    dt_series = float(np.median(np.diff(t)))
+    steady = series.detect_steady(t, dense["ke"].to_numpy(), s.steady_block, s.steady_tol,
+                                  s.rest_ke)
+    t_spec = steady.t_start if steady.is_steady else float(t[-1] - 0.25 * (t[-1] - t[0]))
+    window = dense[dense["t"] >= t_spec]
+    spectrum_table, peaks = _spectra(window, dt_series, steady.at_rest)
+    row = _steady_row(s, steady, layer_table)
     row.update(_slip_row(layer_table, say))
     row["spectrum_t_start"] = t_spec
     row["h_bulk_series_source"] = dense.attrs["h_bulk_source"]

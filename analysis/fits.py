@@ -119,10 +119,12 @@ def check_admissible(name: str, value: dict, i_star: float = laws.I_STAR) -> Non
     try:
         law.check_domain(params)
     except LawDomainError as err:
-        broken = law.violations(params) if err.key else []
-        reason = ", ".join(allowed for _, _, allowed in broken) or str(err)
-        raise ValueError(f"fitted {law.short} parameters {value} are outside its domain: "
-                         f"{reason}") from None
+        if err.key is None:  # the law's own check (N1: reaches f = 2 at finite I)
+            raise ValueError(f"fitted {law.short} law {value} is outside its domain: "
+                             f"{err}") from None
+        broken = ", ".join(allowed for _, _, allowed in law.violations(params))
+        raise ValueError(f"fitted {law.short} parameters {value} are outside the law's "
+                         f"domain: {broken}") from None
 
 
 def check_determined(name: str, value: dict, error: dict) -> None:

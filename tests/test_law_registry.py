@@ -121,7 +121,7 @@ def test_the_fit_and_the_figure_take_the_law_from_the_registry(tanh_law):
         assert fitted[key] == pytest.approx(value, rel=2e-2), key
     assert result["fit_info"]["tanh"]["n_points"] == 9
     check_admissible("tanh", fitted)
-    with pytest.raises(ValueError, match="fitted TANH parameters .* outside its domain: I0 > 0"):
+    with pytest.raises(ValueError, match="fitted TANH parameters .* the law's domain: I0 > 0"):
         check_admissible("tanh", {**fitted, "I0": -1.0})
     fig = plot_rheology(steady, 0.5, fit=result["rheology"], paper=None)
     x, y = xy(fig, "fit:tanh")
