@@ -40,7 +40,7 @@ N = 3
 #: Downstream of every DEM case of the e_n.
 ANALYSIS = {"analysis_case": N, "analysis_case_figure": N, "analysis_fit": 1,
             "analysis_rheology_figure": 1, "compare_scene": N, "compare_continuum": N,
-            "compare_figure": 1}
+            "compare_figure": 1, "report_fit_table": 1}
 CHUTES = {"dem_chute": N, **ANALYSIS}
 BED_AND_CHUTES = {"dem_settle": 1, **CHUTES}
 CONTINUUM = {"continuum_run": 2, "continuum_figure": 1, "compare_continuum": N,
@@ -125,7 +125,8 @@ def reword_python(path: Path) -> None:
         pytest.param([("lammps_inputs/params.py", add_statement)],
                      BED_AND_CHUTES, id="lammps_inputs code: the DEM and downstream"),
         pytest.param([("analysis/figures_case.py", add_statement)],
-                     ANALYSIS, id="analysis code: the analysis and downstream"),
+                     {**ANALYSIS, "report_config": 1},
+                     id="analysis code: the analysis and downstream"),
         pytest.param([("continuum/stepping.py", add_statement)],
                      CONTINUUM, id="continuum code: the continuum runs and downstream"),
     ],
@@ -159,7 +160,8 @@ def test_a_deleted_result_is_made_again_before_a_rule_reads_it(finished, tmp_pat
     assert planned_jobs(work, *reads) == remade
     # every table is a result of the workflow: a plain run makes each deleted one again
     # (and theta26's new steady.csv refits)
-    assert planned_jobs(work) == {**remade, "analysis_fit": 1, "analysis_rheology_figure": 1}
+    assert planned_jobs(work) == {**remade, "analysis_fit": 1, "analysis_rheology_figure": 1,
+                                  "report_fit_table": 1}
     # the issue's case, run: the case figure once failed on its missing profiles.csv
     figure, table = next(iter(reads.items()))
     run = snakemake(work, figure)
