@@ -18,7 +18,7 @@ from pathlib import Path
 import yaml
 
 from chuteflow.atomic_io import write_text_atomic
-from chuteflow.cli import run_command
+from chuteflow.cli import command_parser, run_command
 from chuteflow.definitions import BULK_BAND, SNAPSHOTS_PER_WINDOW
 
 from .case import CaseSettings, analyse_case, write_case
@@ -134,9 +134,7 @@ def _figure_case(args: argparse.Namespace) -> int:
 
 
 def build_parser() -> argparse.ArgumentParser:
-    parser = argparse.ArgumentParser(prog="python -m analysis", description=__doc__,
-                                     formatter_class=argparse.RawDescriptionHelpFormatter)
-    sub = parser.add_subparsers(dest="command", required=True)
+    parser, sub = command_parser("python -m analysis", __doc__)
     case = sub.add_parser("case", help="profiles, layer, timeseries, spectrum, steady CSVs")
     case.add_argument("case_dir", type=Path)
     case.add_argument("--out", type=Path, required=True, help="output folder")

@@ -22,6 +22,8 @@ import numpy as np
 import pandas as pd
 import yaml
 
+from chuteflow.yaml_text import yaml_problem
+
 #: what a steady.csv row must give a rheology fit
 STEADY_NEEDED = ("theta_deg", "I_bulk", "mu_bulk", "phi_bulk", "N1_over_P_bulk")
 #: optional steady.csv columns that, when present, must be numbers too
@@ -104,10 +106,7 @@ def read_yaml_checked(path: str | Path, what: str = "YAML file") -> dict:
     try:
         data = yaml.safe_load(_text(path, what))
     except yaml.YAMLError as exc:
-        mark = getattr(exc, "problem_mark", None)
-        where = f" at line {mark.line + 1}, column {mark.column + 1}" if mark else ""
-        problem = getattr(exc, "problem", None) or str(exc).splitlines()[0]
-        raise ValueError(f"{path}: malformed YAML{where}: {problem}") from None
+        raise ValueError(f"{path}: malformed YAML{yaml_problem(exc)}") from None
     if data is None:
         data = {}
     if not isinstance(data, dict):

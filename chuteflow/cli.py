@@ -17,6 +17,14 @@ from .atomic_io import check_output_target
 EXPECTED_ERRORS = (ValueError, OSError, yaml.YAMLError)
 
 
+def command_parser(prog: str, description: str | None
+                   ) -> tuple[argparse.ArgumentParser, argparse._SubParsersAction]:
+    """A CLI with one sub-command per task: the parser and its sub-command set."""
+    parser = argparse.ArgumentParser(prog=prog, description=description,
+                                     formatter_class=argparse.RawDescriptionHelpFormatter)
+    return parser, parser.add_subparsers(dest="command", required=True)
+
+
 def error_message(exc: BaseException) -> str:
     """One line for the user; an OSError names its file (``[Errno 13] ...: 'x'``)."""
     if isinstance(exc, OSError) and exc.strerror and exc.filename is not None:

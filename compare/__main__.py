@@ -12,7 +12,7 @@ import argparse
 import sys
 from pathlib import Path
 
-from chuteflow.cli import run_command
+from chuteflow.cli import command_parser, run_command
 
 
 def _say(message: str) -> None:
@@ -46,9 +46,7 @@ def _figure(args: argparse.Namespace) -> int:
 
 
 def build_parser() -> argparse.ArgumentParser:
-    parser = argparse.ArgumentParser(prog="python -m compare", description=__doc__,
-                                     formatter_class=argparse.RawDescriptionHelpFormatter)
-    sub = parser.add_subparsers(dest="command", required=True)
+    parser, sub = command_parser("python -m compare", __doc__)
     scene = sub.add_parser("scene", help="continuum scene for one DEM case (the bridge)")
     scene.add_argument("--template", type=Path, required=True, help="config/scenes/*.yaml")
     scene.add_argument("--dem-case", type=Path, required=True, dest="dem_case",

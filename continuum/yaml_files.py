@@ -6,6 +6,8 @@ from pathlib import Path
 
 import yaml
 
+from chuteflow.yaml_text import yaml_problem
+
 
 def read_mapping(path: str | Path, what: str, error: type[Exception]) -> dict:
     """The top-level mapping of the YAML file ``path`` (empty file: {}).
@@ -30,10 +32,7 @@ def read_mapping(path: str | Path, what: str, error: type[Exception]) -> dict:
     try:
         data = yaml.safe_load(text)
     except yaml.YAMLError as err:
-        mark = getattr(err, "problem_mark", None)
-        where = f" at line {mark.line + 1}, column {mark.column + 1}" if mark else ""
-        problem = getattr(err, "problem", None) or str(err).splitlines()[0]
-        raise error(f"{what} '{path}' is not valid YAML{where}: {problem}") from None
+        raise error(f"{what} '{path}' is not valid YAML{yaml_problem(err)}") from None
     if data is None:
         return {}
     if not isinstance(data, dict):
