@@ -91,28 +91,11 @@ def summary_lines(steady: Mapping) -> list[str]:
     return lines
 
 
-def plot_case(
-    profiles: pd.DataFrame, layer: pd.DataFrame, timeseries: pd.DataFrame,
-    spectrum: pd.DataFrame, steady: Mapping,
-) -> Figure:
-    """3 x 4 panels: profiles (v, phi, I, mu vs y), series (KE, com_y, v_avg, heights vs t),
-    spectra of com_y, h_bulk, KE with the peak or the verdict, and a text summary.
-
-    gids: ``profile:<col>:t<T>``, ``series:<col>``, ``layer:v_avg``, ``spectrum:<q>``,
-    ``peak:<q>`` (only for a dominant peak), ``verdict:<q>``, ``mark:t_steady``,
-    ``mark:spectrum_t_start``.
-    """
-    require_columns(profiles, PROFILE_COLUMNS, "profiles")
-    require_columns(layer, LAYER_COLUMNS, "layer")
-    require_columns(timeseries, SERIES_COLUMNS, "timeseries")
-    require_columns(spectrum, ("f",) + tuple(f"A_{q}" for q in SPECTRUM_QUANTITIES), "spectrum")
-    missing = [c for c in STEADY_COLUMNS if c not in steady]
-    if missing:
-        raise ValueError(f"steady: missing column(s) {', '.join(missing)}")
-    fig, axes = plt.subplots(3, 4, figsize=(16, 11))
+def _profile_row(axes, profiles: pd.DataFrame) -> None:
+    """Row 1: v, phi, I, mu against y at every report time."""
     times = sorted(profiles["t"].unique())
     colours = plt.cm.viridis(np.linspace(0.0, 0.9, max(len(times), 1)))
-    for ax, (column, label, select) in zip(axes[0], PROFILE_PANELS, strict=True):
+    for ax, (column, label, select) in zip(axes, PROFILE_PANELS, strict=True):
         for t, colour in zip(times, colours, strict=True):
             rows = profile_rows(profiles, t, select)
             (line,) = ax.plot(rows[column], rows["y_mid"], "o-", ms=3, color=colour,
@@ -121,9 +104,13 @@ def plot_case(
         ax.set(xlabel=label, ylabel="y / d")
         if select == "rheology_defined":
             _clip_dilute(ax, profiles, column, label)
-    axes[0][0].legend(fontsize=7)
+    axes[0].legend(fontsize=7)
 
-    ax_ke, ax_com, ax_v, ax_h = axes[1]
+
+def _series_row(axes, layer: pd.DataFrame, timeseries: pd.DataFrame, steady: Mapping) -> None:
+    """Row 2: KE, com_y, velocities and heights against t, with the steady and spectrum
+    windows marked."""
+    ax_ke, ax_com, ax_v, ax_h = axes
     t_series = timeseries["t"]
     for ax, column, label in ((ax_ke, "ke", "KE per disk / m g d"),
                               (ax_com, "com_y", "centre of mass y / d")):
@@ -146,15 +133,18 @@ def plot_case(
             line.set_gid(f"series:{column}")
     ax_h.set(xlabel="t / sqrt(d/g)", ylabel="height / d")
     ax_h.legend(fontsize=7)
-    for ax in axes[1]:
+    for ax in axes:
         if int(steady["is_steady"]) == 1:
             _mark_time(ax, float(steady["t_steady"]), "mark:t_steady", "tab:green",
                        "steady from")
         _mark_time(ax, float(steady["spectrum_t_start"]), "mark:spectrum_t_start", "tab:purple",
                    "spectrum window")
 
+
+def _spectrum_row(axes, spectrum: pd.DataFrame, steady: Mapping) -> None:
+    """Row 3: the spectra of com_y, h_bulk and KE with the peak or the verdict; a summary."""
     positive = spectrum[spectrum["f"] > 0]
-    for ax, quantity in zip(axes[2][:3], SPECTRUM_QUANTITIES, strict=True):
+    for ax, quantity in zip(axes[:3], SPECTRUM_QUANTITIES, strict=True):
         (line,) = ax.plot(positive["f"], positive[f"A_{quantity}"], "-", lw=0.9, color="k")
         line.set_gid(f"spectrum:{quantity}")
         if str(steady[f"{quantity}_verdict"]) == "dominant peak":
@@ -167,7 +157,7 @@ def plot_case(
         title.set_gid(f"verdict:{quantity}")
         ax.set(xlabel="f / sqrt(g/d)", ylabel=f"amplitude of {quantity}",
                xscale="log" if len(positive) > 1 else "linear")
-    ax_info = axes[2][3]
+    ax_info = axes[3]
     ax_info.axis("off")
     lines = [f"theta = {float(steady['theta_deg']):g} deg, e_n = {float(steady['e_n']):g}",
              f"steady: {'yes' if int(steady['is_steady']) == 1 else 'no'}"
@@ -176,6 +166,30 @@ def plot_case(
         lines.append(str(steady["steady_reason"]))
     lines += summary_lines(steady)
     ax_info.text(0.0, 1.0, "\n".join(lines), va="top", fontsize=8, family="monospace")
+
+
+def plot_case(
+    profiles: pd.DataFrame, layer: pd.DataFrame, timeseries: pd.DataFrame,
+    spectrum: pd.DataFrame, steady: Mapping,
+) -> Figure:
+    """3 x 4 panels: profiles (v, phi, I, mu vs y), series (KE, com_y, v_avg, heights vs t),
+    spectra of com_y, h_bulk, KE with the peak or the verdict, and a text summary.
+
+    gids: ``profile:<col>:t<T>``, ``series:<col>``, ``layer:v_avg``, ``spectrum:<q>``,
+    ``peak:<q>`` (only for a dominant peak), ``verdict:<q>``, ``mark:t_steady``,
+    ``mark:spectrum_t_start``.
+    """
+    require_columns(profiles, PROFILE_COLUMNS, "profiles")
+    require_columns(layer, LAYER_COLUMNS, "layer")
+    require_columns(timeseries, SERIES_COLUMNS, "timeseries")
+    require_columns(spectrum, ("f",) + tuple(f"A_{q}" for q in SPECTRUM_QUANTITIES), "spectrum")
+    missing = [c for c in STEADY_COLUMNS if c not in steady]
+    if missing:
+        raise ValueError(f"steady: missing column(s) {', '.join(missing)}")
+    fig, axes = plt.subplots(3, 4, figsize=(16, 11))
+    _profile_row(axes[0], profiles)
+    _series_row(axes[1], layer, timeseries, steady)
+    _spectrum_row(axes[2], spectrum, steady)
     fig.suptitle(f"DEM case theta = {float(steady['theta_deg']):g} deg, "
                  f"e_n = {float(steady['e_n']):g}", fontsize=11)
     fig.tight_layout()
