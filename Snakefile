@@ -33,6 +33,7 @@ rule all:
     input:
         dem_targets(),
         continuum_targets(),
+        figure_targets(),
         report_targets(),
 
 

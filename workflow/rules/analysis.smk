@@ -63,6 +63,9 @@ rule analysis_case_figure:
         "python -m analysis figure case {input.steady} --out {output} 2> {log}"
 
 
+FIGURES.append((rules.analysis_case_figure, dem_case_wildcards))
+
+
 rule analysis_rheology_figure:
     input:
         fit="results/analysis/en{en}/{size}/fit.yaml",
@@ -84,3 +87,6 @@ rule analysis_rheology_figure:
     shell:
         "python -m analysis figure rheology --e-n {wildcards.en} --fit {input.fit}"
         " --out {output} {input.steady} 2> {log}"
+
+
+FIGURES.append((rules.analysis_rheology_figure, dem_e_n_wildcards))

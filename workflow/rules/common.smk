@@ -52,12 +52,44 @@ def continuum_runs():
 
 
 def continuum_targets():
-    """Every file of every continuum run, and one figure per (scene, e_n)."""
-    runs = sorted(set(continuum_runs()))
-    cases = [f"results/continuum/{s}/en{e}/theta{a}/{name}"
-             for s, e, a in runs for name in CONTINUUM_FILES]
-    figures = sorted({f"results/figures/continuum_{s}_en{e}.png" for s, e, _ in runs})
-    return cases + figures
+    """Every file of every continuum run (its figures are figure_targets())."""
+    return [f"results/continuum/{s}/en{e}/theta{a}/{name}"
+            for s, e, a in sorted(set(continuum_runs())) for name in CONTINUUM_FILES]
+
+
+#: (figure rule, its wildcards) of every figure: each figure rule's file adds its rule here
+#: right after it (FIGURES.append((rules.<name>, <one of the *_wildcards below>))), so
+#: `rule all` makes every figure the config asks for, with no target written elsewhere.
+FIGURES = []
+
+
+def figure_targets():
+    """The output of every figure rule, once per set of its wildcards in the config."""
+    return sorted({str(rule.output[0]).format(**w) for rule, wildcards in FIGURES
+                   for w in wildcards()})
+
+
+def continuum_wildcards():
+    """{scene, en} of every continuum (scene, e_n)."""
+    return [{"scene": s, "en": e} for s, e in sorted({(s, e) for s, e, _ in continuum_runs()})]
+
+
+def dem_case_wildcards():
+    """{en, size, theta} of every DEM case."""
+    size = config["dem"]["size"]
+    return [{"en": e, "size": size, "theta": a} for e, a in sorted(set(dem_cases()))]
+
+
+def dem_e_n_wildcards():
+    """{en, size} of every e_n of the DEM grid."""
+    size = config["dem"]["size"]
+    return [{"en": e, "size": size} for e in sorted({e for e, _ in dem_cases()})]
+
+
+def compare_wildcards():
+    """{scene, en, size} of every e_n of the DEM grid, with the comparison's scene."""
+    scene = check_scene(config["compare"]["scene"], "compare.scene")
+    return [{"scene": scene, **w} for w in dem_e_n_wildcards()]
 
 
 #: The files `python -m continuum run` writes into one run folder.
@@ -127,22 +159,20 @@ def dem_flags():
 
 
 def dem_targets():
-    """Every result of the DEM side, so a deleted one is made again: per case its analysis
-    tables, figure, comparison scene and continuum run; per e_n the fit and two figures."""
+    """Every result of the DEM side but its figures (figure_targets()), so a deleted one is
+    made again: per case its analysis tables, comparison scene and continuum run; per e_n
+    the fit."""
     size = config["dem"]["size"]
     scene = check_scene(config["compare"]["scene"], "compare.scene")
     cases = sorted(set(dem_cases()))
     targets = []
     for e, a in cases:
         targets.extend(case_tables(f"results/analysis/en{e}/{size}/theta{a}").values())
-        targets.append(f"results/figures/dem_en{e}_{size}_theta{a}.png")
         compare = f"results/compare/{scene}/en{e}/{size}/theta{a}"
         targets.append(f"{compare}/scene.yaml")
         targets.extend(f"{compare}/continuum/{name}" for name in CONTINUUM_FILES)
     for e_n in sorted({e for e, _ in cases}):
         targets.append(fit_file(e_n, size))
-        targets.append(f"results/figures/rheology_en{e_n}_{size}.png")
-        targets.append(f"results/figures/compare_{scene}_en{e_n}_{size}.png")
     return targets
 
 

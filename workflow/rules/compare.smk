@@ -74,3 +74,6 @@ rule compare_figure:
     shell:
         "python -m compare figure --dem {input.dem} --continuum {input.continuum}"
         " --out {output} 2> {log}"
+
+
+FIGURES.append((rules.compare_figure, compare_wildcards))

@@ -49,3 +49,6 @@ rule continuum_figure:
         "results/logs/continuum/figure_{scene}_en{en}.log",
     shell:
         "python -m continuum figure {input.timeseries} --out {output} 2> {log}"
+
+
+FIGURES.append((rules.continuum_figure, continuum_wildcards))
