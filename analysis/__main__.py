@@ -20,22 +20,12 @@ import yaml
 from chuteflow.atomic_io import write_text_atomic
 from chuteflow.cli import command_parser, run_command
 from chuteflow.definitions import BULK_BAND, SNAPSHOTS_PER_WINDOW
+from chuteflow.figures import add_figure_commands, draw_figure
 
 from .case import CaseSettings, analyse_case, write_case
 from .fits import fit_rheology
-from .readers import read_steady_files
+from .readers import parse_e_n, read_steady_files
 from .series import REST_KE
-
-
-def _e_n(text: str) -> float:
-    """--e-n as a restitution coefficient in (0, 1]."""
-    try:
-        value = float(text)
-    except ValueError:
-        raise ValueError(f"--e-n must be a number in (0, 1], got {text!r}") from None
-    if not 0.0 < value <= 1.0:
-        raise ValueError(f"--e-n must be in (0, 1], got {text}")
-    return value
 
 
 def _case(args: argparse.Namespace) -> int:
@@ -55,7 +45,7 @@ def _say(message: str) -> None:
 
 
 def _fit(args: argparse.Namespace) -> int:
-    e_n = _e_n(args.e_n)
+    e_n = parse_e_n(args.e_n)
     data = read_steady_files(args.steady)
     if "e_n" in data.columns:
         other = data[abs(data["e_n"] - e_n) > 1e-9]
@@ -97,43 +87,15 @@ def _fit(args: argparse.Namespace) -> int:
     return 0
 
 
-def _figure_rheology(args: argparse.Namespace) -> int:
-    from .figures import save_figure
-    from .figures_io import check_fit_e_n, read_paper, read_rheology_yaml
-    from .figures_rheology import plot_rheology
+def _figure(args: argparse.Namespace) -> int:
+    from chuteflow.figure_io import save_figure
 
-    e_n = _e_n(args.e_n)
-    steady = read_steady_files(args.steady)
-    left_out = [f"{Path(src).parent.name}: {why}" for src, why in
-                zip(steady["source"], steady["left_out"], strict=True) if why]
-    for line in left_out:
-        _say(f"figure rheology: not plotted: {line}")
-    steady = steady[steady["left_out"] == ""]
-    fit = None
-    if args.fit is not None:
-        data = read_rheology_yaml(args.fit)
-        check_fit_e_n(data, args.fit, e_n)
-        fit = data["rheology"]
-    paper = None if args.no_paper else read_paper()
-    note = f"not plotted: {'; '.join(left_out)}" if left_out else ""
-    fig = plot_rheology(steady, e_n, fit, paper, fit_name=args.fit.name if args.fit else "no fit",
-                        note=note[:300])
-    print(f"[analysis] wrote {save_figure(fig, args.out)}", file=sys.stderr)
+    print(f"[analysis] wrote {save_figure(draw_figure(args), args.out)}", file=sys.stderr)
     return 0
 
 
-def _figure_case(args: argparse.Namespace) -> int:
-    from .figures import save_figure
-    from .figures_case import plot_case
-    from .figures_io import read_case_tables
-
-    t = read_case_tables(args.analysis_dir)
-    fig = plot_case(t.profiles, t.layer, t.timeseries, t.spectrum, t.steady)
-    print(f"[analysis] wrote {save_figure(fig, args.out)}", file=sys.stderr)
-    return 0
-
-
-def build_parser() -> argparse.ArgumentParser:
+def build_parser(figures: bool = True) -> argparse.ArgumentParser:
+    """The CLI; ``figures``: offer the registered figures (imports matplotlib)."""
     parser, sub = command_parser("python -m analysis", __doc__)
     case = sub.add_parser("case", help="profiles, layer, timeseries, spectrum, steady CSVs")
     case.add_argument("case_dir", type=Path)
@@ -170,25 +132,17 @@ def build_parser() -> argparse.ArgumentParser:
 
     figure = sub.add_parser("figure", help="PNG figures of DEM analyses and continuum runs")
     kinds = figure.add_subparsers(dest="figure", required=True)
-    rheo = kinds.add_parser("rheology", help="mu, phi, N1/P vs I: DEM points against fitted "
-                            "and paper laws (one e_n)")
-    rheo.add_argument("steady", nargs="+", type=Path, help="steady.csv files, one per angle")
-    rheo.add_argument("--e-n", required=True, dest="e_n")
-    rheo.add_argument("--fit", type=Path, help="fit_en<e>.yaml of `analysis fit`")
-    rheo.add_argument("--no-paper", action="store_true", dest="no_paper",
-                      help="leave out the paper's laws")
-    rheo.add_argument("--out", type=Path, required=True, help="PNG file")
-    rheo.set_defaults(func=_figure_rheology)
-    one = kinds.add_parser("case", help="one DEM case: profiles, series, spectra")
-    one.add_argument("analysis_dir", type=Path, help="output folder of `analysis case`")
-    one.add_argument("--out", type=Path, required=True, help="PNG file")
-    one.set_defaults(func=_figure_case)
+    if figures:
+        from . import figures_case, figures_rheology  # noqa: F401 (they register the figures)
+    add_figure_commands(kinds, "analysis")
+    figure.set_defaults(func=_figure)
     return parser
 
 
 def main(argv: list[str] | None = None) -> int:
     """Run one command; bad input is ``error: <message>`` on stderr and exit code 2."""
-    args = build_parser().parse_args(argv)
+    argv = sys.argv[1:] if argv is None else argv
+    args = build_parser(figures=argv[:1] == ["figure"]).parse_args(argv)
     out = Path(args.out)
     return run_command(args, args.func, out / "steady.csv" if args.command == "case" else out)
 

@@ -9,9 +9,12 @@ dominant peak or the 'no dominant peak' verdict of each spectrum, Figs. 16-17).
 from __future__ import annotations
 
 from collections.abc import Mapping
+from pathlib import Path
 
 import numpy as np
 import pandas as pd
+
+from chuteflow.figures import Tables, figure
 
 from .figures import Figure, plt, require_columns
 
@@ -168,6 +171,16 @@ def _spectrum_row(axes, spectrum: pd.DataFrame, steady: Mapping) -> None:
     ax_info.text(0.0, 1.0, "\n".join(lines), va="top", fontsize=8, family="monospace")
 
 
+def read_case(analysis_dir: Path) -> dict:
+    """The five tables of one analysed case as :func:`plot_case`'s keyword arguments."""
+    from .figures_io import read_case_tables
+
+    return vars(read_case_tables(analysis_dir))
+
+
+@figure("case", Tables("analysis_dir", read_case, spread=True,
+                       help="output folder of `analysis case`"),
+        help="one DEM case: profiles, series, spectra")
 def plot_case(
     profiles: pd.DataFrame, layer: pd.DataFrame, timeseries: pd.DataFrame,
     spectrum: pd.DataFrame, steady: Mapping,

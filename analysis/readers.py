@@ -169,3 +169,14 @@ def read_steady_files(paths: Iterable[str | Path]) -> pd.DataFrame:
     if not frames:
         raise ValueError("no steady.csv given")
     return pd.concat(frames, ignore_index=True)
+
+
+def parse_e_n(text: str) -> float:
+    """--e-n as a restitution coefficient in (0, 1]."""
+    try:
+        value = float(text)
+    except ValueError:
+        raise ValueError(f"--e-n must be a number in (0, 1], got {text!r}") from None
+    if not 0.0 < value <= 1.0:
+        raise ValueError(f"--e-n must be in (0, 1], got {text}")
+    return value

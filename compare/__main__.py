@@ -3,7 +3,7 @@
     python -m compare scene --template config/scenes/mk_n1.yaml --dem-case DEM_CASE_DIR
            --analysis ANALYSIS_DIR --fit FIT.yaml --out scene.yaml
            [--fallback error|paper] [--h-min mass|settled] [--slip dem|none] [--dense-times 100]
-    python -m compare figure --dem ANALYSIS_DIR... --continuum RUN_DIR... --out fig.png
+    python -m compare figure [compare] --dem ANALYSIS_DIR... --continuum RUN_DIR... --out fig.png
 """
 
 from __future__ import annotations
@@ -13,6 +13,7 @@ import sys
 from pathlib import Path
 
 from chuteflow.cli import command_parser, run_command
+from chuteflow.figures import add_figure_commands, draw_figure, with_default_figure
 
 
 def _say(message: str) -> None:
@@ -32,20 +33,12 @@ def _scene(args: argparse.Namespace) -> int:
 def _figure(args: argparse.Namespace) -> int:
     from chuteflow.figure_io import save_figure
 
-    from .figure import match_cases, plot_compare
-    from .readers import read_continuum_run, read_dem_case
-
-    dem = [read_dem_case(p) for p in args.dem]
-    runs = [read_continuum_run(p) for p in args.continuum]
-    pairs, unmatched = match_cases(dem, runs)
-    for run in unmatched:
-        _say(f"WARNING continuum run {run.source} (theta = {run.theta:g}, e_n = {run.e_n:g}) "
-             "has no DEM case; left out")
-    _say(f"wrote {save_figure(plot_compare(pairs), args.out)}")
+    _say(f"wrote {save_figure(draw_figure(args), args.out)}")
     return 0
 
 
-def build_parser() -> argparse.ArgumentParser:
+def build_parser(figures: bool = True) -> argparse.ArgumentParser:
+    """The CLI; ``figures``: offer the registered figures (imports matplotlib)."""
     parser, sub = command_parser("python -m compare", __doc__)
     scene = sub.add_parser("scene", help="continuum scene for one DEM case (the bridge)")
     scene.add_argument("--template", type=Path, required=True, help="config/scenes/*.yaml")
@@ -67,19 +60,23 @@ def build_parser() -> argparse.ArgumentParser:
     scene.add_argument("--dense-times", type=int, default=100, dest="dense_times",
                        help="evenly spaced report times added to the DEM's")
     scene.set_defaults(func=_scene)
-    figure = sub.add_parser("figure", help="DEM against continuum v_avg, I, phi, h vs t")
-    figure.add_argument("--dem", nargs="+", type=Path, required=True,
-                        help="analysis folders (or files in them)")
-    figure.add_argument("--continuum", nargs="+", type=Path, required=True,
-                        help="continuum run folders (or files in them)")
-    figure.add_argument("--out", type=Path, required=True, help="PNG file")
+    figure = sub.add_parser("figure", help="PNG figures: compare (the default, its name "
+                            "may be left out) DEM against continuum v_avg, I, phi, h vs t")
+    kinds = figure.add_subparsers(dest="figure", required=True)
+    if figures:
+        from . import figure as figure_module  # noqa: F401 (it registers the figure)
+    add_figure_commands(kinds, "compare")
     figure.set_defaults(func=_figure)
     return parser
 
 
 def main(argv: list[str] | None = None) -> int:
     """Run one command; bad input is ``error: <message>`` on stderr and exit code 2."""
-    args = build_parser().parse_args(argv)
+    argv = list(sys.argv[1:] if argv is None else argv)
+    figures = argv[:1] == ["figure"]
+    if figures:
+        from . import figure  # noqa: F401 (it registers the figure)
+    args = build_parser(figures).parse_args(with_default_figure(argv, "compare", "compare"))
     return run_command(args, args.func, args.out)
 
 

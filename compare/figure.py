@@ -15,12 +15,15 @@ of the topmost disk).
 from __future__ import annotations
 
 import math
+import sys
 from dataclasses import dataclass
+from pathlib import Path
 
 import numpy as np
 import pandas as pd
 
 from analysis.figures import Figure, plt, require_columns
+from chuteflow.figures import Tables, figure
 
 DEM_COLUMNS = ("t", "v_avg", "I_bulk", "phi_bulk", "h_bulk", "h_max")
 CONTINUUM_COLUMNS = ("t", "v_avg", "I_bulk", "phi_bulk", "h")
@@ -152,3 +155,31 @@ def plot_compare(pairs: list[tuple[DemCase, list[ContinuumRun]]]) -> Figure:
     fig.suptitle("DEM (symbols) against continuum (lines; style per scene)", fontsize=11)
     fig.tight_layout()
     return fig
+
+
+def _read_dem_cases(paths: list[Path]) -> list[DemCase]:
+    from .readers import read_dem_case
+
+    return [read_dem_case(p) for p in paths]
+
+
+def _read_continuum_runs(paths: list[Path]) -> list[ContinuumRun]:
+    from .readers import read_continuum_run
+
+    return [read_continuum_run(p) for p in paths]
+
+
+@figure("compare",
+        Tables("dem", _read_dem_cases, many=True, flag="--dem",
+               help="analysis folders (or files in them)"),
+        Tables("continuum", _read_continuum_runs, many=True, flag="--continuum",
+               help="continuum run folders (or files in them)"),
+        help="DEM against continuum v_avg, I, phi, h vs t")
+def compare_figure(dem: list[DemCase], continuum: list[ContinuumRun]) -> Figure:
+    """The comparison figure of matched cases; a continuum run without a DEM case is left
+    out with a warning on stderr."""
+    pairs, unmatched = match_cases(dem, continuum)
+    for run in unmatched:
+        print(f"[compare] WARNING continuum run {run.source} (theta = {run.theta:g}, "
+              f"e_n = {run.e_n:g}) has no DEM case; left out", file=sys.stderr)
+    return plot_compare(pairs)

@@ -2,7 +2,7 @@
 
     python -m continuum run SCENE.yaml --out DIR [--set key=value ...]
     python -m continuum steady SCENE.yaml [--set key=value ...]
-    python -m continuum figure RUN_DIR_OR_FILE... --out fig.png
+    python -m continuum figure [continuum] RUN_DIR_OR_FILE... --out fig.png
 
 Every error (bad scene or parameter file, bad --set, unwritable output, unreadable run folder,
 a solver failure) is one line on stderr and exit status 2; nothing is half written.
@@ -16,6 +16,8 @@ import os
 import sys
 import tempfile
 from pathlib import Path
+
+from chuteflow.figures import add_figure_commands, with_default_figure
 
 from .scene import SceneError, load_scene
 
@@ -37,6 +39,7 @@ def is_user_error(err: BaseException) -> bool:
 
 
 def _parser() -> argparse.ArgumentParser:
+    """The CLI; the figure sub-commands are the figures registered by then (see main)."""
     parser = argparse.ArgumentParser(prog="python -m continuum", description=__doc__,
                                      formatter_class=argparse.RawDescriptionHelpFormatter)
     sub = parser.add_subparsers(dest="command", required=True)
@@ -48,9 +51,9 @@ def _parser() -> argparse.ArgumentParser:
     steady = sub.add_parser("steady", help="print the exact steady state of a scene (JSON)")
     steady.add_argument("scene")
     steady.add_argument("--set", action="append", default=[], metavar="KEY=VALUE")
-    fig = sub.add_parser("figure", help="v_avg(t), I_bulk(t), h(t) and final profiles")
-    fig.add_argument("runs", nargs="+", help="run folders (or files inside them)")
-    fig.add_argument("--out", required=True)
+    fig = sub.add_parser("figure", help="PNG figures: continuum (the default, its name may "
+                         "be left out) v_avg(t), I_bulk(t), h(t) and final profiles")
+    add_figure_commands(fig.add_subparsers(dest="figure", required=True), "continuum")
     return parser
 
 
@@ -105,14 +108,12 @@ def _run(args) -> None:
 
 def _figure(args) -> None:
     from chuteflow.figure_io import save_figure
-
-    from .plots import plot_runs
-    from .run_files import read_run
+    from chuteflow.figures import draw_figure, read_figure_inputs
 
     check_writable(args.out, folder=False)
-    runs = [read_run(path) for path in args.runs]
+    tables = read_figure_inputs(args)
     try:
-        save_figure(plot_runs(runs), args.out)
+        save_figure(draw_figure(args, tables), args.out)
     except ValueError as err:  # not a .png name
         raise OutputError(str(err)) from None
     except OSError as err:
@@ -131,7 +132,10 @@ def _steady(args) -> None:
 
 
 def main(argv: list[str] | None = None) -> int:
-    args = _parser().parse_args(argv)
+    argv = list(sys.argv[1:] if argv is None else argv)
+    if argv[:1] == ["figure"]:  # only then: the figures load pandas
+        from . import plots  # noqa: F401 (it registers the figure)
+    args = _parser().parse_args(with_default_figure(argv, "continuum", "continuum"))
     command = {"run": _run, "steady": _steady, "figure": _figure}[args.command]
     try:
         command(args)

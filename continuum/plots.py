@@ -7,18 +7,28 @@ every run folder before matplotlib is loaded, and saves through ``chuteflow.figu
 from __future__ import annotations
 
 from collections.abc import Sequence
+from pathlib import Path
 from typing import TYPE_CHECKING
 
 import numpy as np
 
 from chuteflow.figure_io import pyplot
+from chuteflow.figures import Tables, figure
 
-from .run_files import RunFiles
+from .run_files import RunFiles, read_run
 
 if TYPE_CHECKING:
     from matplotlib.figure import Figure
 
 
+def read_runs(paths: Sequence[str | Path]) -> list[RunFiles]:
+    """Every run folder (or file inside one) read and checked."""
+    return [read_run(path) for path in paths]
+
+
+@figure("continuum", Tables("runs", read_runs, many=True,
+                            help="run folders (or files inside them)"),
+        help="v_avg(t), I_bulk(t), h(t) and final profiles")
 def plot_runs(runs: Sequence[RunFiles]) -> Figure:
     """One figure for several runs (e.g. the angles of one scene); exact steady states dashed."""
     runs = sorted(((r.summary, r.timeseries, r.profiles) for r in runs),
