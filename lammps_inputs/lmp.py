@@ -148,6 +148,42 @@ def _end_group(proc: subprocess.Popen) -> None:
             continue
 
 
+def command_line(deck: str | os.PathLike, variables: Mapping[str, object], log_name: str,
+                   *, ranks: int = 1, launcher: Sequence[str] | None = None) -> list[str]:
+    """The command line of one run: the binary (or ``launcher``), the deck, its log and every
+    ``-var`` (a value that is empty or holds whitespace is refused: LAMMPS splits on it),
+    under ``mpirun -np ranks`` when more than one rank."""
+    prefix = list(launcher) if launcher else [find_executable("lmp"), "-nocite", "-nonbuf"]
+    cmd = [*prefix, "-in", str(Path(deck).resolve()), "-log", log_name]
+    for name, value in variables.items():
+        values = value if isinstance(value, (list, tuple)) else [value]
+        words = [str(v) for v in values]
+        if any(not w or any(c.isspace() for c in w) for w in words):
+            raise ValueError(f"LAMMPS variable {name}={value!r}: values must be non-empty and "
+                             "contain no whitespace (LAMMPS splits on it)")
+        cmd += ["-var", name, *words]
+    if ranks > 1:
+        cmd = [find_executable("mpirun"), "-np", str(ranks), *cmd]
+    return cmd
+
+
+def _read_screen_line(line: str, stats: RunStats, shown: _Progress | None) -> None:
+    """Take a thermo line (time, progress), a loop summary (steps, atom-steps, wall time) or
+    the version banner of the screen output into ``stats``."""
+    if m := _THERMO.match(line):
+        stats.last_step, stats.last_time = int(m.group(1)), float(m.group(2))
+        if shown is not None:
+            fields = line.split()  # our decks: step time ke ...
+            shown.update(stats.last_time, f"ke {fields[2]}" if len(fields) > 2 else "")
+    elif m := _LOOP.match(line):
+        stats.loop_s += float(m.group(1))
+        stats.procs = int(m.group(2))
+        stats.steps += int(m.group(3))
+        stats.atom_steps += float(m.group(3)) * float(m.group(4))
+    elif not stats.lammps_version and (m := _VERSION.match(line)):
+        stats.lammps_version = m.group(1)
+
+
 def run_lammps(
     deck: str | os.PathLike,
     variables: Mapping[str, object],
@@ -170,17 +206,7 @@ def run_lammps(
     """
     workdir = Path(workdir)
     log = workdir / "log.lammps"
-    prefix = list(launcher) if launcher else [find_executable("lmp"), "-nocite", "-nonbuf"]
-    cmd = [*prefix, "-in", str(Path(deck).resolve()), "-log", log.name]
-    for name, value in variables.items():
-        values = value if isinstance(value, (list, tuple)) else [value]
-        words = [str(v) for v in values]
-        if any(not w or any(c.isspace() for c in w) for w in words):
-            raise ValueError(f"LAMMPS variable {name}={value!r}: values must be non-empty and "
-                             "contain no whitespace (LAMMPS splits on it)")
-        cmd += ["-var", name, *words]
-    if ranks > 1:
-        cmd = [find_executable("mpirun"), "-np", str(ranks), *cmd]
+    cmd = command_line(deck, variables, log.name, ranks=ranks, launcher=launcher)
     env = dict(os.environ)
     env.setdefault("OMP_NUM_THREADS", "1")
 
@@ -202,18 +228,8 @@ def run_lammps(
             lines.append(line)
             if line.startswith("ERROR"):
                 errors.append(line)
-            elif m := _THERMO.match(line):
-                stats.last_step, stats.last_time = int(m.group(1)), float(m.group(2))
-                if progress:
-                    fields = line.split()  # our decks: step time ke ...
-                    shown.update(stats.last_time, f"ke {fields[2]}" if len(fields) > 2 else "")
-            elif m := _LOOP.match(line):
-                stats.loop_s += float(m.group(1))
-                stats.procs = int(m.group(2))
-                stats.steps += int(m.group(3))
-                stats.atom_steps += float(m.group(3)) * float(m.group(4))
-            elif not stats.lammps_version and (m := _VERSION.match(line)):
-                stats.lammps_version = m.group(1)
+            else:
+                _read_screen_line(line, stats, shown if progress else None)
         _, status, usage = os.wait4(proc.pid, 0)  # wait() plus the CPU time of the run
         rc = proc.returncode = os.waitstatus_to_exitcode(status)
         stats.cpu_s = usage.ru_utime + usage.ru_stime
