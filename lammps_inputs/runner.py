@@ -159,28 +159,26 @@ def _settled_line(lines: Sequence[str]) -> dict[str, float]:
     return {}
 
 
-def settle(out: str | Path, e_n: float, size: str = "small", seed: int = 1, *, ranks: int = 1,
-           overrides: Mapping[str, object] | None = None, progress: bool = True,
-           engine: str | None = None, from_bed: str | Path | None = None) -> dict:
-    """Build and settle a bed (settle.in); write ``out/`` = bed.restart, bed.dump, log, run.json.
+@dataclass
+class SettlePlan:
+    """A settle run, every input checked: the deck variables and the bed it must build."""
 
-    ``overrides`` sets further deck knobs (``--var``); the contact model follows from ``e_n``,
-    ``k_n`` (default 2e5, k_t = 2/7 k_n unless given) and the time step ``dt``.  ``engine =
-    'liggghts'``: the same bed settled again by LIGGGHTS (``liggghts_runner.settle``; ``from_bed``
-    = an existing LAMMPS bed to start from).
-    """
-    if get_engine(engine).name == "liggghts":
-        from .liggghts_runner import settle as settle_liggghts  # it calls this function
+    variables: dict[str, object]
+    contact_vars: dict[str, float]
+    k_n: float
+    dt: float
+    L: float
+    d_base: float
+    n_flow: int
+    seed: int
 
-        return settle_liggghts(out, e_n, size, seed, ranks=ranks, overrides=overrides,
-                               progress=progress, from_bed=from_bed)
-    if from_bed is not None:
-        raise DeckInputError("from_bed is for engine = 'liggghts' (LAMMPS builds its own bed)")
-    ranks = _check_ranks(ranks)
-    e_n = check_e_n(e_n)
-    seed_value = check_value("seed", seed)
+
+def _plan_settle(e_n: float, size: str, seed: int, overrides: Mapping[str, object]
+                 ) -> SettlePlan:
+    """Check the bed size, the knobs and the settle times; the deck variables of the run
+    (the contact model from ``e_n``, ``k_n``, ``k_t`` and the time step)."""
     variables: dict[str, object] = dict(check_size(size))
-    overrides = check_overrides("settle.in", overrides or {})
+    overrides = check_overrides("settle.in", overrides)
     variables.update(overrides)
     defaults = deck_knobs("settle.in")
     dt = _knob(variables, defaults, "dt")
@@ -202,10 +200,65 @@ def settle(out: str | Path, e_n: float, size: str = "small", seed: int = 1, *, r
     contact_vars = _contact_vars(e_n, dt, k_n=k_n, k_t=k_t, gamma_t=gamma_t)
     contact_vars["friction"] = friction
     variables.update({k: repr(float(v)) for k, v in contact_vars.items()})
-    variables.update({"seed": int(seed_value), "deckdir": str(check_path(DECK_DIR, "deckdir")),
+    variables.update({"seed": seed, "deckdir": str(check_path(DECK_DIR, "deckdir")),
                       "out": "."})
     n_flow = int(_knob(variables, defaults, "n_flow"))
+    return SettlePlan(variables, contact_vars, k_n, dt, L, d_base, n_flow, seed)
+
+
+def _settle_info(plan: SettlePlan, e_n: float, size: str, settled: dict[str, float],
+                 stats: RunStats) -> dict:
+    """The run.json of a settled bed."""
+    contact_vars, variables = plan.contact_vars, plan.variables
+    k_n, dt, L, d_base, n_flow = plan.k_n, plan.dt, plan.L, plan.d_base, plan.n_flow
+    return {
+        "kind": "settle",
+        "engine": "lammps",
+        "e_n": e_n,
+        "size": size,
+        "seed": plan.seed,
+        "contact": contact_vars,
+        "contact_model": "gran/hooke/history (Silbert et al. 2001, L2)",
+        "e_n_guarantee": "phase-averaged restitution of two mobile mean disks at dt",
+        "e_n_frozen_partner": float(contact.restitution_discrete(
+            contact_vars["gamma_n"], k_n, contact.disk_mass(), dt).mean()),
+        "dt": dt,
+        "L": L,
+        "n_flow": n_flow,
+        "n_base": int(math.floor(L / d_base)),
+        "d_base": d_base,
+        "rho_p": contact.RHO_P,
+        "y_origin": Y_ORIGIN,
+        "y_origin_definition": Y_ORIGIN_DEFINITION,
+        "variables": {k: str(v) for k, v in variables.items() if k not in ("deckdir", "out")},
+        "settled": settled,
+        "run": stats.as_dict(),
+    }
+
+
+def settle(out: str | Path, e_n: float, size: str = "small", seed: int = 1, *, ranks: int = 1,
+           overrides: Mapping[str, object] | None = None, progress: bool = True,
+           engine: str | None = None, from_bed: str | Path | None = None) -> dict:
+    """Build and settle a bed (settle.in); write ``out/`` = bed.restart, bed.dump, log, run.json.
+
+    ``overrides`` sets further deck knobs (``--var``); the contact model follows from ``e_n``,
+    ``k_n`` (default 2e5, k_t = 2/7 k_n unless given) and the time step ``dt``.  ``engine =
+    'liggghts'``: the same bed settled again by LIGGGHTS (``liggghts_runner.settle``; ``from_bed``
+    = an existing LAMMPS bed to start from).
+    """
+    if get_engine(engine).name == "liggghts":
+        from .liggghts_runner import settle as settle_liggghts  # it calls this function
+
+        return settle_liggghts(out, e_n, size, seed, ranks=ranks, overrides=overrides,
+                               progress=progress, from_bed=from_bed)
+    if from_bed is not None:
+        raise DeckInputError("from_bed is for engine = 'liggghts' (LAMMPS builds its own bed)")
+    ranks = _check_ranks(ranks)
+    e_n = check_e_n(e_n)
+    seed_value = check_value("seed", seed)
+    plan = _plan_settle(e_n, size, int(seed_value), overrides or {})
     out = check_out(out, "settle")
+    variables, n_flow = plan.variables, plan.n_flow
 
     def run(tmp: Path) -> dict:
         stats, lines = run_lammps(DECK_DIR / "settle.in", variables, tmp, ranks=ranks,
@@ -215,29 +268,7 @@ def settle(out: str | Path, e_n: float, size: str = "small", seed: int = 1, *, r
         if int(settled.get("n_flow", -1)) != n_flow:
             raise LammpsRunError(f"settle: expected {n_flow} flowing disks, LAMMPS reports "
                                  f"{settled.get('n_flow')}\n" + "\n".join(lines[-20:]))
-        info = {
-            "kind": "settle",
-            "engine": "lammps",
-            "e_n": e_n,
-            "size": size,
-            "seed": int(seed_value),
-            "contact": contact_vars,
-            "contact_model": "gran/hooke/history (Silbert et al. 2001, L2)",
-            "e_n_guarantee": "phase-averaged restitution of two mobile mean disks at dt",
-            "e_n_frozen_partner": float(contact.restitution_discrete(
-                contact_vars["gamma_n"], k_n, contact.disk_mass(), dt).mean()),
-            "dt": dt,
-            "L": L,
-            "n_flow": n_flow,
-            "n_base": int(math.floor(L / d_base)),
-            "d_base": d_base,
-            "rho_p": contact.RHO_P,
-            "y_origin": Y_ORIGIN,
-            "y_origin_definition": Y_ORIGIN_DEFINITION,
-            "variables": {k: str(v) for k, v in variables.items() if k not in ("deckdir", "out")},
-            "settled": settled,
-            "run": stats.as_dict(),
-        }
+        info = _settle_info(plan, e_n, size, settled, stats)
         _write_json(tmp / RUN_INFO, info)
         return info
 
@@ -448,6 +479,41 @@ def _check_chute_outputs(tmp: Path, plan: ChutePlan, t_final: float, chunks: boo
                                  f"(T = {name})")
 
 
+def _chute_info(engine: str, plan: ChutePlan, bed: Path, theta: float, t_final: float,
+                stress: bool, chunks: bool, stats: RunStats) -> dict:
+    """The run.json of a chute run."""
+    bed_info, variables = plan.bed_info, plan.variables
+    return {
+        "kind": "chute",
+        "engine": engine,
+        "theta": theta,
+        "e_n": bed_info["e_n"],
+        "bed": str(bed),
+        "contact": plan.contact_vars,
+        "dt": plan.dt,
+        "t_final": t_final,
+        "report_times": plan.times,
+        "dumps": plan.dumps,
+        "density_series": DENSITY_SERIES if plan.density else None,
+        "n_snap": plan.n_snap,
+        "snap_dt": plan.snap_dt,
+        "series_dt": plan.series_dt,
+        "outputs": plan.outputs,
+        "stress": bool(stress),
+        "chunks": bool(chunks),
+        "L": bed_info["L"],
+        "n_flow": bed_info["n_flow"],
+        "n_base": bed_info["n_base"],
+        "d_base": bed_info["d_base"],
+        "rho_p": bed_info["rho_p"],
+        "y_origin": Y_ORIGIN,
+        "y_origin_definition": Y_ORIGIN_DEFINITION,
+        "variables": {k: (v if isinstance(v, list) else str(v)) for k, v in variables.items()
+                      if k not in ("deckdir", "out")},
+        "run": stats.as_dict(),
+    }
+
+
 def chute(out: str | Path, bed: str | Path, theta: float, t_final: float,
           report_times: Iterable[float], *, stress: bool = False, chunks: bool = False,
           ranks: int = 1, overrides: Mapping[str, object] | None = None,
@@ -470,12 +536,11 @@ def chute(out: str | Path, bed: str | Path, theta: float, t_final: float,
         raise DeckInputError(f"out = {out} would replace the bed {bed} it runs from")
     out = check_out(out, "chute")
     launcher = eng.launcher()  # a missing binary is named before anything starts
-    bed_info, variables = plan.bed_info, plan.variables
 
     def run(tmp: Path) -> dict:
         (tmp / "dumps").mkdir()
         stats: RunStats
-        stats, _ = run_lammps(eng.deck("chute.in"), variables, tmp, ranks=ranks,
+        stats, _ = run_lammps(eng.deck("chute.in"), plan.variables, tmp, ranks=ranks,
                               label=f"chute {out.name}", t_end=t_final, progress=progress,
                               launcher=launcher)
         eng.finish_chute(tmp, dt=plan.dt, dumps=list(plan.dumps.values()), names=plan.names,
@@ -483,35 +548,7 @@ def chute(out: str | Path, bed: str | Path, theta: float, t_final: float,
                          density_ymax=plan.knob("density_ymax"),
                          chunk_dy=plan.knob("chunk_dy"), chunk_ymax=plan.knob("chunk_ymax"))
         _check_chute_outputs(tmp, plan, t_final, chunks)
-        info = {
-            "kind": "chute",
-            "engine": eng.name,
-            "theta": theta,
-            "e_n": bed_info["e_n"],
-            "bed": str(bed),
-            "contact": plan.contact_vars,
-            "dt": plan.dt,
-            "t_final": t_final,
-            "report_times": plan.times,
-            "dumps": plan.dumps,
-            "density_series": DENSITY_SERIES if plan.density else None,
-            "n_snap": plan.n_snap,
-            "snap_dt": plan.snap_dt,
-            "series_dt": plan.series_dt,
-            "outputs": plan.outputs,
-            "stress": bool(stress),
-            "chunks": bool(chunks),
-            "L": bed_info["L"],
-            "n_flow": bed_info["n_flow"],
-            "n_base": bed_info["n_base"],
-            "d_base": bed_info["d_base"],
-            "rho_p": bed_info["rho_p"],
-            "y_origin": Y_ORIGIN,
-            "y_origin_definition": Y_ORIGIN_DEFINITION,
-            "variables": {k: (v if isinstance(v, list) else str(v)) for k, v in variables.items()
-                          if k not in ("deckdir", "out")},
-            "run": stats.as_dict(),
-        }
+        info = _chute_info(eng.name, plan, bed, theta, t_final, stress, chunks, stats)
         _write_json(tmp / RUN_INFO, info)
         return info
 
