@@ -110,34 +110,11 @@ def _search_grid(f: LawOfI | None) -> tuple[FloatArray, float]:
     return grid, i_max
 
 
-def steady_state(
-    theta_deg: float,
-    mu: LawOfI,
-    f: LawOfI | None = None,
-    phi: LawOfI | None = None,
-    h_min: float = 50.0,
-    phi_max: float = 0.82,
-    v_slip: float = 0.0,
-    dilation: bool = True,
-) -> SteadyState:
-    """Exact steady state at ``theta_deg`` for friction law ``mu`` (callable of I).
-
-    ``f``: N1 / P law (None: no normal-stress difference). ``phi``: dilatancy law (None: constant
-    phi = phi_max). ``h_min``: the layer height at rest (at phi_max); with ``dilation`` the
-    steady height is h_min phi_max / phi(I), else h_min. ``v_slip``: base velocity added to the
-    profile. Raises NoSteadyState (a ValueError) with the reason when there is no root: below
-    the yield (tan(theta) <= 2 mu(0) / (2 - f(0))), above the supremum of 2 mu / (2 - f)
-    (e.g. JFP with tan(theta) >= mu_m, MK without N1 above its maximum), or when tan(theta)
-    falls into the jump of a discontinuous law (the literal f(I) switch).
-    """
-    _check_angle(theta_deg)
-    for name, value in (("h_min", h_min), ("phi_max", phi_max)):
-        if not (math.isfinite(value) and value > 0):
-            raise ValueError(f"{name} must be finite and > 0, got {value}")
-    if not math.isfinite(v_slip):
-        raise ValueError(f"v_slip must be finite, got {v_slip}")
-    theta = math.radians(theta_deg)
-    tan_t = math.tan(theta)
+def _balance_roots(mu: LawOfI, f: LawOfI | None, tan_t: float
+                   ) -> tuple[float, tuple[float, ...]]:
+    """The inertial number of the steady balance 2 mu(I) / (2 - f(I)) = tan(theta): the first
+    root from below on the search grid, and the other exact roots (see the module text);
+    NoSteadyState says why there is none."""
     grid, i_hi = _search_grid(f)
     G = _ratio(mu, f, grid) - tan_t
     if not np.all(np.isfinite(G[:-1])):
@@ -173,6 +150,38 @@ def steady_state(
             f"(a discontinuous law such as the literal f(I) switch): no exact root"
         )
     others = tuple(sorted(r for r in roots[1:] if abs(balance(r)) <= 1e-9 * tan_t))
+    return I, others
+
+
+def steady_state(
+    theta_deg: float,
+    mu: LawOfI,
+    f: LawOfI | None = None,
+    phi: LawOfI | None = None,
+    h_min: float = 50.0,
+    phi_max: float = 0.82,
+    v_slip: float = 0.0,
+    dilation: bool = True,
+) -> SteadyState:
+    """Exact steady state at ``theta_deg`` for friction law ``mu`` (callable of I).
+
+    ``f``: N1 / P law (None: no normal-stress difference). ``phi``: dilatancy law (None: constant
+    phi = phi_max). ``h_min``: the layer height at rest (at phi_max); with ``dilation`` the
+    steady height is h_min phi_max / phi(I), else h_min. ``v_slip``: base velocity added to the
+    profile. Raises NoSteadyState (a ValueError) with the reason when there is no root: below
+    the yield (tan(theta) <= 2 mu(0) / (2 - f(0))), above the supremum of 2 mu / (2 - f)
+    (e.g. JFP with tan(theta) >= mu_m, MK without N1 above its maximum), or when tan(theta)
+    falls into the jump of a discontinuous law (the literal f(I) switch).
+    """
+    _check_angle(theta_deg)
+    for name, value in (("h_min", h_min), ("phi_max", phi_max)):
+        if not (math.isfinite(value) and value > 0):
+            raise ValueError(f"{name} must be finite and > 0, got {value}")
+    if not math.isfinite(v_slip):
+        raise ValueError(f"v_slip must be finite, got {v_slip}")
+    theta = math.radians(theta_deg)
+    tan_t = math.tan(theta)
+    I, others = _balance_roots(mu, f, tan_t)
     f_val = 0.0 if f is None else float(f(np.asarray(I)))
     phi_val = phi_max if phi is None else float(phi(np.asarray(I)))
     if not 0.0 < phi_val <= 1.0:
