@@ -35,6 +35,7 @@ from scipy.linalg import solve_banded
 from .closure import Closure, ElementState
 from .dilation import LayerGeometry, mass_integral
 from .fem import Assembled, P1Layer, assemble
+from .kernel import E_GDOT, J_DCON, J_DIAG, J_DQ, J_LOW, J_RES, J_UP, OK, StageKernel, supports
 from .limits import ModelLimit, reached_limit
 from .scene import Scene
 from .slip import slip_velocity
@@ -122,6 +123,10 @@ class Integrator:
         self.max_newton = num["max_newton"]
         self.max_order = int(num["order"] if order is None else order)
         self.newton_iterations = 0
+        # the compiled stage (kernel.py) for the laws it implements, else the numpy assembly
+        self.kernel = (StageKernel(scene, self.layer, self.closure.delta, self.sin, self.cos,
+                                   self.geometry.mass) if supports(scene) else None)
+        self._zero = np.zeros(self.layer.elements + 1)
 
     # ------------------------------------------------------------------ one implicit stage
     def _assemble(self, v, q, c0, known) -> Assembled:
@@ -138,8 +143,61 @@ class Integrator:
         scale = self.sin * self.geometry.mass
         return float(np.max(np.abs(a.residual)) / scale + abs(a.constraint))
 
+    def _count(self, assemblies: int) -> None:
+        """Count the closure evaluations the kernel did (what ``Closure.evaluate`` counts)."""
+        calls = self.closure.calls
+        calls["evaluate"] += assemblies
+        if self.scene.n1:
+            calls["n1"] += assemblies
+        if self.scene.dilatancy:
+            calls["dilatancy"] += assemblies
+
+    def _kernel_assembled(self, constraint: float, dcon_dq: float, h: float,
+                          full: bool = True) -> Assembled:
+        """An ``Assembled`` holding copies of the kernel's last assembly (state always;
+        residual, bands and border only with ``full``)."""
+        E = self.kernel.E.copy()
+        state = ElementState(*E[:11])
+        if not full:
+            return Assembled(None, None, None, constraint, None, dcon_dq, state, h, E[E_GDOT])
+        J = self.kernel.J
+        n = J.shape[1]
+        bands = np.zeros((3, n))
+        bands[1] = J[J_DIAG]
+        bands[0, 1:] = J[J_UP, :-1]
+        bands[2, :-1] = J[J_LOW, :-1]
+        with_q = self.with_q
+        return Assembled(J[J_RES].copy(), bands, J[J_DQ].copy() if with_q else None,
+                         constraint, J[J_DCON].copy() if with_q else None, dcon_dq, state, h,
+                         E[E_GDOT])
+
+    def _stage_kernel(self, c0, known, t_new, v_guess, q_guess, full: bool):
+        v = v_guess.copy()
+        v[0] = slip_velocity(self.scene.slip, t_new)
+        q = q_guess if self.with_q else self.scene.phi_constant
+        vscale = max(float(np.max(np.abs(v))), 1.0)
+        status, q, merit, iters, assemblies, con, dcq, h = self.kernel.newton(
+            v, float(q), float(c0), known, self.newton_tol, self.max_newton, vscale)
+        self.newton_iterations += iters
+        self._count(assemblies)
+        if status != OK:
+            message = {1: "non-finite Newton update", 2: "line search failed"}.get(
+                status, f"Newton did not converge in {self.max_newton} iterations")
+            raise NewtonFailure(message, merit)
+        return v, q, self._kernel_assembled(con, dcq, h, full)
+
+    def _assemble_now(self, v, q) -> Assembled:
+        """The state at (v, q) with zero rate (for the initial record)."""
+        if self.kernel is None:
+            return self._assemble(v, q, 0.0, self._zero)
+        con, dcq, h = self.kernel.assemble(v, float(q), 0.0, self._zero)
+        self._count(1)
+        return self._kernel_assembled(con, dcq, h)
+
     def solve_stage(self, c0, known, t_new, v_guess, q_guess):
         """Solve one implicit stage by damped Newton; returns (v, q, assembled)."""
+        if self.kernel is not None:
+            return self._stage_kernel(c0, known, t_new, v_guess, q_guess, full=True)
         v = v_guess.copy()
         v[0] = slip_velocity(self.scene.slip, t_new)
         q = q_guess if self.with_q else self.scene.phi_constant
@@ -190,8 +248,14 @@ class Integrator:
         q = q0
         zero = np.zeros_like(v)
         for _ in range(50):
-            a = assemble(self.layer, self.closure, self.geometry, self.sin, v, q, zero, 1.0, True)
-            dq = a.constraint / a.dcon_dq
+            if self.kernel is not None:
+                constraint, dcon_dq, _h = self.kernel.assemble(v, float(q), 0.0, self._zero)
+                self._count(1)
+            else:
+                a = assemble(self.layer, self.closure, self.geometry, self.sin, v, q, zero, 1.0,
+                             True)
+                constraint, dcon_dq = a.constraint, a.dcon_dq
+            dq = constraint / dcon_dq
             q_new = q - dq
             if not 0.0 < q_new <= 1.0:  # stay admissible: bisect towards the bound
                 q_new = 0.5 * (q + 1.0) if q_new > 1.0 else 0.5 * q
@@ -227,7 +291,8 @@ class Integrator:
         limit = None
         ill = {"first_t": None, "max_fraction": 0.0, "lowest_xi": None, "min_dtau_dgdot": None,
                "min_mu": math.inf, "mu_negative_first_t": None}
-        a_now = self._assemble(v, q, 0.0, np.zeros(n))
+        a_now = self._assemble_now(v, q)
+        known_buf, guess_buf, work = np.empty(n), np.empty(n), np.empty(n)
 
         def record(state_a: Assembled, time_now: float) -> None:
             snapshots.append(Snapshot(time_now, v.copy(), q, self.geometry.h(q), state_a.state,
@@ -262,14 +327,21 @@ class Integrator:
             nodes = [t_new] + [p[0] for p in past[::-1][:k]]
             alpha = _derivative_weights(nodes)
             c0 = alpha[0]
-            known = sum(a * p[1] for a, p in zip(alpha[1:], past[::-1], strict=False))
+            newest = past[::-1][:k]
+            known = _combine(alpha[1:], newest, known_buf, work)
             lagrange = _extrapolation_weights(nodes[1:], t_new)
-            guess = sum(w * p[1] for w, p in zip(lagrange, past[::-1], strict=False))
-            q_guess = float(sum(w * p[2] for w, p in zip(lagrange, past[::-1], strict=False)))
+            guess = _combine(lagrange, newest, guess_buf, work)
+            q_guess = 0.0
+            for w, p in zip(lagrange, newest, strict=True):
+                q_guess += w * p[2]
             if self.with_q and not 0.0 < q_guess <= 1.0:
                 q_guess = q
             try:
-                v_new, q_new, a_new = self.solve_stage(c0, known, t_new, guess, q_guess)
+                if self.kernel is not None:
+                    v_new, q_new, a_new = self._stage_kernel(c0, known, t_new, guess, q_guess,
+                                                             full=False)
+                else:
+                    v_new, q_new, a_new = self.solve_stage(c0, known, t_new, guess, q_guess)
             except NewtonFailure as failure:
                 rejected += 1
                 order_cap, accepted_since = 1, 0
@@ -306,7 +378,9 @@ class Integrator:
             else:
                 steady_count = 0
             v, q, t, a_now = v_new, q_new, t_new, a_new
-            past = (past + [(t, v.copy(), q)])[-(self.max_order + 1):]
+            past.append((t, v.copy(), q))
+            if len(past) > self.max_order + 1:
+                del past[0]
             steps += 1
             history["t"].append(t)
             history["dt"].append(dt_used)
@@ -351,22 +425,28 @@ class Integrator:
         h_n^2 (h_n + h_{n-1})^2 / (2 h_n + h_{n-1}) y^(3)/6, and 2/9 h^3 y^(3) on equal steps.)
         The first step (dt_initial, backward Euler) is not estimated.
         """
-        ts = [p[0] for p in past] + [t_new]
-        if len(ts) < k + 2:
+        if len(past) < k + 1:
             return 0.0
-        ts = ts[-(k + 2):]
-        vs = ([p[1] for p in past] + [v_new])[-(k + 2):]
-        hs = ([self.geometry.h(p[2]) for p in past] + [self.geometry.h(q_new)])[-(k + 2):]
+        recent = past[-(k + 1):]
+        ts = [p[0] for p in recent] + [t_new]
         nodes = ts[::-1][: k + 1]
         alpha0 = _derivative_weights(nodes)[0]
-        factor = float(np.prod([t_new - tj for tj in nodes[1:]])) / alpha0
-        scale_v = self.atol + self.rtol * max(float(np.max(np.abs(v_new))),
-                                              float(np.max(np.abs(vs[-2]))))
+        factor = 1.0
+        for tj in nodes[1:]:
+            factor *= t_new - tj
+        factor /= alpha0
+        vs = np.empty((k + 2, v_new.shape[0]))
+        for row, p in enumerate(recent):
+            vs[row] = p[1]
+        vs[-1] = v_new
+        hs = [self.geometry.h(p[2]) for p in recent] + [self.geometry.h(q_new)]
+        scale_v = self.atol + self.rtol * max(float(np.abs(v_new).max()),
+                                              float(np.abs(vs[-2]).max()))
         scale_h = self.atol + self.rtol * hs[-1]
         dd_v = _divided_difference(ts, vs)
-        dd_h = _divided_difference(ts, hs)
-        return max(float(np.max(np.abs(factor * dd_v))) / scale_v,
-                   abs(factor * float(dd_h)) / scale_h)
+        dd_h = _divided_difference_scalar(ts, hs)
+        return max(float(np.abs(factor * dd_v).max()) / scale_v,
+                   abs(factor * dd_h) / scale_h)
 
     def _track_ill_posed(self, a: Assembled, t: float, ill: dict) -> None:
         """Where the 1D diffusion coefficient d tau / d gdot (unregularised) is <= 0."""
@@ -389,12 +469,30 @@ class Integrator:
                 ill["min_dtau_dgdot"], m)
 
 
-def _divided_difference(ts: list[float], ys: list) -> np.ndarray:
-    """Highest-order Newton divided difference of the points (ts, ys)."""
-    vals = [np.asarray(y, dtype=float) for y in ys]
+def _divided_difference(ts: list[float], ys: np.ndarray) -> np.ndarray:
+    """Highest-order Newton divided difference of the points (ts, rows of ys)."""
+    vals = ys
+    for level in range(1, len(ts)):
+        width = np.array([ts[i + level] - ts[i] for i in range(len(ts) - level)])
+        vals = (vals[1:] - vals[:-1]) / width[:, None]
+    return vals[0]
+
+
+def _divided_difference_scalar(ts: list[float], ys: list[float]) -> float:
+    """The same for scalars (plain floats: a few operations, no arrays)."""
+    vals = list(ys)
     for level in range(1, len(ts)):
         vals = [(vals[i + 1] - vals[i]) / (ts[i + level] - ts[i]) for i in range(len(vals) - 1)]
     return vals[0]
+
+
+def _combine(weights, points, out: np.ndarray, work: np.ndarray) -> np.ndarray:
+    """sum_j weights[j] points[j][1] into ``out`` (the terms added in order, no allocation)."""
+    np.multiply(weights[0], points[0][1], out=out)
+    for w, p in zip(weights[1:], points[1:], strict=True):
+        np.multiply(w, p[1], out=work)
+        out += work
+    return out
 
 
 def _remaining_change(previous, current, index: int) -> float:

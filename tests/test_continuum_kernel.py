@@ -1,0 +1,127 @@
+"""The compiled stage kernel against the numpy reference assembly and scipy's banded solver.
+
+Two independent paths of the same equations: ``fem.assemble`` + ``Closure.evaluate`` (numpy,
+per-call checked laws) and ``kernel.assemble_stage`` (one compiled loop). They must agree to
+round-off on every law and effect, including gdot < 0, gdot = 0, the N1 branch switch, the
+free surface (sigma_yy = 0) and the uncapped/capped inertial number without N1.
+"""
+
+# ruff: noqa: E741
+from __future__ import annotations
+
+import numpy as np
+import pytest
+from scipy.linalg import solve_banded
+
+from continuum.closure import Closure
+from continuum.dilation import LayerGeometry
+from continuum.fem import P1Layer, assemble
+from continuum.kernel import (
+    E_GDOT,
+    J_DCON,
+    J_DIAG,
+    J_DQ,
+    J_LOW,
+    J_RES,
+    J_UP,
+    StageKernel,
+    solve_bordered,
+)
+from continuum.scene import load_scene
+
+EFFECTS = [
+    dict(rheology="mk", n1=True, dilatancy=True, dilation=True),
+    dict(rheology="mk", n1=True, n1_continuous=False, dilatancy=True, dilation=True),
+    dict(rheology="mk", n1=True, dilatancy=True, dilation=False),
+    dict(rheology="mk", n1=False, dilatancy=True, dilation=True),
+    dict(rheology="jfp", n1=False, dilatancy=True, dilation=True),
+    dict(rheology="jfp", n1=True, dilatancy=False, dilation=False),
+    dict(rheology="linear", n1=False, dilatancy=False, dilation=False),
+]
+
+
+def _scene(effects, e_n=0.5, angle=33.0):
+    return load_scene({"angle": angle, "e_n": e_n, "bed": {"h_min": 10.0},
+                       "effects": effects, "outputs": {"progress": False}})
+
+
+def _state(n, rng, scale):
+    v = np.cumsum(rng.uniform(0.0, scale, n + 1))
+    v[3] = v[2] - 0.3  # one element with gdot < 0
+    v[6] = v[5]  # one at rest
+    return v
+
+
+@pytest.mark.parametrize("effects", EFFECTS)
+@pytest.mark.parametrize("scale", [0.05, 3.0, 300.0])  # below I_c, around it, capped I
+def test_kernel_assembly_matches_numpy(effects, scale):
+    sc = _scene(effects)
+    n = 16
+    layer = P1Layer(n)
+    theta = np.radians(sc.angle)
+    geo = LayerGeometry(sc.h_min, sc.phi_max, np.cos(theta), sc.dilation)
+    closure = Closure(sc)
+    kernel = StageKernel(sc, layer, closure.delta, np.sin(theta), np.cos(theta), geo.mass)
+    rng = np.random.default_rng(7)
+    v = _state(n, rng, scale)
+    known = rng.normal(size=n + 1)
+    q = 0.62 if sc.dilatancy else sc.phi_constant
+    c0 = 4.0
+    ref = assemble(layer, closure, geo, np.sin(theta), v, q, c0 * v + known, c0, sc.dilatancy)
+    constraint, dcon_dq, h = kernel.assemble(v, q, c0, known)
+    J, E = kernel.J, kernel.E
+
+    def close(a, b):
+        np.testing.assert_allclose(a, b, rtol=1e-12, atol=1e-12 * (1 + np.max(np.abs(b))))
+
+    close(E[E_GDOT], ref.gdot)
+    for row, name in enumerate(("I", "dI_dabs", "mu", "dmu_dI", "P", "dP_dI", "phi", "dphi_dI",
+                                "S", "dS", "tau")):
+        close(E[row], getattr(ref.state, name))
+    close(J[J_RES], ref.residual)
+    close(J[J_DIAG], ref.bands[1])
+    close(J[J_UP, :-1], ref.bands[0, 1:])
+    close(J[J_LOW, :-1], ref.bands[2, :-1])
+    assert h == ref.h
+    if sc.dilatancy:
+        close(J[J_DQ], ref.dres_dq)
+        close(J[J_DCON], ref.dcon_dv)
+        assert constraint == pytest.approx(ref.constraint, rel=1e-12, abs=1e-14)
+        assert dcon_dq == pytest.approx(ref.dcon_dq, rel=1e-12)
+
+
+@pytest.mark.parametrize("pivot", [False, True])
+def test_bordered_solve_matches_scipy(pivot):
+    """The pivoting tridiagonal solve + Schur complement against solve_banded + the same border;
+    ``pivot`` makes sub-diagonals dominate so that every row interchange path is taken."""
+    rng = np.random.default_rng(3)
+    n = 40
+    J = np.zeros((6, n))
+    J[J_DIAG] = rng.normal(size=n) + (0.0 if pivot else 6.0)
+    J[J_LOW, :-1] = rng.normal(size=n - 1) * (5.0 if pivot else 1.0)
+    J[J_UP, :-1] = rng.normal(size=n - 1)
+    J[J_RES] = rng.normal(size=n)
+    J[J_DQ] = rng.normal(size=n)
+    J[J_DCON] = rng.normal(size=n)
+    constraint, dcon_dq = 0.3, 1.7
+    bands = np.zeros((3, n))
+    bands[1] = J[J_DIAG]
+    bands[0, 1:] = J[J_UP, :-1]
+    bands[2, :-1] = J[J_LOW, :-1]
+    sol = solve_banded((1, 1), bands, np.column_stack([J[J_RES], J[J_DQ]]))
+    dq_ref = (constraint - J[J_DCON] @ sol[:, 0]) / (dcon_dq - J[J_DCON] @ sol[:, 1])
+    dv_ref = sol[:, 0] - sol[:, 1] * dq_ref
+    W = np.zeros((6, n))
+    dv = np.zeros(n)
+    ok, dq = solve_bordered(J, constraint, dcon_dq, True, W, dv)
+    assert ok
+    assert dq == pytest.approx(dq_ref, rel=1e-10)
+    np.testing.assert_allclose(dv, dv_ref, rtol=1e-9, atol=1e-12)
+
+
+def test_singular_system_is_reported_not_solved():
+    n = 5
+    J = np.zeros((6, n))
+    J[J_RES] = 1.0
+    ok, _ = solve_bordered(J, 0.0, 1.0, False, np.zeros((6, n)), np.zeros(n))
+    assert not ok
