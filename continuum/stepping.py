@@ -7,7 +7,7 @@ with two right-hand sides and a Schur complement for q = phi_avg). The BDF weigh
 the derivative of the interpolant through the last k + 1 (unequally spaced) solutions. The mass
 constraint q = average phi is one of the Newton equations, so h phi_avg = h_min phi_max holds to
 round-off after every step. The local error (from the (k+1)-th divided difference, see
-``Integrator._error``) is kept within atol + rtol max|v| and rtol h; dt grows by up to 2x
+``bdf.local_error``) is kept within atol + rtol max|v| and rtol h; dt grows by up to 2x
 (order <= 2) or 1.5x (order 3) per step for zero-stability, as the flow approaches steady.
 Report times are hit exactly. Newton failure halves dt; if dt collapses a ``SolverError``
 names t, dt and the residual (no NaN ever leaves).
@@ -32,6 +32,7 @@ from dataclasses import dataclass, field
 import numpy as np
 from scipy.linalg import solve_banded
 
+from .bdf import PastSolutions, ill_posed_scan, local_error, stage_inputs
 from .closure import Closure, ElementState
 from .dilation import LayerGeometry, mass_integral
 from .fem import Assembled, P1Layer, assemble
@@ -157,6 +158,7 @@ class Integrator:
         """An ``Assembled`` holding copies of the kernel's last assembly (state always;
         residual, bands and border only with ``full``)."""
         E = self.kernel.E.copy()
+        self._accepted_E = E
         state = ElementState(*E[:11])
         if not full:
             return Assembled(None, None, None, constraint, None, dcon_dq, state, h, E[E_GDOT])
@@ -282,7 +284,8 @@ class Integrator:
         history: dict[str, list[float]] = {k: [] for k in (
             "t", "dt", "h", "mass", "v_avg", "v_surface", "newton")}
         steps = rejected = 0
-        past: list[tuple[float, np.ndarray, float]] = [(t, v.copy(), q)]  # (t, v, q), newest last
+        past = PastSolutions(self.max_order + 1, n)  # (t, v, q, h) of accepted steps
+        past.push(t, v, q, self.geometry.h(q))
         steady_count = 0
         last_rates = None
         order_cap, accepted_since = self.max_order, 0  # order drops after a rejection
@@ -292,7 +295,7 @@ class Integrator:
         ill = {"first_t": None, "max_fraction": 0.0, "lowest_xi": None, "min_dtau_dgdot": None,
                "min_mu": math.inf, "mu_negative_first_t": None}
         a_now = self._assemble_now(v, q)
-        known_buf, guess_buf, work = np.empty(n), np.empty(n), np.empty(n)
+        known, guess = np.empty(n), np.empty(n)
 
         def record(state_a: Assembled, time_now: float) -> None:
             snapshots.append(Snapshot(time_now, v.copy(), q, self.geometry.h(q), state_a.state,
@@ -323,17 +326,9 @@ class Integrator:
             t_new = target if hit else t + dt
             # variable-step BDF of order k: one point more is kept than the formula needs,
             # so that every step but the first has an error estimate
-            k = min(order_cap, max(1, len(past) - 1))
-            nodes = [t_new] + [p[0] for p in past[::-1][:k]]
-            alpha = _derivative_weights(nodes)
-            c0 = alpha[0]
-            newest = past[::-1][:k]
-            known = _combine(alpha[1:], newest, known_buf, work)
-            lagrange = _extrapolation_weights(nodes[1:], t_new)
-            guess = _combine(lagrange, newest, guess_buf, work)
-            q_guess = 0.0
-            for w, p in zip(lagrange, newest, strict=True):
-                q_guess += w * p[2]
+            k = min(order_cap, max(1, past.count - 1))
+            c0, q_guess = stage_inputs(past.t, past.V, past.q, past.count, k, t_new, known,
+                                       guess, past.nodes_buf, past.weights_buf)
             if self.with_q and not 0.0 < q_guess <= 1.0:
                 q_guess = q
             try:
@@ -352,7 +347,9 @@ class Integrator:
                         f"(scaled residual) = {failure.residual:.3g} ({failure})"
                     ) from None
                 continue
-            err = self._error(past, t_new, v_new, q_new, k)
+            err = local_error(past.t, past.V, past.h, past.count, k, t_new, v_new,
+                              self.geometry.h(q_new), c0, self.atol, self.rtol,
+                              past.nodes_buf, past.dd_buf)
             if err > 1.0:
                 rejected += 1
                 order_cap, accepted_since = max(1, k - 1), 0
@@ -378,9 +375,7 @@ class Integrator:
             else:
                 steady_count = 0
             v, q, t, a_now = v_new, q_new, t_new, a_new
-            past.append((t, v.copy(), q))
-            if len(past) > self.max_order + 1:
-                del past[0]
+            past.push(t, v, q, self.geometry.h(q))
             steps += 1
             history["t"].append(t)
             history["dt"].append(dt_used)
@@ -415,84 +410,32 @@ class Integrator:
             delta=self.closure.delta, limit=limit,
         )
 
-    def _error(self, past, t_new: float, v_new: np.ndarray, q_new: float, k: int) -> float:
-        """Scaled local-error estimate of a BDF-k step to t_new (<= 1 accepts).
-
-        The BDF-k solution satisfies p'(t_new) = f with p the interpolant of degree k; for the
-        exact solution the interpolation error gives p' - y' = y^(k+1)/(k+1)! prod_j (t_new -
-        t_j), and dividing by the weight alpha_0 of y_new gives the local error. y^(k+1)/(k+1)!
-        is the (k+1)-th divided difference of the last k + 2 solutions. (For k = 2 this is
-        h_n^2 (h_n + h_{n-1})^2 / (2 h_n + h_{n-1}) y^(3)/6, and 2/9 h^3 y^(3) on equal steps.)
-        The first step (dt_initial, backward Euler) is not estimated.
-        """
-        if len(past) < k + 1:
-            return 0.0
-        recent = past[-(k + 1):]
-        ts = [p[0] for p in recent] + [t_new]
-        nodes = ts[::-1][: k + 1]
-        alpha0 = _derivative_weights(nodes)[0]
-        factor = 1.0
-        for tj in nodes[1:]:
-            factor *= t_new - tj
-        factor /= alpha0
-        vs = np.empty((k + 2, v_new.shape[0]))
-        for row, p in enumerate(recent):
-            vs[row] = p[1]
-        vs[-1] = v_new
-        hs = [self.geometry.h(p[2]) for p in recent] + [self.geometry.h(q_new)]
-        scale_v = self.atol + self.rtol * max(float(np.abs(v_new).max()),
-                                              float(np.abs(vs[-2]).max()))
-        scale_h = self.atol + self.rtol * hs[-1]
-        dd_v = _divided_difference(ts, vs)
-        dd_h = _divided_difference_scalar(ts, hs)
-        return max(float(np.abs(factor * dd_v).max()) / scale_v,
-                   abs(factor * dd_h) / scale_h)
-
     def _track_ill_posed(self, a: Assembled, t: float, ill: dict) -> None:
         """Where the 1D diffusion coefficient d tau / d gdot (unregularised) is <= 0."""
-        d = a.state.dtau_dgdot_physical
-        min_mu = float(a.state.mu.min())
+        E = getattr(self, "_accepted_E", None)
+        if self.kernel is not None and E is not None and a.state.I.base is E:
+            min_mu, frac, low, m = ill_posed_scan(E, self.layer.dxi, self.layer.xi_mid,
+                                                  self.closure.delta)
+            any_bad = math.isfinite(low)
+        else:
+            d = a.state.dtau_dgdot_physical
+            min_mu = float(a.state.mu.min())
+            bad = (np.abs(a.gdot) > self.closure.delta) & (d <= 0)
+            any_bad = bool(bad.any())
+            if any_bad:
+                frac = float(np.dot(self.layer.dxi, bad))
+                low = float(self.layer.xi_mid[bad].min())
+                m = float(d[bad].min())
         ill["min_mu"] = min(ill["min_mu"], min_mu)
         if min_mu < 0 and ill["mu_negative_first_t"] is None:
             ill["mu_negative_first_t"] = t
-        flowing = np.abs(a.gdot) > self.closure.delta
-        bad = flowing & (d <= 0)
-        if bad.any():
-            frac = float(np.dot(self.layer.dxi, bad))
+        if any_bad:
             if ill["first_t"] is None:
                 ill["first_t"] = t
             ill["max_fraction"] = max(ill["max_fraction"], frac)
-            low = float(self.layer.xi_mid[bad].min())
             ill["lowest_xi"] = low if ill["lowest_xi"] is None else min(ill["lowest_xi"], low)
-            m = float(d[bad].min())
             ill["min_dtau_dgdot"] = m if ill["min_dtau_dgdot"] is None else min(
                 ill["min_dtau_dgdot"], m)
-
-
-def _divided_difference(ts: list[float], ys: np.ndarray) -> np.ndarray:
-    """Highest-order Newton divided difference of the points (ts, rows of ys)."""
-    vals = ys
-    for level in range(1, len(ts)):
-        width = np.array([ts[i + level] - ts[i] for i in range(len(ts) - level)])
-        vals = (vals[1:] - vals[:-1]) / width[:, None]
-    return vals[0]
-
-
-def _divided_difference_scalar(ts: list[float], ys: list[float]) -> float:
-    """The same for scalars (plain floats: a few operations, no arrays)."""
-    vals = list(ys)
-    for level in range(1, len(ts)):
-        vals = [(vals[i + 1] - vals[i]) / (ts[i + level] - ts[i]) for i in range(len(vals) - 1)]
-    return vals[0]
-
-
-def _combine(weights, points, out: np.ndarray, work: np.ndarray) -> np.ndarray:
-    """sum_j weights[j] points[j][1] into ``out`` (the terms added in order, no allocation)."""
-    np.multiply(weights[0], points[0][1], out=out)
-    for w, p in zip(weights[1:], points[1:], strict=True):
-        np.multiply(w, p[1], out=work)
-        out += work
-    return out
 
 
 def _remaining_change(previous, current, index: int) -> float:

@@ -125,3 +125,62 @@ def test_singular_system_is_reported_not_solved():
     J[J_RES] = 1.0
     ok, _ = solve_bordered(J, 0.0, 1.0, False, np.zeros((6, n)), np.zeros(n))
     assert not ok
+
+
+# ----------------------------------------------------------------------------- BDF bookkeeping
+
+
+def test_compiled_bdf_weights_and_predictor_match_the_python_formulas():
+    from continuum.bdf import PastSolutions, stage_inputs
+    from continuum.stepping import _derivative_weights, _extrapolation_weights
+
+    rng = np.random.default_rng(5)
+    past = PastSolutions(6, 4)
+    times = np.cumsum(rng.uniform(0.1, 1.0, 8))
+    for t in times[:-1]:  # 7 pushes into a ring of 6: the oldest is dropped
+        past.push(float(t), rng.normal(size=4), float(rng.uniform(0.5, 0.9)), 1.0)
+    assert past.count == 6 and past.t[0] == times[1]
+    t_new = float(times[-1])
+    for k in range(1, 6):
+        known, guess = np.empty(4), np.empty(4)
+        c0, q_guess = stage_inputs(past.t, past.V, past.q, past.count, k, t_new, known, guess,
+                                   past.nodes_buf, past.weights_buf)
+        nodes = [t_new] + [past.t[past.count - 1 - j] for j in range(k)]
+        alpha = _derivative_weights(nodes)
+        lagrange = _extrapolation_weights(nodes[1:], t_new)
+        rows = [past.V[past.count - 1 - j] for j in range(k)]
+        assert c0 == alpha[0]
+        want_known = sum(a * r for a, r in zip(alpha[1:], rows, strict=True))
+        want_guess = sum(w * r for w, r in zip(lagrange, rows, strict=True))
+        np.testing.assert_array_equal(known, want_known)
+        np.testing.assert_array_equal(guess, want_guess)
+        assert q_guess == pytest.approx(
+            sum(w * past.q[past.count - 1 - j] for j, w in enumerate(lagrange)), rel=1e-14)
+
+
+@pytest.mark.parametrize("k", [1, 2, 3, 5])
+def test_local_error_is_exact_for_a_polynomial_of_degree_k_plus_1(k):
+    """For y = c t^(k+1) + lower terms the (k+1)-th divided difference is c exactly, so the
+    estimate is |c prod_j (t_new - t_j) / alpha_0| / (atol + rtol max|y|)."""
+    from continuum.bdf import PastSolutions, derivative_weights, local_error
+
+    rng = np.random.default_rng(k)
+    times = np.cumsum(rng.uniform(0.2, 1.0, k + 2))
+    coeff = np.array([2.0, -0.5, 0.0])
+
+    def y(t):
+        return coeff * t ** (k + 1) + 3.0 * t + 1.0
+
+    past = PastSolutions(k + 1, 3)
+    for t in times[:-1]:
+        past.push(float(t), y(t), 0.7, 10.0)  # constant h: no height error
+    t_new = float(times[-1])
+    nodes = np.array([t_new] + [times[-2 - j] for j in range(k)])
+    alpha = np.zeros(k + 1)
+    derivative_weights(nodes, k + 1, alpha)
+    atol, rtol = 1e-6, 1e-4
+    err = local_error(past.t, past.V, past.h, past.count, k, t_new, y(t_new), 10.0, alpha[0],
+                      atol, rtol, past.nodes_buf, past.dd_buf)
+    factor = np.prod(t_new - nodes[1:]) / alpha[0]
+    scale = atol + rtol * max(np.abs(y(t_new)).max(), np.abs(y(times[-2])).max())
+    assert err == pytest.approx(abs(factor) * 2.0 / scale, rel=1e-8)

@@ -1,0 +1,181 @@
+"""Variable-step BDF bookkeeping of ``stepping.Integrator`` compiled: weights, predictor, error.
+
+The weights of ``stepping._derivative_weights`` / ``_extrapolation_weights`` (the plain-Python
+references, tested against these), the predictor, and the local error estimate: the BDF-k
+solution satisfies p'(t_new) = f with p the interpolant of degree k; for the exact solution the
+interpolation error gives p' - y' = y^(k+1)/(k+1)! prod_j (t_new - t_j), and dividing by the
+weight alpha_0 of y_new gives the local error; y^(k+1)/(k+1)! is the (k+1)-th divided
+difference of the last k + 2 solutions (for k = 2: 2/9 h^3 y^(3) on equal steps). The error is
+scaled by atol + rtol max|v| (and atol + rtol h for the height). Past solutions live in a fixed
+ring, so nothing is allocated per step.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+from numba import njit
+
+
+class PastSolutions:
+    """The last ``capacity`` accepted (t, v, q, h), newest in row ``count - 1``."""
+
+    def __init__(self, capacity: int, nodes: int) -> None:
+        self.t = np.zeros(capacity)
+        self.q = np.zeros(capacity)
+        self.h = np.zeros(capacity)
+        self.V = np.zeros((capacity, nodes))
+        self.count = 0
+        self.nodes_buf = np.zeros(capacity + 1)
+        self.weights_buf = np.zeros(capacity + 1)
+        self.dd_buf = np.zeros(capacity + 2)
+
+    def push(self, t: float, v: np.ndarray, q: float, h: float) -> None:
+        push(self.t, self.V, self.q, self.h, self.count, t, v, q, h)
+        self.count = min(self.count + 1, self.t.shape[0])
+
+    def newest_v(self) -> np.ndarray:
+        return self.V[self.count - 1]
+
+
+@njit(cache=True)
+def push(pt, PV, pq, ph, count, t, v, q, h):
+    """Append a solution, dropping the oldest when the ring is full."""
+    cap = pt.shape[0]
+    row = count
+    if count == cap:
+        for r in range(cap - 1):
+            pt[r] = pt[r + 1]
+            pq[r] = pq[r + 1]
+            ph[r] = ph[r + 1]
+            for i in range(PV.shape[1]):
+                PV[r, i] = PV[r + 1, i]
+        row = cap - 1
+    pt[row] = t
+    pq[row] = q
+    ph[row] = h
+    for i in range(PV.shape[1]):
+        PV[row, i] = v[i]
+
+
+@njit(cache=True)
+def derivative_weights(nodes, size, out):
+    """Weights a_j with p'(nodes[0]) = sum_j a_j y_j for the interpolant through the nodes."""
+    t0 = nodes[0]
+    s = 0.0
+    for m in range(1, size):
+        s += 1.0 / (t0 - nodes[m])
+    out[0] = s
+    for j in range(1, size):
+        num = 1.0
+        for m in range(1, size):
+            if m != j:
+                num *= t0 - nodes[m]
+        den = 1.0
+        for m in range(size):
+            if m != j:
+                den *= nodes[j] - nodes[m]
+        out[j] = num / den
+
+
+@njit(cache=True)
+def stage_inputs(pt, PV, pq, count, k, t_new, known, guess, nodes, weights):
+    """BDF-k constants of the step to t_new: fills ``known`` (the past part of dv/dt) and
+    ``guess`` (the extrapolated start of Newton); returns (c0, q_guess)."""
+    nodes[0] = t_new
+    for j in range(k):
+        nodes[1 + j] = pt[count - 1 - j]
+    derivative_weights(nodes, k + 1, weights)
+    c0 = weights[0]
+    n = known.shape[0]
+    newest = count - 1
+    for i in range(n):
+        known[i] = weights[1] * PV[newest, i]
+    for j in range(1, k):
+        a = weights[1 + j]
+        for i in range(n):
+            known[i] += a * PV[newest - j, i]
+    # Lagrange weights through nodes[1..k] at t_new (kept in weights[0..k-1])
+    for j in range(k):
+        w = 1.0
+        tj = nodes[1 + j]
+        for m in range(k):
+            if m != j:
+                tm = nodes[1 + m]
+                w *= (t_new - tm) / (tj - tm)
+        weights[j] = w
+    for i in range(n):
+        guess[i] = weights[0] * PV[newest, i]
+    for j in range(1, k):
+        w = weights[j]
+        for i in range(n):
+            guess[i] += w * PV[newest - j, i]
+    q_guess = 0.0
+    for j in range(k):
+        q_guess += weights[j] * pq[newest - j]
+    return c0, q_guess
+
+
+@njit(cache=True)
+def _dd(ts, vals, size):
+    """Highest-order divided difference of (ts[:size], vals[:size]); vals is overwritten."""
+    for level in range(1, size):
+        for i in range(size - level):
+            vals[i] = (vals[i + 1] - vals[i]) / (ts[i + level] - ts[i])
+    return vals[0]
+
+
+@njit(cache=True)
+def local_error(pt, PV, ph, count, k, t_new, v_new, h_new, c0, atol, rtol, ts, vals):
+    """Scaled local error of the BDF-k step (``Integrator._error``); 0 without enough past."""
+    if count < k + 1:
+        return 0.0
+    first = count - (k + 1)
+    for j in range(k + 1):
+        ts[j] = pt[first + j]
+    ts[k + 1] = t_new
+    factor = 1.0
+    for j in range(k):
+        factor *= t_new - pt[count - 1 - j]
+    factor /= c0
+    newest = count - 1
+    big_new = 0.0
+    big_old = 0.0
+    n = v_new.shape[0]
+    for i in range(n):
+        big_new = max(big_new, abs(v_new[i]))
+        big_old = max(big_old, abs(PV[newest, i]))
+    scale_v = atol + rtol * max(big_new, big_old)
+    scale_h = atol + rtol * h_new
+    worst = 0.0
+    for i in range(n):
+        for j in range(k + 1):
+            vals[j] = PV[first + j, i]
+        vals[k + 1] = v_new[i]
+        e = abs(factor * _dd(ts, vals, k + 2))
+        if e > worst:
+            worst = e
+    for j in range(k + 1):
+        vals[j] = ph[first + j]
+    vals[k + 1] = h_new
+    err_h = abs(factor * _dd(ts, vals, k + 2)) / scale_h
+    return max(worst / scale_v, err_h)
+
+
+@njit(cache=True)
+def ill_posed_scan(E, dxi, xi_mid, delta):
+    """(min mu, fraction of the layer with d tau/d gdot <= 0 where |gdot| > delta, the lowest
+    such xi, the smallest such d tau/d gdot); -1 and +inf when there is none."""
+    min_mu = np.inf
+    frac = 0.0
+    low = np.inf
+    min_d = np.inf
+    for e in range(E.shape[1]):
+        mu = E[2, e]
+        if mu < min_mu:
+            min_mu = mu
+        d = (E[3, e] * E[4, e] + mu * E[5, e]) * E[1, e]
+        if abs(E[11, e]) > delta and d <= 0:
+            frac += dxi[e]
+            low = min(low, xi_mid[e])
+            min_d = min(min_d, d)
+    return min_mu, frac, low, min_d
