@@ -25,7 +25,8 @@ import math
 import numpy as np
 import pandas as pd
 
-from .strips import check_strip_geometry, overlap_fractions, strip_gather, strip_sums
+from .strip_kernel import strip_moments
+from .strips import check_strip_geometry, strip_gather, strip_sums
 
 #: Column order of a profile table (units in analysis/OUTPUTS.md).
 PROFILE_COLUMNS = (
@@ -72,42 +73,66 @@ def strip_profile(
     if not (np.isfinite(rho_p) and rho_p > 0):
         raise ValueError(f"rho_p must be > 0, got {rho_p!r}")
     n_snap = y.shape[0] if y.ndim > 1 else 1
-    radius = np.broadcast_to(np.asarray(radius, dtype=float), y.shape).ravel()
-    y = y.ravel()
-    vx = np.asarray(vx, dtype=float).ravel()
-    vy = np.asarray(vy, dtype=float).ravel()
+    # (S, N) views of the inputs (no copies of a window's columns or of a broadcast radius)
+    rows = (-1, y.shape[-1]) if y.ndim > 1 else (1, -1)
+    radius = np.broadcast_to(np.asarray(radius, dtype=float), y.shape).reshape(rows)
+    y = y.reshape(rows)
+    vx = np.asarray(vx, dtype=float)
+    vy = np.asarray(vy, dtype=float)
+    if not (vx.size == vy.size == y.size):
+        raise ValueError(f"vx, vy and y differ in size: {vx.size}, {vy.size}, {y.size}")
+    vx = vx.reshape(y.shape)
+    vy = vy.reshape(y.shape)
+    if stress is not None:
+        stress = np.asarray(stress, dtype=float)
+        if stress.shape[-1] != 3 or stress.size != 3 * y.size:
+            raise ValueError(f"stress must be (..., 3) for {y.size} disks, got {stress.shape}")
+        stress = stress.reshape(y.shape + (3,))
+    # Raw moments about one reference velocity (the first snapshot's mass-weighted mean) in a
+    # single pass; the strip-mean part is removed below. Relative round-off of the kinetic
+    # stress is ~1e-16 (dv_strip / v')^2, negligible even for v ~ 1e3 and v' ~ 1.
+    m0 = radius[0] * radius[0]
+    ref_x = float(np.dot(m0, vx[0]) / np.sum(m0))
+    ref_y = float(np.dot(m0, vy[0]) / np.sum(m0))
+    if not (math.isfinite(ref_x) and math.isfinite(ref_y)):
+        raise ValueError("disk velocities and radii must be finite")
     if n_strips is None:
         n_strips = n_strips_for(float(np.max(y + radius)), y0, thickness)
     check_strip_geometry(y0, thickness, n_strips)
 
     if centre_binned:
+        y, radius, vx, vy = (a.ravel() for a in (y, radius, vx, vy))
+        area = math.pi * radius * radius
+        mass = rho_p * area
         first = np.floor((y - y0) / thickness).astype(np.intp)
         frac = np.ones((y.size, 1))
+        gather = strip_gather(first, frac, n_strips)
+        dvx = vx - ref_x
+        dvy = vy - ref_y
+        mdvx = mass * dvx
+        mdvy = mass * dvy
+        area_k = strip_sums(gather, area)
+        count_k = strip_sums(gather, np.ones_like(area))
+        sum_x, sum_y = strip_sums(gather, mdvx), strip_sums(gather, mdvy)
+        sum_xx, sum_yy = strip_sums(gather, mdvx * dvx), strip_sums(gather, mdvy * dvy)
+        sum_xy = strip_sums(gather, mdvx * dvy)
+        if stress is not None:
+            sums_s = strip_sums(gather, stress.reshape(-1, 3))  # one pass for the 3 columns
+            sum_s = [sums_s[:, k] for k in range(3)]
     else:
-        first, frac = overlap_fractions(y, radius, y0, thickness)
-    area = math.pi * radius * radius
-    mass = rho_p * area
-    # Raw moments about one reference velocity (the window's mass-weighted mean) in a single
-    # pass; the strip-mean part is removed below. Relative round-off of the kinetic stress
-    # is ~1e-16 (dv_strip / v')^2, negligible even for v ~ 1e3 and v' ~ 1.
-    ref_x = float(np.sum(mass * vx) / np.sum(mass))
-    ref_y = float(np.sum(mass * vy) / np.sum(mass))
-    gather = strip_gather(first, frac, n_strips)
-    dvx = vx - ref_x
-    dvy = vy - ref_y
-    mdvx = mass * dvx
-    mdvy = mass * dvy
-    area_k = strip_sums(gather, area)
-    count_k = strip_sums(gather, np.ones_like(area))
-    sum_x, sum_y = strip_sums(gather, mdvx), strip_sums(gather, mdvy)
-    sum_xx, sum_yy = strip_sums(gather, mdvx * dvx), strip_sums(gather, mdvy * dvy)
-    sum_xy = strip_sums(gather, mdvx * dvy)
-    if stress is not None:
-        stress = np.asarray(stress, dtype=float)
-        if stress.shape[-1] != 3 or stress.size != 3 * y.size:
-            raise ValueError(f"stress must be (..., 3) for {y.size} disks, got {stress.shape}")
-        sums_s = strip_sums(gather, stress.reshape(-1, 3))  # one pass for the three columns
-        sum_s = [sums_s[:, k] for k in range(3)]
+        # exact partial areas, every strip sum in one compiled pass (strip_kernel.py)
+        if abs(y.strides[0]) < abs(y.strides[1]):  # column-major window: walk it in memory order
+            y, radius, vx, vy = y.T, radius.T, vx.T, vy.T
+            stress = stress.transpose(1, 0, 2) if stress is not None else None
+        moments, r_min, finite = strip_moments(
+            y, radius, vx, vy, stress if stress is not None else np.zeros((0, 0, 3)),
+            float(y0), float(thickness), int(n_strips), ref_x, ref_y, float(rho_p))
+        if not r_min > 0:
+            raise ValueError(f"disk radii must be > 0, smallest is {r_min!r}")
+        if not finite:
+            raise ValueError("disk positions and radii must be finite")
+        (area_k, count_k, sum_x, sum_y, sum_xx, sum_yy, sum_xy) = moments[:7]
+        sum_s = list(moments[7:])
     strip_area = box_length * thickness * n_snap  # strip area x number of snapshots
     mass_k = rho_p * area_k
     has_mass = mass_k > 0
