@@ -24,6 +24,7 @@ include: "workflow/rules/continuum.smk"
 include: "workflow/rules/compare.smk"
 include: "workflow/rules/report_common.smk"
 include: "workflow/rules/report.smk"
+include: "workflow/rules/accuracy.smk"
 
 
 report: "workflow/report/workflow.rst"

@@ -1,0 +1,13 @@
+# What accuracy costs (opt-in: `snakemake accuracy --cores 2`, not part of `rule all`).
+# Continuum: error against a fine reference versus wall time for grid x tolerance x method on
+# three study scenes (MK + N1 + dilatancy + dilation + base slip, h_min = 25, to steady state;
+# continuum/accuracy.py). About 1 min per scene on one core of a laptop-class machine.
+continuum:
+  scenes: [gentle, steep, high_i]     # 24 deg e_n 0.5, 36 deg e_n 0.5, 42 deg e_n 0.1
+  grids: [25, 50, 100, 200, 400]      # elements
+  tols: [1.0e-3, 1.0e-4, 1.0e-5, 1.0e-6]
+  methods: [bdf3, bdf5, ivp, be0.1]   # ours, ours at order 5, scipy solve_ivp BDF, dt = 0.1
+  be_grids: [50]                      # the fixed-step run only on the default grid
+  repeats: 2                          # best wall time of this many runs
+  reference: {elements: 800, rtol: 1.0e-8}
+  budget_s: 60                        # an ivp run over this is dropped (said in the log)

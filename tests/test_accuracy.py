@@ -1,0 +1,111 @@
+"""The accuracy-cost study: its functions on tiny grids, and the opt-in target through real
+Snakemake (tiny settings), the choose helper on what it wrote."""
+
+from __future__ import annotations
+
+import math
+import subprocess
+import sys
+
+import pandas as pd
+import pytest
+import yaml
+from workflow_helpers import TINY, make_workdir, planned_jobs, snakemake
+
+from continuum.accuracy import (
+    STUDY_SCENES,
+    measure,
+    pareto_front,
+    read_settings,
+    reference_run,
+    relative_error,
+    run_bdf,
+    run_fixed_be,
+    run_ivp,
+    study_scene,
+)
+from continuum.choose import cheapest, choose_cli
+
+
+def test_pareto_front_marks_exactly_the_undominated_points():
+    cost = [1.0, 2.0, 3.0, 2.5, 4.0, math.nan]
+    error = [1e-2, 1e-3, 1e-4, 2e-3, 1e-4, 1e-9]
+    assert pareto_front(cost, error) == [True, True, True, False, False, False]
+
+
+def test_error_falls_as_the_grid_approaches_the_reference():
+    ref, ref_i, _ = reference_run("gentle", elements=32, rtol=1e-7)
+    errors = []
+    for n in (4, 16):
+        curve, i_bulk, wall, steps = run_bdf(study_scene("gentle", n, 1e-6))
+        assert wall > 0 and steps > 0
+        errors.append(relative_error(curve, ref))
+    assert errors[1] < errors[0] / 4  # second order in space: (16/4)^2 = 16 ideally
+    # the solve_ivp baseline and the fixed-step backward Euler solve the same problem
+    curve, i_bulk, _, _ = run_ivp(study_scene("gentle", 16, 1e-6))
+    assert relative_error(curve, ref) < 10 * errors[1] + 1e-3
+    assert abs(i_bulk - ref_i) / ref_i < 0.05
+    curve, i_bulk, _, steps = run_fixed_be(study_scene("gentle", 8))
+    assert steps > 1000 and relative_error(curve, ref) < 0.1
+
+
+def test_measure_rows_flags_and_methods():
+    rows = measure("gentle", [4, 8], [1e-2, 1e-4], ["bdf3", "bdf5", "ivp"], repeats=1,
+                   ref_elements=16, ref_rtol=1e-6, progress=False)
+    assert len(rows) == 3 * 2 * 2
+    assert {r["method"] for r in rows} == {"bdf3", "bdf5", "ivp"}
+    assert all(math.isfinite(r["error_v_avg"]) and r["wall_s"] > 0 for r in rows)
+    assert not any(r["default"] for r in rows)  # the default grid (50) is not measured
+    front = [r for r in rows if r["pareto"]]
+    assert front
+    for r in front:  # nothing on the front is dominated by another row
+        assert not any(o["wall_s"] < r["wall_s"] and o["error_v_avg"] < r["error_v_avg"]
+                       for o in rows)
+    with pytest.raises(ValueError, match="allowed"):
+        measure("gentle", [4], [1e-3], ["rk4"], progress=False)
+    assert set(STUDY_SCENES) == {"gentle", "steep", "high_i"}
+
+
+def test_choose_picks_the_cheapest_row_that_reaches_the_target():
+    rows = [{"scene": "s", "method": "a", "wall_s": 1.0, "error_v_avg": 1e-2},
+            {"scene": "s", "method": "b", "wall_s": 2.0, "error_v_avg": 1e-4},
+            {"scene": "s", "method": "c", "wall_s": 3.0, "error_v_avg": 1e-5}]
+    best, _ = cheapest(rows, 1e-3, "v_avg", math.inf, "wall_s")
+    assert best["method"] == "b"
+    best, closest = cheapest(rows, 1e-6, "v_avg", 2.5, "wall_s")
+    assert best is None and closest["method"] == "b"
+
+
+def test_settings_are_checked(tmp_path):
+    bad = tmp_path / "a.yaml"
+    bad.write_text(yaml.safe_dump({"continuum": {"grids": [0]}}))
+    with pytest.raises(ValueError, match="grids"):
+        read_settings(bad)
+    bad.write_text(yaml.safe_dump({"continuum": {"methods": ["rk4"]}}))
+    with pytest.raises(ValueError, match="rk4"):
+        read_settings(bad)
+    bad.write_text(yaml.safe_dump({"continuum": {"gridz": [4]}}))
+    with pytest.raises(ValueError, match="gridz"):
+        read_settings(bad)
+
+
+@pytest.mark.timeout(600)
+def test_accuracy_target_through_snakemake_is_opt_in(tmp_path):
+    work = make_workdir(tmp_path, TINY)
+    (work / "config" / "accuracy.yaml").write_text(yaml.safe_dump({"continuum": {
+        "scenes": ["gentle"], "grids": [4, 8], "tols": [1e-3], "methods": ["bdf3", "ivp"],
+        "be_grids": [4], "repeats": 1, "reference": {"elements": 16, "rtol": 1e-6},
+        "budget_s": 30}}))
+    assert not any(rule.startswith("accuracy") for rule in planned_jobs(work))
+    run = snakemake(work, "accuracy")
+    assert run.returncode == 0, run.stderr[-4000:]
+    table = pd.read_csv(work / "results" / "accuracy" / "continuum_gentle.csv")
+    assert len(table) == 4 and table.notna().all().all()
+    assert (work / "results" / "accuracy" / "continuum.png").stat().st_size > 10_000
+    assert planned_jobs(work, "accuracy") == {}
+    text = choose_cli([work / "results" / "accuracy" / "continuum_gentle.csv"], 1.0)
+    assert "continuum_gentle.csv [gentle]" in text and "->" in text
+    cli = subprocess.run([sys.executable, "-m", "continuum.accuracy", "choose",
+                          str(work / "results" / "accuracy" / "continuum_gentle.csv"),
+                          "--target", "1e-12"], capture_output=True, text=True)
+    assert cli.returncode == 0 and "no measured setting reaches" in cli.stdout

@@ -1,0 +1,58 @@
+"""What accuracy costs (opt-in target `accuracy`, not part of `rule all`).
+
+Settings: config/accuracy.yaml (a declared input: editing it reruns the study).
+"""
+
+
+include: "accuracy_common.smk"
+
+
+rule accuracy:
+    input:
+        accuracy_targets(),
+
+
+rule accuracy_continuum:
+    input:
+        settings="config/accuracy.yaml",
+        code=code_inputs("continuum"),
+    output:
+        report(
+            "results/accuracy/continuum_{study}.csv",
+            caption="../report/accuracy.rst",
+            category="Accuracy and cost",
+            labels={"study": "{study}", "kind": "table"},
+        ),
+    params:
+        code=code_digest("continuum"),
+    conda:
+        "../envs/chuteflow.yaml"
+    log:
+        "results/logs/accuracy/continuum_{study}.log",
+    shell:
+        "python -m continuum.accuracy measure --scene {wildcards.study}"
+        " --settings {input.settings} --out {output} 2> {log}"
+
+
+rule accuracy_continuum_figure:
+    input:
+        tables=lambda w: expand(
+            "results/accuracy/continuum_{study}.csv",
+            study=accuracy_settings()["continuum"]["scenes"],
+        ),
+        code=code_inputs("continuum"),
+    output:
+        report(
+            "results/accuracy/continuum.png",
+            caption="../report/accuracy.rst",
+            category="Accuracy and cost",
+            labels={"study": "all scenes", "kind": "figure"},
+        ),
+    params:
+        code=code_digest("continuum"),
+    conda:
+        "../envs/chuteflow.yaml"
+    log:
+        "results/logs/accuracy/continuum_figure.log",
+    shell:
+        "python -m continuum.accuracy figure {input.tables} --out {output} 2> {log}"
