@@ -11,3 +11,17 @@ continuum:
   repeats: 2                          # best wall time of this many runs
   reference: {elements: 800, rtol: 1.0e-8}
   budget_s: 60                        # an ivp run over this is dropped (said in the log)
+# DEM: bulk measures of the last dump window against core-seconds, one knob at a time from the
+# base (a tiny bed at 28 deg, e_n = 0.5, 40 time units; analysis/dem_accuracy.py). Errors are
+# against each family's finest run; the seed-to-seed spread is the noise floor. 11 LAMMPS runs
+# and 6 settled beds: about 3 min on one core.
+dem:
+  e_n: 0.5
+  angle: 28
+  t_final: 40
+  base: {dt: 1.0e-4, k_n: 2.0e+5, L: 10, n_flow: 100, n_snap: 60, seed: 1}
+  dt: [5.0e-5, 2.0e-4]                 # halve and double the time step
+  k_n: [2.0e+4, 2.0e+6]                # softer and stiffer (dt scaled: same steps per contact)
+  beds: [{L: 20, n_flow: 200}, {L: 10, n_flow: 200}]   # double L, double the height
+  n_snap: [30, 120]                    # averaging windows of 3 and 12 time units
+  seeds: [2, 3]                        # with the base's seed 1: the noise floor

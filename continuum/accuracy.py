@@ -35,7 +35,7 @@ import numpy as np
 from .kernel import E_PHI, J_DIAG, J_LOW, J_RES, J_UP
 from .scene import Scene, load_scene
 from .slip import slip_velocity
-from .stepping import Integrator, NewtonFailure, bulk_average, layer_average
+from .stepping import Integrator, NewtonFailure, SolverError, bulk_average, layer_average
 
 REPORT_TIMES = [1, 2, 5, 10, 20, 50, 100, 200, 500, 1000, 2000, 5000, 10000]
 T_FINAL = 10000.0
@@ -44,7 +44,7 @@ STUDY_SCENES = {"gentle": (24.0, 0.5), "steep": (36.0, 0.5), "high_i": (42.0, 0.
 METHODS = ("bdf3", "bdf5", "ivp", "be0.1")
 DEFAULT = {"method": "bdf3", "elements": 50, "rtol": 1e-4}  # config/scenes/*.yaml numerics
 COLUMNS = ("scene", "angle", "e_n", "method", "elements", "rtol", "wall_s", "error_v_avg",
-           "error_I_bulk", "steps", "pareto", "default")
+           "error_I_bulk", "steps", "pareto", "default", "reference")
 
 
 class BudgetExceeded(RuntimeError):
@@ -181,10 +181,21 @@ def relative_error(curve: np.ndarray, reference: np.ndarray) -> float:
 
 
 def reference_run(name: str, elements: int = 800, rtol: float = 1e-8):
-    """The fine reference of a study scene: (v_avg curve, bulk I, wall s)."""
-    curve, i_bulk, wall, _ = run_bdf(study_scene(name, elements, rtol, atol=rtol * 1e-2,
-                                                 stop=False))
-    return curve, i_bulk, wall
+    """The fine reference of a study scene: (v_avg curve, bulk I, wall s, which).
+
+    Our BDF at ``elements`` and ``rtol``; where it cannot finish (at 24 deg, tolerances below
+    1e-5 stall in the start-up: thousands of rejected steps before t = 1.5), solve_ivp on the
+    same grid and tolerance (``which`` says so; the two references differ by 7e-6 at 36 deg).
+    """
+    scene = study_scene(name, elements, rtol, atol=rtol * 1e-2, stop=False)
+    try:
+        curve, i_bulk, wall, _ = run_bdf(scene)
+        return curve, i_bulk, wall, f"bdf3 N={elements} rtol={rtol:g}"
+    except SolverError:
+        curve, i_bulk, wall, _ = run_ivp(scene, budget=600.0)
+        if curve is None:
+            raise
+        return curve, i_bulk, wall, f"ivp N={elements} rtol={rtol:g}"
 
 
 def pareto_front(cost: Iterable[float], error: Iterable[float]) -> list[bool]:
@@ -215,10 +226,10 @@ def measure(name: str, grids: list[int], tols: list[float], methods: list[str],
     unknown = sorted(set(methods) - set(METHODS))
     if unknown:
         raise ValueError(f"methods {unknown}: allowed {', '.join(METHODS)}")
-    ref, ref_i, ref_wall = reference_run(name, ref_elements, ref_rtol)
+    ref, ref_i, ref_wall, which = reference_run(name, ref_elements, ref_rtol)
     if progress:
-        print(f"[accuracy {name}] reference ({ref_elements} elements, rtol {ref_rtol:g}): "
-              f"{ref_wall:.2f} s", file=sys.stderr, flush=True)
+        print(f"[accuracy {name}] reference ({which}): {ref_wall:.2f} s", file=sys.stderr,
+              flush=True)
     angle, e_n = STUDY_SCENES[name]
     rows = []
     for method in methods:
@@ -226,21 +237,29 @@ def measure(name: str, grids: list[int], tols: list[float], methods: list[str],
             for tol in (tols if method != "be0.1" else [0.1]):
                 best = None
                 for _ in range(repeats if method != "ivp" else 1):
-                    if method == "be0.1":
-                        out = run_fixed_be(study_scene(name, n))
-                    elif method == "ivp":
-                        out = run_ivp(study_scene(name, n, tol), budget)
-                    else:
-                        out = run_bdf(study_scene(name, n, tol, order=int(method[-1])))
-                    if best is None or out[2] < best[2]:
+                    try:
+                        if method == "be0.1":
+                            out = run_fixed_be(study_scene(name, n))
+                        elif method == "ivp":
+                            out = run_ivp(study_scene(name, n, tol), budget)
+                        else:
+                            out = run_bdf(study_scene(name, n, tol, order=int(method[-1])))
+                    except (SolverError, NewtonFailure) as err:
+                        out = (None, math.nan, math.nan, 0)
+                        if progress:
+                            print(f"[accuracy {name}] {method} N = {n} rtol {tol:g} failed: "
+                                  f"{err}", file=sys.stderr, flush=True)
+                    if best is None or (out[0] is not None and out[2] < best[2]):
                         best = out
+                    if out[0] is None:
+                        break
                 curve, i_bulk, wall, steps = best
                 ok = curve is not None
                 row = {"scene": name, "angle": angle, "e_n": e_n, "method": method,
                        "elements": n, "rtol": tol, "wall_s": wall,
                        "error_v_avg": relative_error(curve, ref) if ok else math.nan,
                        "error_I_bulk": abs(i_bulk - ref_i) / abs(ref_i) if ok else math.nan,
-                       "steps": steps,
+                       "steps": steps, "reference": which,
                        "default": (method == DEFAULT["method"] and n == DEFAULT["elements"]
                                    and tol == DEFAULT["rtol"])}
                 rows.append(row)

@@ -15,7 +15,8 @@ from pathlib import Path
 #: columns that are results, not settings (everything else in a row is printed as a setting)
 RESULT_COLUMNS = {"wall_s", "core_s", "error_v_avg", "error_I_bulk", "error_phi",
                   "error_frequency", "steps", "pareto", "default", "noise_v_avg",
-                  "noise_I_bulk", "angle", "e_n"}
+                  "noise_I_bulk", "angle", "e_n", "finest", "phi_bulk", "I_bulk", "v_avg",
+                  "frequency", "reference"}
 
 
 def cost_column(columns) -> str:

@@ -7,6 +7,7 @@ import math
 import subprocess
 import sys
 
+import numpy as np
 import pandas as pd
 import pytest
 import yaml
@@ -34,7 +35,7 @@ def test_pareto_front_marks_exactly_the_undominated_points():
 
 
 def test_error_falls_as_the_grid_approaches_the_reference():
-    ref, ref_i, _ = reference_run("gentle", elements=32, rtol=1e-7)
+    ref, ref_i, _, _ = reference_run("gentle", elements=32, rtol=1e-7)
     errors = []
     for n in (4, 16):
         curve, i_bulk, wall, steps = run_bdf(study_scene("gentle", n, 1e-6))
@@ -95,13 +96,18 @@ def test_accuracy_target_through_snakemake_is_opt_in(tmp_path):
     (work / "config" / "accuracy.yaml").write_text(yaml.safe_dump({"continuum": {
         "scenes": ["gentle"], "grids": [4, 8], "tols": [1e-3], "methods": ["bdf3", "ivp"],
         "be_grids": [4], "repeats": 1, "reference": {"elements": 16, "rtol": 1e-6},
-        "budget_s": 30}}))
+        "budget_s": 30},
+        "dem": {"t_final": 4, "base": {"n_snap": 20}, "dt": [2e-4], "seeds": [2]}}))
     assert not any(rule.startswith("accuracy") for rule in planned_jobs(work))
     run = snakemake(work, "accuracy")
     assert run.returncode == 0, run.stderr[-4000:]
     table = pd.read_csv(work / "results" / "accuracy" / "continuum_gentle.csv")
     assert len(table) == 4 and table.notna().all().all()
     assert (work / "results" / "accuracy" / "continuum.png").stat().st_size > 10_000
+    dem = pd.read_csv(work / "results" / "accuracy" / "dem.csv")
+    assert set(dem["family"]) == {"dt", "seed"} and (dem["core_s"] > 0).all()
+    assert dem["I_bulk"].notna().all() and dem["noise_I_bulk"].notna().all()
+    assert (work / "results" / "accuracy" / "dem.png").stat().st_size > 10_000
     assert planned_jobs(work, "accuracy") == {}
     text = choose_cli([work / "results" / "accuracy" / "continuum_gentle.csv"], 1.0)
     assert "continuum_gentle.csv [gentle]" in text and "->" in text
@@ -109,3 +115,32 @@ def test_accuracy_target_through_snakemake_is_opt_in(tmp_path):
                           str(work / "results" / "accuracy" / "continuum_gentle.csv"),
                           "--target", "1e-12"], capture_output=True, text=True)
     assert cli.returncode == 0 and "no measured setting reaches" in cli.stdout
+
+
+def test_dem_study_plan_errors_and_settings(tmp_path):
+    from analysis.dem_accuracy import contact_dt, errors, plan
+    from analysis.dem_accuracy import read_settings as dem_settings
+
+    path = tmp_path / "acc.yaml"
+    path.write_text(yaml.safe_dump({"dem": {"t_final": 20, "dt": [5e-5], "k_n": [2e6],
+                                            "beds": [{"L": 20, "n_flow": 200}],
+                                            "n_snap": [30], "seeds": [2, 3]}}))
+    settings = dem_settings(path)
+    runs = plan(settings)
+    assert [r.family for r in runs] == ["base", "dt", "k_n", "bed", "window", "seed", "seed"]
+    assert contact_dt(2e6) == 2.5e-5 and contact_dt(2e5) == 1e-4 and contact_dt(2e4) == 2.5e-4
+    # errors against each family's finest run; the seed spread is the noise floor
+    base = {"family": "base", "setting": "base", "dt": 1e-4, "k_n": 2e5, "L": 10,
+            "n_flow": 100, "n_snap": 60, "seed": 1, "core_s": 1.0, "I_bulk": 0.40,
+            "phi_bulk": 0.8, "v_avg": 10.0, "frequency": 0.5}
+    fine = dict(base, family="dt", setting="dt = 5e-05", dt=5e-5, core_s=2.0, I_bulk=0.44)
+    s2 = dict(base, family="seed", setting="seed 2", seed=2, I_bulk=0.42, v_avg=11.0)
+    rows = errors([base, fine, s2], "dem")
+    dt_rows = {r["setting"]: r for r in rows if r["family"] == "dt"}
+    assert dt_rows["base (dt)"]["error_I_bulk"] == pytest.approx(0.04 / 0.44)
+    assert dt_rows["dt = 5e-05"]["finest"] == 1 and dt_rows["dt = 5e-05"]["error_I_bulk"] == 0
+    noise = rows[0]["noise_I_bulk"]
+    assert noise == pytest.approx(np.std([0.40, 0.42], ddof=1) / 0.41)
+    path.write_text(yaml.safe_dump({"dem": {"n_snap": [500], "t_final": 10}}))
+    with pytest.raises(ValueError, match="n_snap"):
+        dem_settings(path)

@@ -56,3 +56,50 @@ rule accuracy_continuum_figure:
         "results/logs/accuracy/continuum_figure.log",
     shell:
         "python -m continuum.accuracy figure {input.tables} --out {output} 2> {log}"
+
+
+rule accuracy_dem:
+    input:
+        settings="config/accuracy.yaml",
+        settle_decks=deck_inputs("settle.in"),
+        chute_decks=deck_inputs("chute.in"),
+        code=code_inputs("lammps_inputs") + code_inputs("analysis"),
+    output:
+        report(
+            "results/accuracy/dem.csv",
+            caption="../report/accuracy_dem.rst",
+            category="Accuracy and cost",
+            labels={"study": "DEM", "kind": "table"},
+        ),
+    params:
+        decks=[deck_digest("settle.in"), deck_digest("chute.in")],
+        code=[code_digest("lammps_inputs"), code_digest("analysis")],
+    threads: 1
+    conda:
+        "../envs/chuteflow.yaml"
+    log:
+        "results/logs/accuracy/dem.log",
+    shell:
+        "python -m analysis.dem_accuracy measure --settings {input.settings}"
+        " --out {output} 2> {log}"
+
+
+rule accuracy_dem_figure:
+    input:
+        table="results/accuracy/dem.csv",
+        code=code_inputs("analysis"),
+    output:
+        report(
+            "results/accuracy/dem.png",
+            caption="../report/accuracy_dem.rst",
+            category="Accuracy and cost",
+            labels={"study": "DEM", "kind": "figure"},
+        ),
+    params:
+        code=code_digest("analysis"),
+    conda:
+        "../envs/chuteflow.yaml"
+    log:
+        "results/logs/accuracy/dem_figure.log",
+    shell:
+        "python -m analysis.dem_accuracy figure {input.table} --out {output} 2> {log}"

@@ -13,4 +13,9 @@ def accuracy_targets():
     return [
         *expand("results/accuracy/continuum_{study}.csv", study=scenes),
         "results/accuracy/continuum.png",
+        *(
+            ["results/accuracy/dem.csv", "results/accuracy/dem.png"]
+            if "dem" in accuracy_settings()
+            else []
+        ),
     ]
