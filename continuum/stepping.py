@@ -42,6 +42,9 @@ from .scene import Scene
 from .slip import slip_velocity
 
 BULK_REGION = (0.2, 0.8)  # paper_values.yaml continuum.bulk_region
+NEWTON_REPEAT = 0.9  # a Newton failure at >= 0.9 x the last failed dt is a repeated one ...
+NEWTON_REGROWTH = 1.25  # ... after which dt stays below half of it, a cap relaxed by 1.25x
+# per accepted step
 
 
 class SolverError(RuntimeError):
@@ -289,6 +292,14 @@ class Integrator:
         steady_count = 0
         last_rates = None
         order_cap, accepted_since = self.max_order, 0  # order drops after a rejection
+        # When Newton fails again at a step size where it failed before, later steps stay below
+        # half of it and grow back slowly: the error estimate alone grows dt straight back to
+        # the size Newton cannot converge at (24 deg with rtol 1e-5: 9261 of 9397 steps were
+        # such fail-halve-double cycles near yield; with the cap 25 of 188). Not for the
+        # literal N1 switch, where no root exists inside its jump at small dt and only a large
+        # step crosses it.
+        cap_newton = not (scene.n1 and not scene.n1_continuous)
+        dt_newton = dt_failed = math.inf
         steady = False
         t_steady = None
         limit = None
@@ -340,6 +351,9 @@ class Integrator:
             except NewtonFailure as failure:
                 rejected += 1
                 order_cap, accepted_since = 1, 0
+                if cap_newton and dt >= NEWTON_REPEAT * dt_failed:  # failing where it failed
+                    dt_newton = 0.5 * dt
+                dt_failed = dt
                 dt *= 0.5
                 if dt < 1e-12 * max(1.0, t):
                     raise SolverError(
@@ -398,6 +412,9 @@ class Integrator:
             # kept below 1.5 for order 3
             growth = {1: 2.0, 2: 2.0, 3: 1.5}.get(k, 1.2)
             dt = dt_used * min(growth, max(0.2, 0.9 * max(err, 1e-9) ** (-1.0 / (k + 1))))
+            if dt > dt_newton:
+                dt = dt_newton
+            dt_newton *= NEWTON_REGROWTH
         t_end = t
         if steady and num["stop_at_steady"] and limit is None:
             for t_report in reports:  # the state no longer changes: report it at each time
