@@ -11,6 +11,7 @@ Then the cost of one Newton iteration at 50 elements: the run's wall time per it
 ``Integrator.solve_stage`` (the same public call in both checkouts) on a fixed stage.
 
     python benchmarks/continuum_speed.py --old ../wt-old [--new .] [--rounds 3]
+    (without --old the checkout is timed against itself)
 """
 
 from __future__ import annotations
@@ -110,8 +111,9 @@ def main() -> None:
     if args.worker:
         worker(args.worker.resolve())
         return
-    if args.old is None:
-        parser.error("--old CHECKOUT is required")
+    if args.old is None:  # one checkout only (make bench): its own numbers, compared with itself
+        print("no --old checkout given: timing this checkout against itself", file=sys.stderr)
+        args.old = args.new
     sides = {"old": args.old.resolve(), "new": args.new.resolve()}
     best: dict[str, dict] = {}
     for k in range(args.rounds):

@@ -6,6 +6,7 @@ same seeded data in both) through ``analysis.profiles.strip_profile`` and report
 particle-snapshots per second; the profiles of both are compared column by column.
 
     python benchmarks/strip_speed.py --old ../wt-old [--new .] [--rounds 3] [--windows 20]
+    (without --old the checkout is timed against itself)
 """
 
 from __future__ import annotations
@@ -63,8 +64,9 @@ def main() -> None:
     if args.worker:
         worker(args.worker, args.windows, args.csv)
         return
-    if args.old is None:
-        parser.error("--old CHECKOUT is required")
+    if args.old is None:  # one checkout only (make bench): compared with itself
+        print("no --old checkout given: timing this checkout against itself", file=sys.stderr)
+        args.old = args.new
     import pandas as pd
 
     sides = {"old": args.old.resolve(), "new": args.new.resolve()}
