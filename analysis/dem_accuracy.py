@@ -206,8 +206,6 @@ def write_table(rows: list[dict], path: Path) -> None:
 
 def figure(path: str | Path, out: str | Path) -> Path:
     """Error of I_bulk and v_avg against core-seconds per family, the noise floor as a band."""
-    import os
-
     import matplotlib
 
     matplotlib.use("Agg")
@@ -231,18 +229,9 @@ def figure(path: str | Path, out: str | Path) -> Path:
         ax.grid(alpha=0.3, which="both")
     axes[1].legend(fontsize=7)
     fig.tight_layout()
-    out = Path(out)
-    out.parent.mkdir(parents=True, exist_ok=True)
-    fd, tmp = tempfile.mkstemp(prefix=f".{out.name}.", suffix=".png", dir=out.parent)
-    os.close(fd)
-    try:
-        fig.savefig(tmp, dpi=110)
-        os.replace(tmp, out)
-    finally:
-        plt.close(fig)
-        if os.path.exists(tmp):
-            os.unlink(tmp)
-    return out
+    from continuum.accuracy_plots import save_png
+
+    return save_png(fig, out)
 
 
 def main(argv: list[str] | None = None) -> int:

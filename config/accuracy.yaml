@@ -1,7 +1,7 @@
 # What accuracy costs (opt-in: `snakemake accuracy --cores 2`, not part of `rule all`).
 # Continuum: error against a fine reference versus wall time for grid x tolerance x method on
 # three study scenes (MK + N1 + dilatancy + dilation + base slip, h_min = 25, to steady state;
-# continuum/accuracy.py). About 1 min per scene on one core of a laptop-class machine.
+# continuum/accuracy.py). 20-60 s per scene on one core (measured on this 2-core machine).
 continuum:
   scenes: [gentle, steep, high_i]     # 24 deg e_n 0.5, 36 deg e_n 0.5, 42 deg e_n 0.1
   grids: [25, 50, 100, 200, 400]      # elements
@@ -14,7 +14,7 @@ continuum:
 # DEM: bulk measures of the last dump window against core-seconds, one knob at a time from the
 # base (a tiny bed at 28 deg, e_n = 0.5, 40 time units; analysis/dem_accuracy.py). Errors are
 # against each family's finest run; the seed-to-seed spread is the noise floor. 11 LAMMPS runs
-# and 6 settled beds: about 3 min on one core.
+# and 6 settled beds: 45 core-s of LAMMPS, about 70 s of wall time in all.
 dem:
   e_n: 0.5
   angle: 28

@@ -7,8 +7,8 @@ a marker, each grid a colour, the Pareto front as a grey step line and the defau
 
 from __future__ import annotations
 
+import io
 import os
-import tempfile
 from pathlib import Path
 
 import numpy as np
@@ -60,15 +60,18 @@ def figure_continuum(paths, out: str | os.PathLike) -> Path:
         ax.grid(alpha=0.3, which="both")
     axes[0][-1].legend(fontsize=6, ncol=2, loc="upper right")
     fig.tight_layout()
-    out = Path(out)
-    out.parent.mkdir(parents=True, exist_ok=True)
-    fd, tmp = tempfile.mkstemp(prefix=f".{out.name}.", suffix=".png", dir=out.parent)
-    os.close(fd)
+    return save_png(fig, out)
+
+
+def save_png(fig, out: str | os.PathLike) -> Path:
+    """Render ``fig`` and write it atomically (analysis.atomic_io), then close it."""
+    import matplotlib.pyplot as plt
+
+    from analysis.atomic_io import write_bytes_atomic
+
+    buffer = io.BytesIO()
     try:
-        fig.savefig(tmp, dpi=110)
-        os.replace(tmp, out)
+        fig.savefig(buffer, format="png", dpi=110)
     finally:
         plt.close(fig)
-        if os.path.exists(tmp):
-            os.unlink(tmp)
-    return out
+    return write_bytes_atomic(out, buffer.getvalue())
