@@ -19,6 +19,7 @@ it is not resolved.
 from __future__ import annotations
 
 import argparse
+import importlib
 import math
 import statistics
 import sys
@@ -120,7 +121,11 @@ def _settle_vars(r: Run) -> dict:
 
 def execute(settings: dict, work: Path, say=None) -> list[dict]:
     """Run every planned case (one settled bed per bed key), analyse its last window."""
-    from lammps_inputs.runner import chute, settle
+    # The DEM runner is loaded by name: a plain import would make every analysis rule depend
+    # on lammps_inputs' code (workflow/lib/provenance.py follows imports), where only the
+    # accuracy_dem rule runs it; that rule declares both packages' code itself.
+    runner = importlib.import_module("lammps_inputs.runner")
+    chute, settle = runner.chute, runner.settle
 
     from .case import CaseSettings, analyse_case
 
