@@ -7,7 +7,7 @@ with two right-hand sides and a Schur complement for q = phi_avg). The BDF weigh
 the derivative of the interpolant through the last k + 1 (unequally spaced) solutions. The mass
 constraint q = average phi is one of the Newton equations, so h phi_avg = h_min phi_max holds to
 round-off after every step. The local error (from the (k+1)-th divided difference, see
-``Integrator._error``) is kept within atol + rtol max|v| and rtol h; dt grows by up to 2x
+``bdf.local_error``) is kept within atol + rtol max|v| and rtol h; dt grows by up to 2x
 (order <= 2) or 1.5x (order 3) per step for zero-stability, as the flow approaches steady.
 Report times are hit exactly. Newton failure halves dt; if dt collapses a ``SolverError``
 names t, dt and the residual (no NaN ever leaves).
@@ -34,14 +34,19 @@ from scipy.linalg import solve_banded
 
 from chuteflow.definitions import CONTINUUM_BULK_BAND
 
+from .bdf import PastSolutions, ill_posed_scan, local_error, stage_inputs
 from .closure import Closure, ElementState
 from .dilation import LayerGeometry, mass_integral
 from .fem import Assembled, P1Layer, assemble
+from .kernel import E_GDOT, J_DCON, J_DIAG, J_DQ, J_LOW, J_RES, J_UP, OK, StageKernel, supports
 from .limits import ModelLimit, reached_limit
 from .scene import Scene
 from .slip import slip_velocity
 
 BULK_REGION = CONTINUUM_BULK_BAND  # paper_values.yaml continuum.bulk_region
+NEWTON_REPEAT = 0.9  # a Newton failure at >= 0.9 x the last failed dt is a repeated one ...
+NEWTON_REGROWTH = 1.25  # ... after which dt stays below half of it, a cap relaxed by 1.25x
+# per accepted step
 
 
 class SolverError(RuntimeError):
@@ -124,6 +129,10 @@ class Integrator:
         self.max_newton = num["max_newton"]
         self.max_order = int(num["order"] if order is None else order)
         self.newton_iterations = 0
+        # the compiled stage (kernel.py) for the laws it implements, else the numpy assembly
+        self.kernel = (StageKernel(scene, self.layer, self.closure.delta, self.sin, self.cos,
+                                   self.geometry.mass) if supports(scene) else None)
+        self._zero = np.zeros(self.layer.elements + 1)
 
     # ------------------------------------------------------------------ one implicit stage
     def _assemble(self, v, q, c0, known) -> Assembled:
@@ -140,8 +149,62 @@ class Integrator:
         scale = self.sin * self.geometry.mass
         return float(np.max(np.abs(a.residual)) / scale + abs(a.constraint))
 
+    def _count(self, assemblies: int) -> None:
+        """Count the closure evaluations the kernel did (what ``Closure.evaluate`` counts)."""
+        calls = self.closure.calls
+        calls["evaluate"] += assemblies
+        if self.scene.n1:
+            calls["n1"] += assemblies
+        if self.scene.dilatancy:
+            calls["dilatancy"] += assemblies
+
+    def _kernel_assembled(self, constraint: float, dcon_dq: float, h: float,
+                          full: bool = True) -> Assembled:
+        """An ``Assembled`` holding copies of the kernel's last assembly (state always;
+        residual, bands and border only with ``full``)."""
+        E = self.kernel.E.copy()
+        self._accepted_E = E
+        state = ElementState(*E[:11])
+        if not full:
+            return Assembled(None, None, None, constraint, None, dcon_dq, state, h, E[E_GDOT])
+        J = self.kernel.J
+        n = J.shape[1]
+        bands = np.zeros((3, n))
+        bands[1] = J[J_DIAG]
+        bands[0, 1:] = J[J_UP, :-1]
+        bands[2, :-1] = J[J_LOW, :-1]
+        with_q = self.with_q
+        return Assembled(J[J_RES].copy(), bands, J[J_DQ].copy() if with_q else None,
+                         constraint, J[J_DCON].copy() if with_q else None, dcon_dq, state, h,
+                         E[E_GDOT])
+
+    def _stage_kernel(self, c0, known, t_new, v_guess, q_guess, full: bool):
+        v = v_guess.copy()
+        v[0] = slip_velocity(self.scene.slip, t_new)
+        q = q_guess if self.with_q else self.scene.phi_constant
+        vscale = max(float(np.max(np.abs(v))), 1.0)
+        status, q, merit, iters, assemblies, con, dcq, h = self.kernel.newton(
+            v, float(q), float(c0), known, self.newton_tol, self.max_newton, vscale)
+        self.newton_iterations += iters
+        self._count(assemblies)
+        if status != OK:
+            message = {1: "non-finite Newton update", 2: "line search failed"}.get(
+                status, f"Newton did not converge in {self.max_newton} iterations")
+            raise NewtonFailure(message, merit)
+        return v, q, self._kernel_assembled(con, dcq, h, full)
+
+    def _assemble_now(self, v, q) -> Assembled:
+        """The state at (v, q) with zero rate (for the initial record)."""
+        if self.kernel is None:
+            return self._assemble(v, q, 0.0, self._zero)
+        con, dcq, h = self.kernel.assemble(v, float(q), 0.0, self._zero)
+        self._count(1)
+        return self._kernel_assembled(con, dcq, h)
+
     def solve_stage(self, c0, known, t_new, v_guess, q_guess):
         """Solve one implicit stage by damped Newton; returns (v, q, assembled)."""
+        if self.kernel is not None:
+            return self._stage_kernel(c0, known, t_new, v_guess, q_guess, full=True)
         v = v_guess.copy()
         v[0] = slip_velocity(self.scene.slip, t_new)
         q = q_guess if self.with_q else self.scene.phi_constant
@@ -192,8 +255,14 @@ class Integrator:
         q = q0
         zero = np.zeros_like(v)
         for _ in range(50):
-            a = assemble(self.layer, self.closure, self.geometry, self.sin, v, q, zero, 1.0, True)
-            dq = a.constraint / a.dcon_dq
+            if self.kernel is not None:
+                constraint, dcon_dq, _h = self.kernel.assemble(v, float(q), 0.0, self._zero)
+                self._count(1)
+            else:
+                a = assemble(self.layer, self.closure, self.geometry, self.sin, v, q, zero, 1.0,
+                             True)
+                constraint, dcon_dq = a.constraint, a.dcon_dq
+            dq = constraint / dcon_dq
             q_new = q - dq
             if not 0.0 < q_new <= 1.0:  # stay admissible: bisect towards the bound
                 q_new = 0.5 * (q + 1.0) if q_new > 1.0 else 0.5 * q
@@ -220,16 +289,26 @@ class Integrator:
         history: dict[str, list[float]] = {k: [] for k in (
             "t", "dt", "h", "mass", "v_avg", "v_surface", "newton")}
         steps = rejected = 0
-        past: list[tuple[float, np.ndarray, float]] = [(t, v.copy(), q)]  # (t, v, q), newest last
+        past = PastSolutions(self.max_order + 1, n)  # (t, v, q, h) of accepted steps
+        past.push(t, v, q, self.geometry.h(q))
         steady_count = 0
         last_rates = None
         order_cap, accepted_since = self.max_order, 0  # order drops after a rejection
+        # When Newton fails again at a step size where it failed before, later steps stay below
+        # half of it and grow back slowly: the error estimate alone grows dt straight back to
+        # the size Newton cannot converge at (24 deg with rtol 1e-5: 9261 of 9397 steps were
+        # such fail-halve-double cycles near yield; with the cap 25 of 188). Not for the
+        # literal N1 switch, where no root exists inside its jump at small dt and only a large
+        # step crosses it.
+        cap_newton = not (scene.n1 and not scene.n1_continuous)
+        dt_newton = dt_failed = math.inf
         steady = False
         t_steady = None
         limit = None
         ill = {"first_t": None, "max_fraction": 0.0, "lowest_xi": None, "min_dtau_dgdot": None,
                "min_mu": math.inf, "mu_negative_first_t": None}
-        a_now = self._assemble(v, q, 0.0, np.zeros(n))
+        a_now = self._assemble_now(v, q)
+        known, guess = np.empty(n), np.empty(n)
 
         def record(state_a: Assembled, time_now: float) -> None:
             snapshots.append(Snapshot(time_now, v.copy(), q, self.geometry.h(q), state_a.state,
@@ -260,21 +339,23 @@ class Integrator:
             t_new = target if hit else t + dt
             # variable-step BDF of order k: one point more is kept than the formula needs,
             # so that every step but the first has an error estimate
-            k = min(order_cap, max(1, len(past) - 1))
-            nodes = [t_new] + [p[0] for p in past[::-1][:k]]
-            alpha = _derivative_weights(nodes)
-            c0 = alpha[0]
-            known = sum(a * p[1] for a, p in zip(alpha[1:], past[::-1], strict=False))
-            lagrange = _extrapolation_weights(nodes[1:], t_new)
-            guess = sum(w * p[1] for w, p in zip(lagrange, past[::-1], strict=False))
-            q_guess = float(sum(w * p[2] for w, p in zip(lagrange, past[::-1], strict=False)))
+            k = min(order_cap, max(1, past.count - 1))
+            c0, q_guess = stage_inputs(past.t, past.V, past.q, past.count, k, t_new, known,
+                                       guess, past.nodes_buf, past.weights_buf)
             if self.with_q and not 0.0 < q_guess <= 1.0:
                 q_guess = q
             try:
-                v_new, q_new, a_new = self.solve_stage(c0, known, t_new, guess, q_guess)
+                if self.kernel is not None:
+                    v_new, q_new, a_new = self._stage_kernel(c0, known, t_new, guess, q_guess,
+                                                             full=False)
+                else:
+                    v_new, q_new, a_new = self.solve_stage(c0, known, t_new, guess, q_guess)
             except NewtonFailure as failure:
                 rejected += 1
                 order_cap, accepted_since = 1, 0
+                if cap_newton and dt >= NEWTON_REPEAT * dt_failed:  # failing where it failed
+                    dt_newton = 0.5 * dt
+                dt_failed = dt
                 dt *= 0.5
                 if dt < 1e-12 * max(1.0, t):
                     raise SolverError(
@@ -282,7 +363,9 @@ class Integrator:
                         f"(scaled residual) = {failure.residual:.3g} ({failure})"
                     ) from None
                 continue
-            err = self._error(past, t_new, v_new, q_new, k)
+            err = local_error(past.t, past.V, past.h, past.count, k, t_new, v_new,
+                              self.geometry.h(q_new), c0, self.atol, self.rtol,
+                              past.nodes_buf, past.dd_buf)
             if err > 1.0:
                 rejected += 1
                 order_cap, accepted_since = max(1, k - 1), 0
@@ -308,7 +391,7 @@ class Integrator:
             else:
                 steady_count = 0
             v, q, t, a_now = v_new, q_new, t_new, a_new
-            past = (past + [(t, v.copy(), q)])[-(self.max_order + 1):]
+            past.push(t, v, q, self.geometry.h(q))
             steps += 1
             history["t"].append(t)
             history["dt"].append(dt_used)
@@ -331,6 +414,9 @@ class Integrator:
             # kept below 1.5 for order 3
             growth = {1: 2.0, 2: 2.0, 3: 1.5}.get(k, 1.2)
             dt = dt_used * min(growth, max(0.2, 0.9 * max(err, 1e-9) ** (-1.0 / (k + 1))))
+            if dt > dt_newton:
+                dt = dt_newton
+            dt_newton *= NEWTON_REGROWTH
         t_end = t
         if steady and num["stop_at_steady"] and limit is None:
             for t_report in reports:  # the state no longer changes: report it at each time
@@ -343,60 +429,32 @@ class Integrator:
             delta=self.closure.delta, limit=limit,
         )
 
-    def _error(self, past, t_new: float, v_new: np.ndarray, q_new: float, k: int) -> float:
-        """Scaled local-error estimate of a BDF-k step to t_new (<= 1 accepts).
-
-        The BDF-k solution satisfies p'(t_new) = f with p the interpolant of degree k; for the
-        exact solution the interpolation error gives p' - y' = y^(k+1)/(k+1)! prod_j (t_new -
-        t_j), and dividing by the weight alpha_0 of y_new gives the local error. y^(k+1)/(k+1)!
-        is the (k+1)-th divided difference of the last k + 2 solutions. (For k = 2 this is
-        h_n^2 (h_n + h_{n-1})^2 / (2 h_n + h_{n-1}) y^(3)/6, and 2/9 h^3 y^(3) on equal steps.)
-        The first step (dt_initial, backward Euler) is not estimated.
-        """
-        ts = [p[0] for p in past] + [t_new]
-        if len(ts) < k + 2:
-            return 0.0
-        ts = ts[-(k + 2):]
-        vs = ([p[1] for p in past] + [v_new])[-(k + 2):]
-        hs = ([self.geometry.h(p[2]) for p in past] + [self.geometry.h(q_new)])[-(k + 2):]
-        nodes = ts[::-1][: k + 1]
-        alpha0 = _derivative_weights(nodes)[0]
-        factor = float(np.prod([t_new - tj for tj in nodes[1:]])) / alpha0
-        scale_v = self.atol + self.rtol * max(float(np.max(np.abs(v_new))),
-                                              float(np.max(np.abs(vs[-2]))))
-        scale_h = self.atol + self.rtol * hs[-1]
-        dd_v = _divided_difference(ts, vs)
-        dd_h = _divided_difference(ts, hs)
-        return max(float(np.max(np.abs(factor * dd_v))) / scale_v,
-                   abs(factor * float(dd_h)) / scale_h)
-
     def _track_ill_posed(self, a: Assembled, t: float, ill: dict) -> None:
         """Where the 1D diffusion coefficient d tau / d gdot (unregularised) is <= 0."""
-        d = a.state.dtau_dgdot_physical
-        min_mu = float(a.state.mu.min())
+        E = getattr(self, "_accepted_E", None)
+        if self.kernel is not None and E is not None and a.state.I.base is E:
+            min_mu, frac, low, m = ill_posed_scan(E, self.layer.dxi, self.layer.xi_mid,
+                                                  self.closure.delta)
+            any_bad = math.isfinite(low)
+        else:
+            d = a.state.dtau_dgdot_physical
+            min_mu = float(a.state.mu.min())
+            bad = (np.abs(a.gdot) > self.closure.delta) & (d <= 0)
+            any_bad = bool(bad.any())
+            if any_bad:
+                frac = float(np.dot(self.layer.dxi, bad))
+                low = float(self.layer.xi_mid[bad].min())
+                m = float(d[bad].min())
         ill["min_mu"] = min(ill["min_mu"], min_mu)
         if min_mu < 0 and ill["mu_negative_first_t"] is None:
             ill["mu_negative_first_t"] = t
-        flowing = np.abs(a.gdot) > self.closure.delta
-        bad = flowing & (d <= 0)
-        if bad.any():
-            frac = float(np.dot(self.layer.dxi, bad))
+        if any_bad:
             if ill["first_t"] is None:
                 ill["first_t"] = t
             ill["max_fraction"] = max(ill["max_fraction"], frac)
-            low = float(self.layer.xi_mid[bad].min())
             ill["lowest_xi"] = low if ill["lowest_xi"] is None else min(ill["lowest_xi"], low)
-            m = float(d[bad].min())
             ill["min_dtau_dgdot"] = m if ill["min_dtau_dgdot"] is None else min(
                 ill["min_dtau_dgdot"], m)
-
-
-def _divided_difference(ts: list[float], ys: list) -> np.ndarray:
-    """Highest-order Newton divided difference of the points (ts, ys)."""
-    vals = [np.asarray(y, dtype=float) for y in ys]
-    for level in range(1, len(ts)):
-        vals = [(vals[i + 1] - vals[i]) / (ts[i + level] - ts[i]) for i in range(len(vals) - 1)]
-    return vals[0]
 
 
 def _remaining_change(previous, current, index: int) -> float:
