@@ -1,7 +1,7 @@
 """Dependencies between our packages point one way (issue 8):
 
     chuteflow  <-  lammps_inputs
-    chuteflow  <-  continuum  <-  analysis  <-  compare
+    chuteflow  <-  continuum  <-  analysis  <-  compare  <-  reproduce
 
 Every import (at any depth, also inside functions) of every module is read with ``ast``.
 """
@@ -22,6 +22,7 @@ ALLOWED = {
     "continuum": {"chuteflow"},
     "analysis": {"chuteflow", "continuum"},
     "compare": {"chuteflow", "continuum", "analysis"},
+    "reproduce": {"chuteflow", "continuum", "analysis", "compare"},
 }
 
 

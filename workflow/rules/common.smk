@@ -14,7 +14,7 @@ import provenance  # noqa: E402
 
 #: Our packages as the rules' `python -m` imports them from the working directory.
 PACKAGES = provenance.locate_packages(
-    ("chuteflow", "lammps_inputs", "continuum", "analysis", "compare"))
+    ("chuteflow", "lammps_inputs", "continuum", "analysis", "compare", "reproduce"))
 
 
 def fmt(value):
