@@ -12,7 +12,7 @@ from pathlib import Path
 import yaml
 
 REPO = Path(__file__).resolve().parents[1]
-PACKAGES = ("chuteflow", "lammps_inputs", "continuum", "analysis", "compare")
+PACKAGES = ("chuteflow", "lammps_inputs", "continuum", "analysis", "compare", "reproduce")
 
 #: Five angles of one e_n on the tiny bed, 12 time units: the whole DAG in about 30 s.
 TINY = {
