@@ -42,7 +42,12 @@ N_PARAMS = 24
 (E_I, E_DI, E_MU, E_DMU, E_P, E_DP, E_PHI, E_DPHI, E_S, E_DS, E_TAU, E_GDOT) = range(12)
 (J_RES, J_LOW, J_DIAG, J_UP, J_DQ, J_DCON) = range(6)
 
-OK, FAIL_NONFINITE, FAIL_LINESEARCH, FAIL_ITERATIONS = range(4)
+OK, FAIL_NONFINITE, FAIL_LINESEARCH, FAIL_ITERATIONS, FAIL_STALLED = range(5)
+#: Newton whose merit has not fallen below STALL_FACTOR x its value after the first iteration
+#: within STALL_ITERATIONS iterations is given up (measured: a stage from rest at 36 deg that
+#: has no nearby root stays at merit 0.62-0.64 for all 15 iterations, 97 assemblies; a slow
+#: one that converges falls by 20x in four)
+STALL_ITERATIONS, STALL_FACTOR = 4, 0.5
 
 
 def supports(scene: Scene) -> bool:
@@ -94,15 +99,20 @@ class StageKernel:
         """Fill E and J at (v, q) with rate c0 v + known; returns (constraint, dcon_dq, h)."""
         return assemble_stage(v, q, c0, known, self.p, self.L, self.E, self.J)
 
-    def newton(self, v: np.ndarray, q: float, c0: float, known: np.ndarray, tol: float,
-               max_newton: int, vscale: float):
+    def newton(self, v: np.ndarray, q: float, c0: float, known: np.ndarray, tol_v: float,
+               tol_q: float, max_newton: int):
         """Damped Newton on one stage, v updated in place: (status, q, merit, iterations,
-        assemblies, constraint, dcon_dq, h)."""
+        assemblies, constraint, dcon_dq, h). Converged when the full correction is at most
+        tol_v in every velocity and tol_q in q."""
         return newton_stage(v, q, c0, known, self.p, self.L, self.E, self.J, self.W,
-                            self.v_try, self.dv, tol, max_newton, vscale)
+                            self.v_try, self.dv, tol_v, tol_q, max_newton)
 
 
-@njit(cache=True)
+#: fast-math without the no-NaN / no-inf assumptions (a non-finite state must stay visible)
+FAST = {"contract", "arcp", "reassoc", "nsz"}
+
+
+@njit(cache=True, fastmath=FAST)
 def assemble_stage(v, q, c0, known, p, L, E, J):
     """Residual h M(phi) rate + F(tau) - h sin b(phi) and its exact Jacobian (fem.assemble)."""
     law = int(p[P_LAW])
@@ -168,12 +178,14 @@ def assemble_stage(v, q, c0, known, p, L, E, J):
             dmu = p[P_MU1]
         elif law == 1:
             mu_s, mu_m, i0 = p[P_MU0], p[P_MU1], p[P_MU2]
-            mu = mu_s + (mu_m - mu_s) * I / (I + i0)
-            dmu = (mu_m - mu_s) * i0 / (I + i0) ** 2
+            inv = 1.0 / (I + i0)
+            mu = mu_s + (mu_m - mu_s) * I * inv
+            dmu = (mu_m - mu_s) * i0 * inv * inv
         else:
             mu_s, c1, c2, i0 = p[P_MU0], p[P_MU1], p[P_MU2], p[P_MU3]
-            mu = mu_s + (c1 - c2 * I) * I / (I + i0)
-            dmu = (c1 * i0 - 2.0 * c2 * i0 * I - c2 * I**2) / (I + i0) ** 2
+            inv = 1.0 / (I + i0)
+            mu = mu_s + (c1 - c2 * I) * I * inv
+            dmu = (c1 * i0 - 2.0 * c2 * i0 * I - c2 * I * I) * inv * inv
         # pressure (Eq. 11, f of Eq. 13)
         if n1:
             if I <= i_sw:
@@ -190,15 +202,20 @@ def assemble_stage(v, q, c0, known, p, L, E, J):
         # solids fraction (Eq. 10)
         if dil:
             a_d, alpha = p[P_AD], p[P_ALPHA]
-            phi = p[P_PHIMAX] - a_d * I**alpha
-            i_safe = max(I, 1e-12) if alpha < 1.0 else I
-            dphi = -a_d * alpha * i_safe ** (alpha - 1.0)
+            if I > 1e-12:  # one power: I^alpha = I I^(alpha - 1)
+                i_pow = I ** (alpha - 1.0)
+                phi = p[P_PHIMAX] - a_d * I * i_pow
+                dphi = -a_d * alpha * i_pow
+            else:
+                phi = p[P_PHIMAX] - a_d * I**alpha
+                i_safe = max(I, 1e-12) if alpha < 1.0 else I
+                dphi = -a_d * alpha * i_safe ** (alpha - 1.0)
         else:
             phi = p[P_PHIC]
             dphi = 0.0
         root = math.sqrt(gd * gd + delta2)
         S = gd / root
-        dS = delta2 / root**3
+        dS = delta2 / (root * root * root)
         tau = mu * P * S
         E[E_I, e] = I
         E[E_DI, e] = dI
@@ -360,7 +377,7 @@ def solve_bordered(J, constraint, dcon_dq, with_q, W, dv):
 
 
 @njit(cache=True)
-def newton_stage(v, q, c0, known, p, L, E, J, W, v_try, dv, tol, max_newton, vscale):
+def newton_stage(v, q, c0, known, p, L, E, J, W, v_try, dv, tol_v, tol_q, max_newton):
     """Damped Newton of ``Integrator.solve_stage`` (same line search, same convergence test).
 
     On return E and J hold the last accepted iterate. Status OK or a FAIL_* code.
@@ -373,6 +390,7 @@ def newton_stage(v, q, c0, known, p, L, E, J, W, v_try, dv, tol, max_newton, vsc
     constraint, dcon_dq, h = assemble_stage(v, q, c0, known, p, L, E, J)
     merit = _merit(J, constraint, scale)
     iterations = 0
+    first_merit = math.inf
     for _ in range(max_newton):
         iterations += 1
         ok, dq = solve_bordered(J, constraint, dcon_dq, with_q, W, dv)
@@ -412,8 +430,12 @@ def newton_stage(v, q, c0, known, p, L, E, J, W, v_try, dv, tol, max_newton, vsc
                 full = abs(dv[r])
         q = q_try
         merit = m_try
-        if full <= tol * vscale and abs(dq) <= tol:
+        if full <= tol_v and abs(dq) <= tol_q:
             return OK, q, merit, iterations, assemblies, constraint, dcon_dq, h
         if merit < 1e-14:
             return OK, q, merit, iterations, assemblies, constraint, dcon_dq, h
+        if iterations == 1:
+            first_merit = merit
+        elif iterations >= STALL_ITERATIONS and merit > STALL_FACTOR * first_merit:
+            return FAIL_STALLED, q, merit, iterations, assemblies, constraint, dcon_dq, h
     return FAIL_ITERATIONS, q, merit, iterations, assemblies, constraint, dcon_dq, h

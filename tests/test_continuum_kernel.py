@@ -71,8 +71,8 @@ def test_kernel_assembly_matches_numpy(effects, scale):
     constraint, dcon_dq, h = kernel.assemble(v, q, c0, known)
     J, E = kernel.J, kernel.E
 
-    def close(a, b):
-        np.testing.assert_allclose(a, b, rtol=1e-12, atol=1e-12 * (1 + np.max(np.abs(b))))
+    def close(a, b):  # the kernel is compiled fast-math (FMA, reassociation): 1e-10, not 1e-12
+        np.testing.assert_allclose(a, b, rtol=1e-10, atol=1e-10 * (1 + np.max(np.abs(b))))
 
     close(E[E_GDOT], ref.gdot)
     for row, name in enumerate(("I", "dI_dabs", "mu", "dmu_dI", "P", "dP_dI", "phi", "dphi_dI",
