@@ -3,7 +3,8 @@
 One study scene (``STUDY_SCENES``: MK + N1 + dilatancy + layer dilation + exponential base
 slip, h_min = 25, from rest to steady state) is solved on a grid x tolerance x method table:
 
-* ``bdf3`` / ``bdf5``: this package's variable-step BDF (``numerics.order`` 3 or 5),
+* ``bdf3`` / ``bdf5``: this package's variable-step, variable-order BDF with its order capped
+  at 3 or 5 (``numerics.order``; 5 is the default),
 * ``ivp``: scipy ``solve_ivp`` BDF on the same P1 discretisation (method of lines, lumped mass
   so that it is an ODE, q = phi_avg projected onto the mass constraint in the right-hand side,
   the analytic tridiagonal Jacobian as a sparse ``jac``), right-hand side from the same compiled
@@ -15,10 +16,15 @@ Error: the largest relative deviation of v_avg(t) over the report times and, sep
 bulk inertial number at the last report time, from a reference run (800 elements, rtol 1e-8).
 Cost: the wall time of the run (best of ``repeats``); ``steps`` counts time steps (right-hand
 side evaluations for ``ivp``). A row is on the Pareto front when no
-other row of the scene is both cheaper and at least as accurate.
+other row of the scene is both cheaper and at least as accurate. Speed-up over ``ivp`` at equal
+error (``matched_speedups``): per grid, our wall time at each ivp run's error, read off our
+error-against-wall-time front of that grid by log-log interpolation between the two front runs
+that bracket it (the cheapest front run when even that one is as accurate; none when no run of
+ours is), divided into the ivp run's wall time.
 
     python -m continuum.accuracy measure --scene steep --out results/accuracy/continuum_steep.csv
     python -m continuum.accuracy figure results/accuracy/continuum_*.csv --out fig.png
+    python -m continuum.accuracy speedup results/accuracy/continuum_*.csv [--method bdf5]
 """
 
 from __future__ import annotations
@@ -42,7 +48,7 @@ T_FINAL = 10000.0
 #: name -> (angle, e_n): a gentle, a steep and a high-I scene
 STUDY_SCENES = {"gentle": (24.0, 0.5), "steep": (36.0, 0.5), "high_i": (42.0, 0.1)}
 METHODS = ("bdf3", "bdf5", "ivp", "be0.1")
-DEFAULT = {"method": "bdf3", "elements": 50, "rtol": 1e-4}  # config/scenes/*.yaml numerics
+DEFAULT = {"method": "bdf5", "elements": 50, "rtol": 1e-4}  # config/scenes/*.yaml numerics
 COLUMNS = ("scene", "angle", "e_n", "method", "elements", "rtol", "wall_s", "error_v_avg",
            "error_I_bulk", "steps", "pareto", "default", "reference")
 
@@ -52,15 +58,19 @@ class BudgetExceeded(RuntimeError):
 
 
 def study_scene(name: str, elements: int = 50, rtol: float = 1e-4, atol: float | None = None,
-                order: int = 3, stop: bool = True) -> Scene:
-    """The study scene ``name`` (a key of STUDY_SCENES) at the given numerics."""
+                order: int = 5, stop: bool = True, angle: float | None = None,
+                effects: dict | None = None) -> Scene:
+    """The study scene ``name`` (a key of STUDY_SCENES) at the given numerics; ``angle`` and
+    ``effects`` (merged into the study's) vary it (benchmarks/continuum_accuracy_cost.py)."""
     if name not in STUDY_SCENES:
         raise ValueError(f"scene '{name}': allowed {', '.join(STUDY_SCENES)}")
-    angle, e_n = STUDY_SCENES[name]
+    study_angle, e_n = STUDY_SCENES[name]
+    study_effects = {"rheology": "mk", "n1": True, "dilatancy": True, "dilation": True,
+                     "slip": {"exponential": {"v_ss": 10.0, "t_s": 50.0}}}
+    study_effects.update(effects or {})
     return load_scene({
-        "name": f"accuracy_{name}", "angle": angle, "e_n": e_n, "bed": {"h_min": 25},
-        "effects": {"rheology": "mk", "n1": True, "dilatancy": True, "dilation": True,
-                    "slip": {"exponential": {"v_ss": 10.0, "t_s": 50.0}}},
+        "name": f"accuracy_{name}", "angle": study_angle if angle is None else angle,
+        "e_n": e_n, "bed": {"h_min": 25}, "effects": study_effects,
         "numerics": {"elements": elements, "rtol": rtol,
                      "atol": rtol * 1e-2 if atol is None else atol, "t_final": T_FINAL,
                      "report_times": REPORT_TIMES, "stop_at_steady": stop, "order": order},
@@ -183,14 +193,14 @@ def relative_error(curve: np.ndarray, reference: np.ndarray) -> float:
 def reference_run(name: str, elements: int = 800, rtol: float = 1e-8):
     """The fine reference of a study scene: (v_avg curve, bulk I, wall s, which).
 
-    Our BDF at ``elements`` and ``rtol``; where it cannot finish (at 24 deg, tolerances below
-    1e-5 stall in the start-up: thousands of rejected steps before t = 1.5), solve_ivp on the
-    same grid and tolerance (``which`` says so; the two references differ by 7e-6 at 36 deg).
+    Our BDF (default order) at ``elements`` and ``rtol``; where it cannot finish, solve_ivp on
+    the same grid and tolerance (``which`` says so; the two references differ by 7e-6 at 36
+    deg).
     """
     scene = study_scene(name, elements, rtol, atol=rtol * 1e-2, stop=False)
     try:
         curve, i_bulk, wall, _ = run_bdf(scene)
-        return curve, i_bulk, wall, f"bdf3 N={elements} rtol={rtol:g}"
+        return curve, i_bulk, wall, f"bdf{scene.numerics['order']} N={elements} rtol={rtol:g}"
     except SolverError:
         curve, i_bulk, wall, _ = run_ivp(scene, budget=600.0)
         if curve is None:
@@ -218,11 +228,14 @@ def pareto_front(cost: Iterable[float], error: Iterable[float]) -> list[bool]:
 def measure(name: str, grids: list[int], tols: list[float], methods: list[str],
             repeats: int = 2, ref_elements: int = 800, ref_rtol: float = 1e-8,
             budget: float = 60.0, progress: bool = True,
-            be_grids: list[int] | None = None) -> list[dict]:
+            be_grids: list[int] | None = None,
+            method_tols: dict[str, list[float]] | None = None) -> list[dict]:
     """Every (method, grid, tolerance) of a study scene: one row each (see COLUMNS).
 
-    ``be0.1`` (one fixed dt, tens of thousands of steps) runs only on ``be_grids`` (default:
-    every grid)."""
+    Grid by grid, every method on a grid before the next grid (so that methods compared on a
+    grid see the same load of a shared machine). ``method_tols`` gives a method its own
+    tolerances instead of ``tols``. ``be0.1`` (one fixed dt, tens of thousands of steps) runs
+    only on ``be_grids`` (default: every grid)."""
     unknown = sorted(set(methods) - set(METHODS))
     if unknown:
         raise ValueError(f"methods {unknown}: allowed {', '.join(METHODS)}")
@@ -232,41 +245,43 @@ def measure(name: str, grids: list[int], tols: list[float], methods: list[str],
               flush=True)
     angle, e_n = STUDY_SCENES[name]
     rows = []
-    for method in methods:
-        for n in (grids if method != "be0.1" or be_grids is None else be_grids):
-            for tol in (tols if method != "be0.1" else [0.1]):
-                best = None
-                for _ in range(repeats if method != "ivp" else 1):
-                    try:
-                        if method == "be0.1":
-                            out = run_fixed_be(study_scene(name, n))
-                        elif method == "ivp":
-                            out = run_ivp(study_scene(name, n, tol), budget)
-                        else:
-                            out = run_bdf(study_scene(name, n, tol, order=int(method[-1])))
-                    except (SolverError, NewtonFailure) as err:
-                        out = (None, math.nan, math.nan, 0)
-                        if progress:
-                            print(f"[accuracy {name}] {method} N = {n} rtol {tol:g} failed: "
-                                  f"{err}", file=sys.stderr, flush=True)
-                    if best is None or (out[0] is not None and out[2] < best[2]):
-                        best = out
-                    if out[0] is None:
-                        break
-                curve, i_bulk, wall, steps = best
-                ok = curve is not None
-                row = {"scene": name, "angle": angle, "e_n": e_n, "method": method,
-                       "elements": n, "rtol": tol, "wall_s": wall,
-                       "error_v_avg": relative_error(curve, ref) if ok else math.nan,
-                       "error_I_bulk": abs(i_bulk - ref_i) / abs(ref_i) if ok else math.nan,
-                       "steps": steps, "reference": which,
-                       "default": (method == DEFAULT["method"] and n == DEFAULT["elements"]
-                                   and tol == DEFAULT["rtol"])}
-                rows.append(row)
-                if progress:
-                    print(f"[accuracy {name}] {method:6s} N = {n:4d} rtol {tol:7.0e}: error "
-                          f"{row['error_v_avg']:.2e} in {wall:.3f} s", file=sys.stderr,
-                          flush=True)
+    method_tols = method_tols or {}
+    plan = [(n, method) for n in grids for method in methods
+            if method != "be0.1" or be_grids is None or n in be_grids]
+    for n, method in plan:
+        for tol in (method_tols.get(method, tols) if method != "be0.1" else [0.1]):
+            best = None
+            for _ in range(repeats if method != "ivp" else 1):
+                try:
+                    if method == "be0.1":
+                        out = run_fixed_be(study_scene(name, n))
+                    elif method == "ivp":
+                        out = run_ivp(study_scene(name, n, tol), budget)
+                    else:
+                        out = run_bdf(study_scene(name, n, tol, order=int(method[-1])))
+                except (SolverError, NewtonFailure) as err:
+                    out = (None, math.nan, math.nan, 0)
+                    if progress:
+                        print(f"[accuracy {name}] {method} N = {n} rtol {tol:g} failed: "
+                              f"{err}", file=sys.stderr, flush=True)
+                if best is None or (out[0] is not None and out[2] < best[2]):
+                    best = out
+                if out[0] is None:
+                    break
+            curve, i_bulk, wall, steps = best
+            ok = curve is not None
+            row = {"scene": name, "angle": angle, "e_n": e_n, "method": method,
+                   "elements": n, "rtol": tol, "wall_s": wall,
+                   "error_v_avg": relative_error(curve, ref) if ok else math.nan,
+                   "error_I_bulk": abs(i_bulk - ref_i) / abs(ref_i) if ok else math.nan,
+                   "steps": steps, "reference": which,
+                   "default": (method == DEFAULT["method"] and n == DEFAULT["elements"]
+                               and tol == DEFAULT["rtol"])}
+            rows.append(row)
+            if progress:
+                print(f"[accuracy {name}] {method:6s} N = {n:4d} rtol {tol:7.0e}: error "
+                      f"{row['error_v_avg']:.2e} in {wall:.3f} s", file=sys.stderr,
+                      flush=True)
     front = pareto_front([r["wall_s"] for r in rows], [r["error_v_avg"] for r in rows])
     for row, on in zip(rows, front, strict=True):
         row["pareto"] = on
@@ -290,7 +305,15 @@ def write_rows(rows: list[dict], path: Path) -> None:
     write_csv_atomic(frame, path, index=False)
 
 
-def speedups(rows: list[dict], method: str = "bdf3") -> list[tuple]:
+def read_rows(paths: Iterable[str | Path]) -> list[dict]:
+    """The rows of study CSVs (``write_rows``), as dicts."""
+    import pandas as pd
+
+    frames = [pd.read_csv(p) for p in paths]
+    return [dict(r) for f in frames for r in f.to_dict("records")]
+
+
+def speedups(rows: list[dict], method: str = "bdf5") -> list[tuple]:
     """Per grid: for every ivp run, the cheapest ``method`` run with error <= the ivp run's;
     (elements, ivp rtol, ivp error, ivp wall, our rtol, our error, our wall) or None parts."""
     out = []
@@ -306,8 +329,67 @@ def speedups(rows: list[dict], method: str = "bdf3") -> list[tuple]:
     return out
 
 
-SETTINGS_KEYS = {"scenes", "grids", "tols", "methods", "be_grids", "repeats", "reference",
-                 "budget_s"}
+def wall_at_error(points: list[tuple[float, float]], error: float) -> float | None:
+    """Wall time at which the error-against-wall-time front through ``points`` ((wall, error)
+    pairs of one method on one grid) reaches ``error``: log-log interpolation between the two
+    front points that bracket it, the cheapest point when it is already as accurate, None when
+    no point is."""
+    if not points:
+        return None
+    walls = [w for w, _ in points]
+    errors = [e for _, e in points]
+    front = sorted(p for p, on in zip(points, pareto_front(walls, errors), strict=True) if on)
+    if not front or error < front[-1][1]:
+        return None
+    if error >= front[0][1]:
+        return front[0][0]
+    for (w0, e0), (w1, e1) in zip(front[:-1], front[1:], strict=True):
+        if e1 <= error <= e0:
+            if e0 == e1:
+                return w0
+            s = math.log(error / e0) / math.log(e1 / e0)
+            return math.exp(math.log(w0) + s * (math.log(w1) - math.log(w0)))
+    return None
+
+
+def matched_speedups(rows: list[dict], method: str = "bdf5") -> list[dict]:
+    """Per scene, grid and ivp run: ``method``'s wall time at the ivp run's error
+    (``wall_at_error`` on that scene and grid) and the ratio ivp wall / ours (None when no run
+    of ours is as accurate)."""
+    out = []
+    for r in rows:
+        if r["method"] != "ivp" or not math.isfinite(r["error_v_avg"]):
+            continue
+        pts = [(m["wall_s"], m["error_v_avg"]) for m in rows
+               if m["method"] == method and m["scene"] == r["scene"]
+               and m["elements"] == r["elements"] and math.isfinite(m["error_v_avg"])]
+        ours = wall_at_error(pts, r["error_v_avg"])
+        out.append({"scene": r["scene"], "elements": r["elements"], "ivp_rtol": r["rtol"],
+                    "ivp_error": r["error_v_avg"], "ivp_wall_s": r["wall_s"],
+                    "our_wall_s": ours, "ratio": r["wall_s"] / ours if ours else None})
+    return out
+
+
+def speedup_table(rows: list[dict], method: str = "bdf5") -> str:
+    """``matched_speedups`` as text, one line per ivp run, and the smallest ratio per grid."""
+    lines = [f"{'scene':7s} {'N':>4s} {'ivp rtol':>8s} {'ivp error':>9s} {'ivp s':>7s} "
+             f"{method + ' s':>8s} {'ratio':>6s}"]
+    worst: dict[tuple, float] = {}
+    for m in matched_speedups(rows, method):
+        key = (m["scene"], m["elements"])
+        ratio = m["ratio"]
+        worst[key] = min(worst.get(key, math.inf), ratio if ratio else 0.0)
+        ours = f"{m['our_wall_s']:8.4f}" if m["our_wall_s"] else f"{'-':>8s}"
+        lines.append(f"{m['scene']:7s} {m['elements']:4d} {m['ivp_rtol']:8.0e} "
+                     f"{m['ivp_error']:9.2e} {m['ivp_wall_s']:7.3f} {ours} "
+                     f"{(f'{ratio:6.1f}' if ratio else '  none')}")
+    lines.append("smallest ratio per scene and grid: " + ", ".join(
+        f"{s} N={n}: {r:.1f}x" for (s, n), r in sorted(worst.items())))
+    return "\n".join(lines)
+
+
+SETTINGS_KEYS = {"scenes", "grids", "tols", "method_tols", "methods", "be_grids", "repeats",
+                 "reference", "budget_s"}
 
 
 def read_settings(path: str | Path) -> dict:
@@ -331,6 +413,18 @@ def read_settings(path: str | Path) -> dict:
     if not tols or not all(isinstance(t, (int, float)) and 0 < t < 1 for t in tols):
         raise ValueError(f"{path}: continuum.tols = {tols!r}: numbers in (0, 1) required")
     methods = block.get("methods", list(METHODS))
+    method_tols = block.get("method_tols") or {}
+    if not isinstance(method_tols, dict):
+        raise ValueError(f"{path}: continuum.method_tols = {method_tols!r}: a mapping method -> "
+                         "tolerances required")
+    for method, values in method_tols.items():
+        if method not in METHODS or method == "be0.1":
+            raise ValueError(f"{path}: continuum.method_tols.{method}: unknown method; allowed "
+                             f"{', '.join(m for m in METHODS if m != 'be0.1')}")
+        if not values or not all(isinstance(t, (int, float)) and not isinstance(t, bool)
+                                 and 0 < t < 1 for t in values):
+            raise ValueError(f"{path}: continuum.method_tols.{method} = {values!r}: numbers in "
+                             "(0, 1) required")
     bad = sorted(set(methods) - set(METHODS))
     if bad:
         raise ValueError(f"{path}: continuum.methods: {bad} unknown; allowed "
@@ -342,6 +436,7 @@ def read_settings(path: str | Path) -> dict:
                          f"{', '.join(STUDY_SCENES)}")
     ref = block.get("reference", {})
     return {"scenes": scenes, "grids": block.get("grids", [50]), "tols": [float(t) for t in tols],
+            "method_tols": {m: [float(t) for t in v] for m, v in method_tols.items()},
             "methods": methods, "be_grids": block.get("be_grids", [50]),
             "repeats": int(block.get("repeats", 2)),
             "ref_elements": int(ref.get("elements", 800)), "ref_rtol": float(ref.get("rtol", 1e-8)),
@@ -355,21 +450,18 @@ def _measure_cli(args) -> None:
             raise ValueError(f"--scene {args.scene} is not in {args.settings}'s scenes")
     else:
         opts = {"grids": args.grids, "tols": args.tols, "methods": args.methods,
-                "be_grids": None, "repeats": args.repeats, "ref_elements": args.ref_elements,
-                "ref_rtol": args.ref_rtol, "budget": args.budget}
+                "method_tols": {}, "be_grids": None, "repeats": args.repeats,
+                "ref_elements": args.ref_elements, "ref_rtol": args.ref_rtol,
+                "budget": args.budget}
     from chuteflow.atomic_io import check_output_target
 
     check_output_target(args.out)
     rows = measure(args.scene, opts["grids"], opts["tols"], opts["methods"], opts["repeats"],
                    opts["ref_elements"], opts["ref_rtol"], opts["budget"],
-                   be_grids=opts["be_grids"])
+                   be_grids=opts["be_grids"], method_tols=opts["method_tols"])
     write_rows(rows, Path(args.out))
-    for line in speedups(rows):
-        n, tol, err, wall, our_tol, our_err, our_wall = line
-        verdict = (f"bdf3 rtol {our_tol:.0e} ({our_err:.2e}, {our_wall:.3f} s): "
-                   f"{wall / our_wall:.1f}x" if our_wall else "no bdf3 run as accurate")
-        print(f"N = {n:4d} ivp rtol {tol:.0e} ({err:.2e}, {wall:.3f} s) vs {verdict}",
-              file=sys.stderr)
+    if {"ivp", DEFAULT["method"]} <= set(opts["methods"]):
+        print(speedup_table(rows, DEFAULT["method"]), file=sys.stderr)
 
 
 def main(argv: list[str] | None = None) -> int:
@@ -390,6 +482,9 @@ def main(argv: list[str] | None = None) -> int:
     f = sub.add_parser("figure", help="error against wall time, Pareto front and default")
     f.add_argument("csv", nargs="+")
     f.add_argument("--out", required=True)
+    s = sub.add_parser("speedup", help="solve_ivp's wall time over ours at equal error")
+    s.add_argument("csv", nargs="+")
+    s.add_argument("--method", choices=("bdf3", "bdf5"), default=DEFAULT["method"])
     c = sub.add_parser("choose", help="the cheapest measured settings reaching a target error")
     c.add_argument("csv", nargs="+", help="accuracy tables (continuum or DEM)")
     c.add_argument("--target", type=float, required=True, help="largest relative error")
@@ -405,6 +500,8 @@ def main(argv: list[str] | None = None) -> int:
             from .accuracy_plots import figure_continuum
 
             figure_continuum(args.csv, args.out)
+        elif args.command == "speedup":
+            print(speedup_table(read_rows(args.csv), args.method))
         else:
             from .choose import choose_cli
 

@@ -43,11 +43,12 @@ N_PARAMS = 24
 (J_RES, J_LOW, J_DIAG, J_UP, J_DQ, J_DCON) = range(6)
 
 OK, FAIL_NONFINITE, FAIL_LINESEARCH, FAIL_ITERATIONS, FAIL_STALLED = range(5)
-#: Newton whose merit has not fallen below STALL_FACTOR x its value after the first iteration
-#: within STALL_ITERATIONS iterations is given up (measured: a stage from rest at 36 deg that
-#: has no nearby root stays at merit 0.62-0.64 for all 15 iterations, 97 assemblies; a slow
-#: one that converges falls by 20x in four)
-STALL_ITERATIONS, STALL_FACTOR = 4, 0.5
+#: Newton whose merit is still above STALL_FACTOR x its value after the first iteration at
+#: iteration STALL_ITERATIONS is given up (measured: a stage from rest at 36 deg that has no
+#: nearby root stays at merit 0.62-0.64 for all 15 iterations, 97 assemblies; a slow one that
+#: converges falls 20x in four. Halving in four was too strict: at 24 deg near yield, stages
+#: that converge later were given up, 1964 failures and 6808 steps at rtol 1e-3)
+STALL_ITERATIONS, STALL_FACTOR = 5, 0.9
 
 
 def supports(scene: Scene) -> bool:

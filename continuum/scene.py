@@ -62,7 +62,7 @@ NUMERIC_DEFAULTS = {
     "max_steps": 20000,
     "newton_tol": 1e-10,
     "max_newton": 15,
-    "order": 3,
+    "order": 5,
 }
 OUTPUT_DEFAULTS = {"profiles": True, "progress": True}
 BED_DEFAULTS = {"h_min": 25.0, "phi": None}

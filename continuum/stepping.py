@@ -59,6 +59,7 @@ from .slip import slip_velocity
 BULK_REGION = CONTINUUM_BULK_BAND  # paper_values.yaml continuum.bulk_region
 NEWTON_FRACTION = 1e-3  # a stage is converged at this fraction of the error tolerance
 GROWTH = {1: 2.0, 2: 2.0, 3: 1.5}  # largest dt ratio by BDF order (1.2 above)
+RATE_WINDOW = 4  # steps whose largest rate the steady-state test compares the present one with
 NEWTON_REPEAT = 0.9  # a Newton failure at >= 0.9 x the last failed dt is a repeated one ...
 NEWTON_REGROWTH = 1.25  # ... after which dt stays below half of it, a cap relaxed by 1.25x
 # per accepted step
@@ -216,7 +217,8 @@ class Integrator:
         self._count(assemblies)
         if status != OK:
             message = {1: "non-finite Newton update", 2: "line search failed",
-                       4: f"Newton stalled (merit not halved in {STALL_ITERATIONS} iterations)"
+                       4: f"Newton stalled (merit above {STALL_FACTOR:g} x its first value after "
+                          f"{STALL_ITERATIONS} iterations)"
                        }.get(status, f"Newton did not converge in {self.max_newton} iterations")
             raise NewtonFailure(message, merit)
         return v, q, self._kernel_assembled(con, dcq, h, full)
@@ -278,8 +280,8 @@ class Integrator:
             if iteration == 1:
                 first_merit = merit
             elif iteration >= STALL_ITERATIONS and merit > STALL_FACTOR * first_merit:
-                raise NewtonFailure(f"Newton stalled (merit not halved in {STALL_ITERATIONS} "
-                                    "iterations)", merit)
+                raise NewtonFailure(f"Newton stalled (merit above {STALL_FACTOR:g} x its first "
+                                    f"value after {STALL_ITERATIONS} iterations)", merit)
         raise NewtonFailure(f"Newton did not converge in {self.max_newton} iterations", merit)
 
     def project_q(self, v: np.ndarray, q0: float) -> float:
@@ -326,7 +328,7 @@ class Integrator:
         past = PastSolutions(self.max_order + 1, n)  # (t, v, q, h) of accepted steps
         past.push(t, v, q, self.geometry.h(q))
         steady_count = 0
-        last_rates = None
+        recent_rates: list[tuple[float, float, float]] = []  # the last RATE_WINDOW steps
         order, held = 1, 0  # the order of the next step, accepted steps since it changed
         # When Newton fails again at a step size where it failed before, later steps stay below
         # half of it and grow back slowly: the error estimate alone grows dt straight back to
@@ -415,9 +417,9 @@ class Integrator:
             h_rate = abs(self.geometry.h(q_new) - self.geometry.h(q)) / dt_used
             v_norm = max(float(np.max(np.abs(v_new))), self.atol)
             rates = (float(np.max(np.abs(rate))), h_rate, 0.5 * (t + t_new))
-            remaining_v = _remaining_change(last_rates, rates, 0)
-            remaining_h = _remaining_change(last_rates, rates, 1)
-            last_rates = rates
+            remaining_v = _remaining_change(recent_rates, rates, 0)
+            remaining_h = _remaining_change(recent_rates, rates, 1)
+            recent_rates = [*recent_rates[1 - RATE_WINDOW:], rates]
             if (remaining_v <= num["steady_tol"] * v_norm
                     and remaining_h <= num["steady_tol"] * self.geometry.h(q_new)):
                 steady_count += 1
@@ -509,17 +511,21 @@ class Integrator:
                 ill["min_dtau_dgdot"], m)
 
 
-def _remaining_change(previous, current, index: int) -> float:
-    """|rate| T, T = -dt / ln(rate_now / rate_before): what an exponential approach has left."""
+def _remaining_change(recent, current, index: int) -> float:
+    """|rate| T, T = (t_now - t_before) / ln(rate_before / rate_now): what an exponential
+    approach has left, with the largest rate of the ``recent`` steps as the rate before (the
+    rates of high-order steps near steady wobble at the error level about their decay, so the
+    last one alone can be larger than the present one although the flow is settling)."""
     r_now = current[index]
     if r_now == 0.0:
         return 0.0
-    if previous is None:
+    if not recent:
         return math.inf
-    r_before = previous[index]
+    before = max(recent, key=lambda r: r[index])
+    r_before = before[index]
     if not r_before > r_now:
         return math.inf
-    relax = (current[2] - previous[2]) / math.log(r_before / r_now)
+    relax = (current[2] - before[2]) / math.log(r_before / r_now)
     return r_now * relax
 
 

@@ -15,6 +15,7 @@ from workflow_helpers import TINY, make_workdir, planned_jobs, snakemake
 
 from continuum.accuracy import (
     STUDY_SCENES,
+    matched_speedups,
     measure,
     pareto_front,
     read_settings,
@@ -24,6 +25,7 @@ from continuum.accuracy import (
     run_fixed_be,
     run_ivp,
     study_scene,
+    wall_at_error,
 )
 from continuum.choose import cheapest, choose_cli
 
@@ -88,6 +90,32 @@ def test_settings_are_checked(tmp_path):
     bad.write_text(yaml.safe_dump({"continuum": {"gridz": [4]}}))
     with pytest.raises(ValueError, match="gridz"):
         read_settings(bad)
+    bad.write_text(yaml.safe_dump({"continuum": {"method_tols": {"rk4": [1e-3]}}}))
+    with pytest.raises(ValueError, match="method_tols.rk4"):
+        read_settings(bad)
+    bad.write_text(yaml.safe_dump({"continuum": {"method_tols": {"ivp": [2.0]}}}))
+    with pytest.raises(ValueError, match="method_tols.ivp"):
+        read_settings(bad)
+    good = tmp_path / "b.yaml"
+    good.write_text(yaml.safe_dump({"continuum": {"method_tols": {"bdf5": [1e-7]}}}))
+    assert read_settings(good)["method_tols"] == {"bdf5": [1e-7]}
+
+
+def test_equal_error_wall_time_is_read_off_the_front():
+    points = [(1.0, 1e-3), (2.0, 1e-4), (4.0, 1e-5), (3.0, 2e-3)]  # (3.0, 2e-3) is dominated
+    assert wall_at_error(points, 1e-4) == 2.0
+    assert wall_at_error(points, 1e-2) == 1.0  # the cheapest run is already as accurate
+    assert wall_at_error(points, 1e-6) is None  # no run is
+    # halfway in log error between 1e-4 and 1e-5 is halfway in log wall between 2 and 4
+    assert wall_at_error(points, 10 ** -4.5) == pytest.approx(2 ** 1.5, rel=1e-12)
+    rows = [{"scene": "s", "method": "bdf5", "elements": 8, "rtol": t, "wall_s": w,
+             "error_v_avg": e} for t, (w, e) in zip((1e-3, 1e-4, 1e-5), points[:3], strict=True)]
+    rows += [{"scene": "s", "method": "ivp", "elements": 8, "rtol": 1e-4, "wall_s": 10.0,
+              "error_v_avg": 1e-4},
+             {"scene": "s", "method": "ivp", "elements": 16, "rtol": 1e-4, "wall_s": 10.0,
+              "error_v_avg": 1e-4}]
+    matched = matched_speedups(rows, "bdf5")
+    assert [m["ratio"] for m in matched] == [5.0, None]  # no bdf5 run on 16 elements
 
 
 @pytest.mark.timeout(600)
