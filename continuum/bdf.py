@@ -116,12 +116,15 @@ def stage_inputs(pt, PV, pq, count, k, t_new, known, guess, nodes, weights):
 
 
 @njit(cache=True)
-def _dd(ts, vals, size):
-    """Highest-order divided difference of (ts[:size], vals[:size]); vals is overwritten."""
-    for level in range(1, size):
-        for i in range(size - level):
-            vals[i] = (vals[i + 1] - vals[i]) / (ts[i + level] - ts[i])
-    return vals[0]
+def _dd_weights(ts, size, out):
+    """Weights w_j with sum_j w_j y_j = the highest-order divided difference of (ts[:size], y):
+    w_j = 1 / prod_{l != j} (ts[j] - ts[l]) (one set for every node)."""
+    for j in range(size):
+        w = 1.0
+        for m in range(size):
+            if m != j:
+                w *= ts[j] - ts[m]
+        out[j] = 1.0 / w
 
 
 @njit(cache=True)
@@ -133,6 +136,7 @@ def local_error(pt, PV, ph, count, k, t_new, v_new, h_new, c0, atol, rtol, ts, v
     for j in range(k + 1):
         ts[j] = pt[first + j]
     ts[k + 1] = t_new
+    _dd_weights(ts, k + 2, vals)
     factor = 1.0
     for j in range(k):
         factor *= t_new - pt[count - 1 - j]
@@ -148,16 +152,16 @@ def local_error(pt, PV, ph, count, k, t_new, v_new, h_new, c0, atol, rtol, ts, v
     scale_h = atol + rtol * h_new
     worst = 0.0
     for i in range(n):
+        dd = vals[k + 1] * v_new[i]
         for j in range(k + 1):
-            vals[j] = PV[first + j, i]
-        vals[k + 1] = v_new[i]
-        e = abs(factor * _dd(ts, vals, k + 2))
+            dd += vals[j] * PV[first + j, i]
+        e = abs(factor * dd)
         if e > worst:
             worst = e
+    dd = vals[k + 1] * h_new
     for j in range(k + 1):
-        vals[j] = ph[first + j]
-    vals[k + 1] = h_new
-    err_h = abs(factor * _dd(ts, vals, k + 2)) / scale_h
+        dd += vals[j] * ph[first + j]
+    err_h = abs(factor * dd) / scale_h
     return max(worst / scale_v, err_h)
 
 

@@ -20,8 +20,7 @@ Schema (defaults in brackets)::
     numerics: {elements: 50, rtol: 1e-4, atol: 1e-6, t_final: 1000, report_times: [...],
                regularisation: 1e-6, dt_initial: 1e-3, steady_tol: 1e-5, stop_at_steady: true,
                max_steps: 20000, newton_tol: 1e-10, max_newton: 15,
-               order: 3}   # largest BDF order 1-5 (4-5: faster on smooth runs, stall on the
-               # literal N1 switch; see benchmarks/continuum_accuracy_cost.py)
+               order: 5}   # largest BDF order 1-5: the order varies up to it (NUMERICS.md)
     outputs: {profiles: true, progress: true}
 """
 

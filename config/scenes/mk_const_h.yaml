@@ -7,6 +7,7 @@ bed: {h_min: 25}           # layer height at rest (d); the paper used ~50
 numerics:
   elements: 50
   rtol: 1.0e-4
+  order: 5        # largest BDF order (variable order 1-5; continuum/NUMERICS.md)
   atol: 1.0e-6
   t_final: 20000
   report_times: [5, 10, 20, 50, 100, 200, 300, 500, 1000, 2000, 3000, 5000, 10000, 20000]
