@@ -12,6 +12,8 @@ from pathlib import Path
 
 import numpy as np
 
+from .accuracy import DEFAULT
+
 MARKERS = {"bdf3": "o", "bdf5": "^", "ivp": "s", "be0.1": "*"}
 
 
@@ -51,7 +53,8 @@ def figure_continuum(paths, out: str | os.PathLike) -> Path:
                 alpha=0.6, label="Pareto front")
         default = frame[frame["default"] == 1]
         ax.plot(default["wall_s"], default["error_v_avg"], "o", ms=16, mfc="none", mec="red",
-                mew=2, label="default (bdf3, N=50, rtol 1e-4)")
+                mew=2, label=f"default ({DEFAULT['method']}, N={DEFAULT['elements']}, "
+                f"rtol {DEFAULT['rtol']:g})")
         row = frame.iloc[0]
         ax.set(xscale="log", yscale="log", xlabel="wall time per run (s)",
                ylabel="max relative error of v_avg(t)",
