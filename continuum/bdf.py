@@ -166,18 +166,6 @@ def local_error(pt, PV, ph, count, k, t_new, v_new, h_new, c0, atol, rtol, ts, v
 
 
 @njit(cache=True)
-def error_at_order(pt, PV, ph, count, j, t_new, v_new, h_new, atol, rtol, ts, vals):
-    """``local_error`` of a BDF-j step to t_new through the same past (its own alpha_0);
-    +inf without the j + 1 past solutions it needs."""
-    if j < 1 or count < j + 1:
-        return np.inf
-    c0 = 0.0
-    for m in range(j):
-        c0 += 1.0 / (t_new - pt[count - 1 - m])
-    return local_error(pt, PV, ph, count, j, t_new, v_new, h_new, c0, atol, rtol, ts, vals)
-
-
-@njit(cache=True)
 def ill_posed_scan(E, dxi, xi_mid, delta):
     """(min mu, fraction of the layer with d tau/d gdot <= 0 where |gdot| > delta, the lowest
     such xi, the smallest such d tau/d gdot); -1 and +inf when there is none."""

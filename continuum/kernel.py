@@ -42,13 +42,7 @@ N_PARAMS = 24
 (E_I, E_DI, E_MU, E_DMU, E_P, E_DP, E_PHI, E_DPHI, E_S, E_DS, E_TAU, E_GDOT) = range(12)
 (J_RES, J_LOW, J_DIAG, J_UP, J_DQ, J_DCON) = range(6)
 
-OK, FAIL_NONFINITE, FAIL_LINESEARCH, FAIL_ITERATIONS, FAIL_STALLED = range(5)
-#: Newton whose merit is still above STALL_FACTOR x its value after the first iteration at
-#: iteration STALL_ITERATIONS is given up (measured: a stage from rest at 36 deg that has no
-#: nearby root stays at merit 0.62-0.64 for all 15 iterations, 97 assemblies; a slow one that
-#: converges falls 20x in four. Halving in four was too strict: at 24 deg near yield, stages
-#: that converge later were given up, 1964 failures and 6808 steps at rtol 1e-3)
-STALL_ITERATIONS, STALL_FACTOR = 5, 0.9
+OK, FAIL_NONFINITE, FAIL_LINESEARCH, FAIL_ITERATIONS = range(4)
 
 
 def supports(scene: Scene) -> bool:
@@ -391,7 +385,6 @@ def newton_stage(v, q, c0, known, p, L, E, J, W, v_try, dv, tol_v, tol_q, max_ne
     constraint, dcon_dq, h = assemble_stage(v, q, c0, known, p, L, E, J)
     merit = _merit(J, constraint, scale)
     iterations = 0
-    first_merit = math.inf
     for _ in range(max_newton):
         iterations += 1
         ok, dq = solve_bordered(J, constraint, dcon_dq, with_q, W, dv)
@@ -435,8 +428,4 @@ def newton_stage(v, q, c0, known, p, L, E, J, W, v_try, dv, tol_v, tol_q, max_ne
             return OK, q, merit, iterations, assemblies, constraint, dcon_dq, h
         if merit < 1e-14:
             return OK, q, merit, iterations, assemblies, constraint, dcon_dq, h
-        if iterations == 1:
-            first_merit = merit
-        elif iterations >= STALL_ITERATIONS and merit > STALL_FACTOR * first_merit:
-            return FAIL_STALLED, q, merit, iterations, assemblies, constraint, dcon_dq, h
     return FAIL_ITERATIONS, q, merit, iterations, assemblies, constraint, dcon_dq, h

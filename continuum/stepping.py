@@ -1,6 +1,6 @@
 """Implicit adaptive time stepping of the P1 system: variable-step, variable-order BDF + Newton.
 
-Each step solves one BDF stage of order k <= ``numerics.order`` (default 3; backward Euler for
+Each step solves one BDF stage of order k <= ``numerics.order`` (default 5; backward Euler for
 the first step, the order rises by one every three accepted steps and drops after a rejection)
 by damped Newton with the exact tridiagonal-plus-border Jacobian (``scipy.linalg.solve_banded``
 with two right-hand sides and a Schur complement for q = phi_avg). The BDF weights come from
@@ -34,7 +34,7 @@ from scipy.linalg import solve_banded
 
 from chuteflow.definitions import CONTINUUM_BULK_BAND
 
-from .bdf import PastSolutions, error_at_order, ill_posed_scan, local_error, stage_inputs
+from .bdf import PastSolutions, ill_posed_scan, local_error, stage_inputs
 from .closure import Closure, ElementState
 from .dilation import LayerGeometry, mass_integral
 from .fem import Assembled, P1Layer, assemble
@@ -47,8 +47,6 @@ from .kernel import (
     J_RES,
     J_UP,
     OK,
-    STALL_FACTOR,
-    STALL_ITERATIONS,
     StageKernel,
     supports,
 )
@@ -57,9 +55,10 @@ from .scene import Scene
 from .slip import slip_velocity
 
 BULK_REGION = CONTINUUM_BULK_BAND  # paper_values.yaml continuum.bulk_region
-NEWTON_FRACTION = 1e-3  # a stage is converged at this fraction of the error tolerance
 GROWTH = {1: 2.0, 2: 2.0, 3: 1.5}  # largest dt ratio by BDF order (1.2 above)
 RATE_WINDOW = 4  # steps whose largest rate the steady-state test compares the present one with
+LITERAL_SWITCH_ORDER = 3  # order cap across the literal N1 switch: at 5 the steps stall at
+# the jump (30 deg: 20000 steps by t = 10, dt = 1e-7; at 3 it crosses in a few)
 NEWTON_REPEAT = 0.9  # a Newton failure at >= 0.9 x the last failed dt is a repeated one ...
 NEWTON_REGROWTH = 1.25  # ... after which dt stays below half of it, a cap relaxed by 1.25x
 # per accepted step
@@ -144,6 +143,8 @@ class Integrator:
         self.newton_tol = num["newton_tol"]
         self.max_newton = num["max_newton"]
         self.max_order = int(num["order"] if order is None else order)
+        if scene.n1 and not scene.n1_continuous:  # the literal f(I) switch: a jump in I(gdot)
+            self.max_order = min(self.max_order, LITERAL_SWITCH_ORDER)
         self.newton_iterations = 0
         # the compiled stage (kernel.py) for the laws it implements, else the numpy assembly
         self.kernel = (StageKernel(scene, self.layer, self.closure.delta, self.sin, self.cos,
@@ -196,15 +197,10 @@ class Integrator:
 
     def _newton_tolerances(self, v: np.ndarray, q: float) -> tuple[float, float]:
         """Largest full Newton correction of a converged stage, in v and in q: newton_tol
-        relative to max(|v|, 1), or NEWTON_FRACTION of the error tolerance if that is larger
-        (a stage solved far below the error the step is allowed costs iterations and buys
-        nothing; with the exact Jacobian the error left is about the square of the last
-        correction)."""
-        vscale = max(float(np.max(np.abs(v))), 1.0)
-        tol_v = max(self.newton_tol * vscale,
-                    NEWTON_FRACTION * (self.atol + self.rtol * float(np.max(np.abs(v)))))
-        tol_q = max(self.newton_tol, NEWTON_FRACTION * self.rtol * abs(q))
-        return tol_v, tol_q
+        relative to max(|v|, 1), and newton_tol. Not looser with the error tolerance: at
+        24 deg near yield, stages converged to 1e-3 of it (1e-7 relative at rtol 1e-4) left
+        the next stages without a Newton root, 660 failures before t = 1 at 200 elements."""
+        return self.newton_tol * max(float(np.max(np.abs(v))), 1.0), self.newton_tol
 
     def _stage_kernel(self, c0, known, t_new, v_guess, q_guess, full: bool):
         v = v_guess.copy()
@@ -216,10 +212,8 @@ class Integrator:
         self.newton_iterations += iters
         self._count(assemblies)
         if status != OK:
-            message = {1: "non-finite Newton update", 2: "line search failed",
-                       4: f"Newton stalled (merit above {STALL_FACTOR:g} x its first value after "
-                          f"{STALL_ITERATIONS} iterations)"
-                       }.get(status, f"Newton did not converge in {self.max_newton} iterations")
+            message = {1: "non-finite Newton update", 2: "line search failed"}.get(
+                status, f"Newton did not converge in {self.max_newton} iterations")
             raise NewtonFailure(message, merit)
         return v, q, self._kernel_assembled(con, dcq, h, full)
 
@@ -241,8 +235,7 @@ class Integrator:
         a = self._assemble(v, q, c0, known)
         merit = self._merit(a)
         tol_v, tol_q = self._newton_tolerances(v, q)
-        first_merit = math.inf
-        for iteration in range(1, self.max_newton + 1):
+        for _ in range(self.max_newton):
             self.newton_iterations += 1
             if self.with_q:
                 sol = solve_banded((1, 1), a.bands, np.column_stack([a.residual, a.dres_dq]),
@@ -277,11 +270,6 @@ class Integrator:
                 return v, q, a
             if merit < 1e-14:
                 return v, q, a
-            if iteration == 1:
-                first_merit = merit
-            elif iteration >= STALL_ITERATIONS and merit > STALL_FACTOR * first_merit:
-                raise NewtonFailure(f"Newton stalled (merit above {STALL_FACTOR:g} x its first "
-                                    f"value after {STALL_ITERATIONS} iterations)", merit)
         raise NewtonFailure(f"Newton did not converge in {self.max_newton} iterations", merit)
 
     def project_q(self, v: np.ndarray, q0: float) -> float:
@@ -329,7 +317,7 @@ class Integrator:
         past.push(t, v, q, self.geometry.h(q))
         steady_count = 0
         recent_rates: list[tuple[float, float, float]] = []  # the last RATE_WINDOW steps
-        order, held = 1, 0  # the order of the next step, accepted steps since it changed
+        order_cap, accepted_since = self.max_order, 0  # order drops after a rejection
         # When Newton fails again at a step size where it failed before, later steps stay below
         # half of it and grow back slowly: the error estimate alone grows dt straight back to
         # the size Newton cannot converge at (24 deg with rtol 1e-5: 9261 of 9397 steps were
@@ -375,7 +363,7 @@ class Integrator:
             t_new = target if hit else t + dt
             # variable-step BDF of order k: one point more is kept than the formula needs,
             # so that every step but the first has an error estimate
-            k = min(order, max(1, past.count - 1))
+            k = min(order_cap, max(1, past.count - 1))
             c0, q_guess = stage_inputs(past.t, past.V, past.q, past.count, k, t_new, known,
                                        guess, past.nodes_buf, past.weights_buf)
             if self.with_q and not 0.0 < q_guess <= 1.0:
@@ -388,7 +376,7 @@ class Integrator:
                     v_new, q_new, a_new = self.solve_stage(c0, known, t_new, guess, q_guess)
             except NewtonFailure as failure:
                 rejected += 1
-                order, held = 1, 0
+                order_cap, accepted_since = 1, 0
                 if cap_newton and dt >= NEWTON_REPEAT * dt_failed:  # failing where it failed
                     dt_newton = 0.5 * dt
                 dt_failed = dt
@@ -404,15 +392,17 @@ class Integrator:
                               past.nodes_buf, past.dd_buf)
             if err > 1.0:
                 rejected += 1
-                order, held = k, 0  # retried at the same order with the step its error allows
+                order_cap, accepted_since = max(1, k - 1), 0
                 dt *= max(0.2, 0.9 * err ** (-1.0 / (k + 1)))
                 if dt < 1e-12 * max(1.0, t):
                     raise SolverError(f"time step collapsed at t = {t:.6g}: dt = {dt:.3g}, "
                                       f"error estimate {err:.3g}")
                 continue
             dt_used = t_new - t
-            order, factor = self._next_order(past, k, held + 1, t_new, v_new, q_new, err)
-            held = held + 1 if order == k else 0
+            accepted_since += 1
+            if accepted_since >= 3 and order_cap < self.max_order:
+                order_cap, accepted_since = order_cap + 1, 0
+            factor = 0.9 * max(err, 1e-9) ** (-1.0 / (k + 1))
             rate = (v_new - v) / dt_used
             h_rate = abs(self.geometry.h(q_new) - self.geometry.h(q)) / dt_used
             v_norm = max(float(np.max(np.abs(v_new))), self.atol)
@@ -447,7 +437,7 @@ class Integrator:
                 break
             # zero-stability of variable-step BDF: ratios below 1 + sqrt(2) for order 2,
             # kept below 1.5 for order 3 and 1.2 above, for the order used and the next
-            growth = min(GROWTH.get(k, 1.2), GROWTH.get(order, 1.2))
+            growth = GROWTH.get(k, 1.2)
             dt = dt_used * min(growth, max(0.2, factor))
             if dt > dt_newton:
                 dt = dt_newton
@@ -463,25 +453,6 @@ class Integrator:
             history=history, calls=dict(self.closure.calls), ill_posed=ill,
             delta=self.closure.delta, limit=limit,
         )
-
-    def _next_order(self, past: PastSolutions, k: int, held: int, t_new: float,
-                    v_new: np.ndarray, q_new: float, err: float) -> tuple[int, float]:
-        """Order of the next step and the factor its error allows on dt (variable order, as
-        scipy's BDF): after k + 1 accepted steps at order k, the neighbour order k - 1 or
-        k + 1 (up to ``numerics.order``) whose error estimate of this step, through the same
-        past, allows the longer next step."""
-        best, factor = k, 0.9 * max(err, 1e-9) ** (-1.0 / (k + 1))
-        if held < k + 1:
-            return best, factor
-        h_new = self.geometry.h(q_new)
-        for j in (k - 1, k + 1):
-            if 1 <= j <= self.max_order:
-                e_j = error_at_order(past.t, past.V, past.h, past.count, j, t_new, v_new,
-                                     h_new, self.atol, self.rtol, past.nodes_buf, past.dd_buf)
-                f_j = 0.9 * max(e_j, 1e-9) ** (-1.0 / (j + 1))
-                if f_j > factor:
-                    best, factor = j, f_j
-        return best, factor
 
     def _track_ill_posed(self, a: Assembled, t: float, ill: dict) -> None:
         """Where the 1D diffusion coefficient d tau / d gdot (unregularised) is <= 0."""

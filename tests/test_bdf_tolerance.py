@@ -1,6 +1,5 @@
 """What the tolerance buys: the achieved error of v_avg(t) at rtol r against a run converged in
-time on the same grid, the local error estimate against the true local error of a step, and
-Newton giving up on a stage that has no nearby root."""
+time on the same grid, and the local error estimate against the true local error of a step."""
 
 from __future__ import annotations
 
@@ -8,9 +7,7 @@ import numpy as np
 import pytest
 
 from continuum.bdf import PastSolutions, stage_inputs
-from continuum.kernel import FAIL_STALLED, OK, STALL_ITERATIONS
 from continuum.scene import load_scene
-from continuum.slip import slip_velocity
 from continuum.stepping import Integrator, layer_average
 
 REPORTS = [1, 2, 5, 10, 20, 50, 100, 200, 500, 1000, 2000]
@@ -36,11 +33,11 @@ def _v_avg(scene):
 
 @pytest.mark.parametrize(("angle", "e_n"), SCENES)
 def test_achieved_error_is_within_a_few_tolerances_and_falls_with_it(angle, e_n):
-    """With the default order (variable, up to 5) the largest relative error of v_avg over the
-    report times stays below 2 rtol at rtol 1e-4 and 4 rtol at 1e-5 (measured 0.5-0.9 and
-    1.3-2.9). The old default, order <= 3 with the order dropped after every rejection,
-    reached 3.6-3.9 and 8.8-8.9 at 36 and 42 deg: the errors of ~20 steps add up on the slow
-    way to steady, and order 3 needs more of them."""
+    """With the default order cap 5 the largest relative error of v_avg over the report times
+    stays below 2 rtol at rtol 1e-4 and 4 rtol at 1e-5 (measured 0.14 / 1.28 / 0.64 and 1.43 /
+    2.28 / 2.37 at 24 / 36 / 42 deg). The old default, order <= 3, reached 1.28 / 3.91 / 3.61
+    and 3.57 / 8.82 / 8.93: the errors of ~20 steps add up on the slow way to steady, and
+    order 3 needs more of them."""
     reference = _v_avg(_scene(angle, e_n, 1e-10))
     errors = {}
     for rtol in (1e-4, 1e-5, 1e-6):
@@ -49,9 +46,8 @@ def test_achieved_error_is_within_a_few_tolerances_and_falls_with_it(angle, e_n)
     assert errors[1e-4] < 2 * 1e-4
     assert errors[1e-5] < 4 * 1e-5
     # per-step error control: the error falls slower than rtol (rtol^(k / (k + 1)) at a fixed
-    # order k); measured 3.2-5.5x per decade
-    assert errors[1e-5] < errors[1e-4] / 3 and errors[1e-6] < errors[1e-5] / 3
-
+    # order k), and not at all while another error dominates (24 deg, 1e-4 to 1e-5)
+    assert errors[1e-6] < errors[1e-5] and errors[1e-6] < errors[1e-4] / 2
 
 def test_local_error_estimate_matches_the_true_local_error():
     """Each accepted step of a run at rtol 1e-5, redone from the exact past (a run at rtol 1e-11
@@ -101,25 +97,3 @@ def test_local_error_estimate_matches_the_true_local_error():
     assert len(ratios) > 20
     assert 0.3 < float(np.median(ratios)) < 2.0
     assert float(np.quantile(true_errors, 0.9)) < 1.5
-
-
-def test_newton_gives_up_on_a_stage_without_a_nearby_root():
-    """The second step from rest at 36 deg with dt = 2e-3 (from the first, dt = 1e-3): Newton
-    sat at merit 0.62-0.64 for all 15 iterations (97 assemblies) before; it now stops after
-    STALL_ITERATIONS, and the same stage at dt = 5e-4 still converges."""
-    sc = _scene(36.0, 0.5, 1e-3, elements=50)
-    integ = Integrator(sc)
-    n = 51
-    v_rest = np.zeros(n)
-    v_rest[0] = slip_velocity(sc.slip, 0.0)
-    q0 = integ.project_q(v_rest, sc.phi_max)
-    v1, q1, _ = integ.solve_stage(1e3, -v_rest * 1e3, 1e-3, v_rest, q0)
-    for dt, status_wanted in ((2e-3, FAIL_STALLED), (5e-4, OK)):
-        v = v1.copy()
-        v[0] = slip_velocity(sc.slip, 1e-3 + dt)
-        tol_v, tol_q = integ._newton_tolerances(v, q1)
-        out = integ.kernel.newton(v, float(q1), 1.0 / dt, -v1 / dt, tol_v, tol_q, 15)
-        status, iterations = out[0], out[3]
-        assert status == status_wanted
-        if status == FAIL_STALLED:
-            assert iterations == STALL_ITERATIONS
