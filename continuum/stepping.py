@@ -1,6 +1,6 @@
 """Implicit adaptive time stepping of the P1 system: variable-step, variable-order BDF + Newton.
 
-Each step solves one BDF stage of order k <= ``numerics.order`` (default 3; backward Euler for
+Each step solves one BDF stage of order k <= ``numerics.order`` (default 5; backward Euler for
 the first step, the order rises by one every three accepted steps and drops after a rejection)
 by damped Newton with the exact tridiagonal-plus-border Jacobian (``scipy.linalg.solve_banded``
 with two right-hand sides and a Schur complement for q = phi_avg). The BDF weights come from
@@ -38,12 +38,27 @@ from .bdf import PastSolutions, ill_posed_scan, local_error, stage_inputs
 from .closure import Closure, ElementState
 from .dilation import LayerGeometry, mass_integral
 from .fem import Assembled, P1Layer, assemble
-from .kernel import E_GDOT, J_DCON, J_DIAG, J_DQ, J_LOW, J_RES, J_UP, OK, StageKernel, supports
+from .kernel import (
+    E_GDOT,
+    J_DCON,
+    J_DIAG,
+    J_DQ,
+    J_LOW,
+    J_RES,
+    J_UP,
+    OK,
+    StageKernel,
+    supports,
+)
 from .limits import ModelLimit, reached_limit
 from .scene import Scene
 from .slip import slip_velocity
 
 BULK_REGION = CONTINUUM_BULK_BAND  # paper_values.yaml continuum.bulk_region
+GROWTH = {1: 2.0, 2: 2.0, 3: 1.5}  # largest dt ratio by BDF order (1.2 above)
+RATE_WINDOW = 4  # steps whose largest rate the steady-state test compares the present one with
+LITERAL_SWITCH_ORDER = 3  # order cap across the literal N1 switch: at 5 the steps stall at
+# the jump (30 deg: 20000 steps by t = 10, dt = 1e-7; at 3 it crosses in a few)
 NEWTON_REPEAT = 0.9  # a Newton failure at >= 0.9 x the last failed dt is a repeated one ...
 NEWTON_REGROWTH = 1.25  # ... after which dt stays below half of it, a cap relaxed by 1.25x
 # per accepted step
@@ -128,6 +143,8 @@ class Integrator:
         self.newton_tol = num["newton_tol"]
         self.max_newton = num["max_newton"]
         self.max_order = int(num["order"] if order is None else order)
+        if scene.n1 and not scene.n1_continuous:  # the literal f(I) switch: a jump in I(gdot)
+            self.max_order = min(self.max_order, LITERAL_SWITCH_ORDER)
         self.newton_iterations = 0
         # the compiled stage (kernel.py) for the laws it implements, else the numpy assembly
         self.kernel = (StageKernel(scene, self.layer, self.closure.delta, self.sin, self.cos,
@@ -178,13 +195,20 @@ class Integrator:
                          constraint, J[J_DCON].copy() if with_q else None, dcon_dq, state, h,
                          E[E_GDOT])
 
+    def _newton_tolerances(self, v: np.ndarray, q: float) -> tuple[float, float]:
+        """Largest full Newton correction of a converged stage, in v and in q: newton_tol
+        relative to max(|v|, 1), and newton_tol. Not looser with the error tolerance: at
+        24 deg near yield, stages converged to 1e-3 of it (1e-7 relative at rtol 1e-4) left
+        the next stages without a Newton root, 660 failures before t = 1 at 200 elements."""
+        return self.newton_tol * max(float(np.max(np.abs(v))), 1.0), self.newton_tol
+
     def _stage_kernel(self, c0, known, t_new, v_guess, q_guess, full: bool):
         v = v_guess.copy()
         v[0] = slip_velocity(self.scene.slip, t_new)
         q = q_guess if self.with_q else self.scene.phi_constant
-        vscale = max(float(np.max(np.abs(v))), 1.0)
+        tol_v, tol_q = self._newton_tolerances(v, q)
         status, q, merit, iters, assemblies, con, dcq, h = self.kernel.newton(
-            v, float(q), float(c0), known, self.newton_tol, self.max_newton, vscale)
+            v, float(q), float(c0), known, tol_v, tol_q, self.max_newton)
         self.newton_iterations += iters
         self._count(assemblies)
         if status != OK:
@@ -210,7 +234,7 @@ class Integrator:
         q = q_guess if self.with_q else self.scene.phi_constant
         a = self._assemble(v, q, c0, known)
         merit = self._merit(a)
-        vscale = max(float(np.max(np.abs(v))), 1.0)
+        tol_v, tol_q = self._newton_tolerances(v, q)
         for _ in range(self.max_newton):
             self.newton_iterations += 1
             if self.with_q:
@@ -242,7 +266,7 @@ class Integrator:
             # converged when the full (undamped) Newton correction is small: a step shortened
             # by the line search says nothing about the distance to the root
             full = float(np.max(np.abs(dv), initial=0.0))
-            if full <= self.newton_tol * vscale and abs(dq) <= self.newton_tol:
+            if full <= tol_v and abs(dq) <= tol_q:
                 return v, q, a
             if merit < 1e-14:
                 return v, q, a
@@ -292,7 +316,7 @@ class Integrator:
         past = PastSolutions(self.max_order + 1, n)  # (t, v, q, h) of accepted steps
         past.push(t, v, q, self.geometry.h(q))
         steady_count = 0
-        last_rates = None
+        recent_rates: list[tuple[float, float, float]] = []  # the last RATE_WINDOW steps
         order_cap, accepted_since = self.max_order, 0  # order drops after a rejection
         # When Newton fails again at a step size where it failed before, later steps stay below
         # half of it and grow back slowly: the error estimate alone grows dt straight back to
@@ -378,13 +402,14 @@ class Integrator:
             accepted_since += 1
             if accepted_since >= 3 and order_cap < self.max_order:
                 order_cap, accepted_since = order_cap + 1, 0
+            factor = 0.9 * max(err, 1e-9) ** (-1.0 / (k + 1))
             rate = (v_new - v) / dt_used
             h_rate = abs(self.geometry.h(q_new) - self.geometry.h(q)) / dt_used
             v_norm = max(float(np.max(np.abs(v_new))), self.atol)
             rates = (float(np.max(np.abs(rate))), h_rate, 0.5 * (t + t_new))
-            remaining_v = _remaining_change(last_rates, rates, 0)
-            remaining_h = _remaining_change(last_rates, rates, 1)
-            last_rates = rates
+            remaining_v = _remaining_change(recent_rates, rates, 0)
+            remaining_h = _remaining_change(recent_rates, rates, 1)
+            recent_rates = [*recent_rates[1 - RATE_WINDOW:], rates]
             if (remaining_v <= num["steady_tol"] * v_norm
                     and remaining_h <= num["steady_tol"] * self.geometry.h(q_new)):
                 steady_count += 1
@@ -411,9 +436,9 @@ class Integrator:
                     record(a_now, t)  # the last state the model describes
                 break
             # zero-stability of variable-step BDF: ratios below 1 + sqrt(2) for order 2,
-            # kept below 1.5 for order 3
-            growth = {1: 2.0, 2: 2.0, 3: 1.5}.get(k, 1.2)
-            dt = dt_used * min(growth, max(0.2, 0.9 * max(err, 1e-9) ** (-1.0 / (k + 1))))
+            # kept below 1.5 for order 3 and 1.2 above, for the order used and the next
+            growth = GROWTH.get(k, 1.2)
+            dt = dt_used * min(growth, max(0.2, factor))
             if dt > dt_newton:
                 dt = dt_newton
             dt_newton *= NEWTON_REGROWTH
@@ -457,17 +482,21 @@ class Integrator:
                 ill["min_dtau_dgdot"], m)
 
 
-def _remaining_change(previous, current, index: int) -> float:
-    """|rate| T, T = -dt / ln(rate_now / rate_before): what an exponential approach has left."""
+def _remaining_change(recent, current, index: int) -> float:
+    """|rate| T, T = (t_now - t_before) / ln(rate_before / rate_now): what an exponential
+    approach has left, with the largest rate of the ``recent`` steps as the rate before (the
+    rates of high-order steps near steady wobble at the error level about their decay, so the
+    last one alone can be larger than the present one although the flow is settling)."""
     r_now = current[index]
     if r_now == 0.0:
         return 0.0
-    if previous is None:
+    if not recent:
         return math.inf
-    r_before = previous[index]
+    before = max(recent, key=lambda r: r[index])
+    r_before = before[index]
     if not r_before > r_now:
         return math.inf
-    relax = (current[2] - previous[2]) / math.log(r_before / r_now)
+    relax = (current[2] - before[2]) / math.log(r_before / r_now)
     return r_now * relax
 
 
