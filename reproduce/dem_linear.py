@@ -1,0 +1,150 @@
+"""Paper Fig. 3: (a) the DEM's steady mu(I) up to 28 deg with the linear fit
+mu = tan(theta_r) + b I; (b-d) v_avg, I_bulk, phi_bulk against t, DEM symbols against the
+one-term solution of Parez et al. (Eq. 21) with the fit's parameters and the DEM's steady
+h_s (h_bulk) and phi_s (phi_bulk), as the paper does."""
+
+from __future__ import annotations
+
+import argparse
+import math
+from collections.abc import Sequence
+from pathlib import Path
+
+import numpy as np
+
+from analysis.figures_io import check_fit_e_n, read_paper, read_rheology_yaml
+from analysis.figures_rheology import laws_for
+from chuteflow.figure_io import pyplot
+from chuteflow.figures import Tables, figure
+from continuum.laws import LAWS
+from continuum.parez import paper_t1, parez_one_term_v_avg
+
+from .dem_io import DemCase, case_reader, flag, number, only_e_n
+from .dem_select import add_note
+
+LINEAR = LAWS["linear"]
+#: the paper's Fig. 3 (e_n = 0.5, theta <= 28 deg)
+MAX_THETA = LINEAR.fit_max_theta
+SERIES = (("v_avg", "v_avg / sqrt(g d)"), ("I_bulk", "I_bulk"), ("phi_bulk", "phi_bulk"))
+
+
+def one_term_inertial_number(t: np.ndarray, theta_deg: float, tan_theta_r: float, b: float,
+                             phi: float, h: float) -> np.ndarray:
+    """I(t) of Eq. 21 with the hydrostatic pressure P = phi cos(theta) (h - y): uniform in y,
+    I = (tan(theta) - tan(theta_r)) / b (1 - exp(-t / T1)), T1 the paper's."""
+    t1 = paper_t1(theta_deg, b, phi, h)
+    delta = math.tan(math.radians(theta_deg)) - tan_theta_r
+    return delta / b * (1.0 - np.exp(-np.asarray(t, dtype=float) / t1))
+
+
+def linear_parameters(fit: dict | None, fit_name: str, e_n: float) -> tuple[dict, str, str]:
+    """(tan_theta_r, b), where they come from, and why not the fit's (if not): the paper
+    has its linear law for e_n = 0.5 only."""
+    if fit is not None:
+        found = laws_for(fit["rheology"], e_n, fit_name, strict=True)
+        if "linear" in found:
+            return found["linear"], fit_name, ""
+        info = (fit.get("fit_info") or {}).get("linear") or {}
+        why = f"{fit_name} has no linear law ({info.get('skipped', 'not fitted')})"
+    else:
+        why = "no fit file given"
+    return laws_for(read_paper(), 0.5, "paper", strict=False)["linear"], "paper (Fig. 3a)", why
+
+
+def _mu_panel(ax, cases: Sequence[DemCase], params: dict, source: str) -> list[DemCase]:
+    used = [c for c in cases if c.theta <= MAX_THETA + 1e-9 and not flag(c.steady, "at_rest")
+            and flag(c.steady, "bulk_defined")]
+    x = np.array([float(c.steady["I_bulk"]) for c in used])
+    y = np.array([float(c.steady["mu_bulk"]) for c in used])
+    (points,) = ax.plot(x, y, "o", color="k", ms=7, ls="none",
+                        label=f"DEM, theta <= {MAX_THETA:g} deg")
+    points.set_gid("dem:mu_bulk")
+    grid = np.linspace(0.0, 1.2 * max([0.1, *x]), 100)
+    (line,) = ax.plot(grid, LINEAR.curve(grid, params), "-", color=LINEAR.colour,
+                      label=f"mu = {params['b']:.3g} I + {params['tan_theta_r']:.3g} ({source})")
+    line.set_gid("law:linear")
+    ax.set(xlabel="I", ylabel="mu")
+    ax.legend(fontsize=7)
+    return used
+
+
+def _series_panels(axes, cases: Sequence[DemCase], params: dict) -> list[str]:
+    """DEM symbols and the one-term lines of every case; returns the cases without a line."""
+    plt = pyplot()
+    colours = plt.cm.viridis(np.linspace(0.0, 0.85, max(len(cases), 1)))
+    no_line = []
+    t_end = max([1.0, *(float(c.tables["layer"]["t"].max()) for c in cases)])
+    for case, colour in zip(cases, colours, strict=True):
+        layer = case.tables["layer"]
+        for ax, (column, _) in zip(axes, SERIES, strict=True):
+            rows = layer[np.isfinite(layer[column].to_numpy(dtype=float))]
+            (dem,) = ax.plot(rows["t"], rows[column], "o", color=colour, ls="none", ms=5,
+                             label=f"DEM {case.label}")
+            dem.set_gid(f"dem:{column}:theta{case.theta:g}")
+        h_s, phi_s = number(case.steady, "h_bulk"), number(case.steady, "phi_bulk")
+        if h_s is None or phi_s is None or not phi_s > 0:
+            no_line.append(f"{case.label} (no steady h_bulk, phi_bulk)")
+            continue
+        if math.tan(math.radians(case.theta)) <= params["tan_theta_r"]:
+            no_line.append(f"{case.label} (tan theta <= tan theta_r: no flow in the theory)")
+            continue
+        t = np.linspace(0.0, t_end, 300)
+        args = (case.theta, params["tan_theta_r"], params["b"], phi_s, h_s)
+        lines = (parez_one_term_v_avg(t, *args), one_term_inertial_number(t, *args),
+                 np.full_like(t, phi_s))
+        for ax, (column, _), values in zip(axes, SERIES, lines, strict=True):
+            (line,) = ax.plot(t, values, "-", color=colour, lw=1.3)
+            line.set_gid(f"parez:{column}:theta{case.theta:g}")
+    for ax, (_, label) in zip(axes, SERIES, strict=True):
+        ax.set(xlabel="t / sqrt(d/g)", ylabel=label)
+    axes[0].legend(fontsize=7)
+    return no_line
+
+
+def plot_linear(cases: Sequence[DemCase], params: dict, source: str, why_not_fit: str,
+                e_n: float = 0.5) -> object:
+    """2 x 2 panels (a) mu(I) with the linear law, (b-d) v_avg, I_bulk, phi_bulk vs t.
+    gids: ``dem:mu_bulk``, ``law:linear``, ``dem:<col>:theta<a>``, ``parez:<col>:theta<a>``."""
+    plt = pyplot()
+    fig, axes = plt.subplots(2, 2, figsize=(11, 8.5))
+    flat = axes.ravel()
+    used = _mu_panel(flat[0], cases, params, source)
+    no_line = _series_panels(flat[1:], used, params)
+    for k, ax in enumerate(flat):
+        ax.set_title(f"({'abcd'[k]})", loc="left", fontsize=10)
+    fig.suptitle(f"Fig. 3: linear mu(I) and the Parez one-term solution (lines) against the "
+                 f"DEM (symbols), e_n = {e_n:g}, theta <= {MAX_THETA:g} deg", fontsize=10)
+    fig.tight_layout(rect=(0, 0, 1, 0.97))
+    notes = [why_not_fit and f"{why_not_fit}: the paper's law drawn"]
+    if not used:
+        notes.append(f"no flowing DEM case of e_n = {e_n:g} with theta <= {MAX_THETA:g} deg "
+                     "in the config")
+    if no_line:
+        notes.append("no theory line: " + ", ".join(no_line))
+    add_note(fig, notes)
+    return fig
+
+
+def _read_fit(path: Path) -> dict:
+    return {"fit": read_rheology_yaml(path), "fit_path": path}
+
+
+def _options(parser: argparse.ArgumentParser) -> None:
+    parser.add_argument("--e-n", type=float, default=0.5, dest="e_n")
+
+
+@figure("fig03_linear_rheology",
+        Tables("cases", case_reader(steady=("I_bulk", "mu_bulk", "phi_bulk", "h_bulk"),
+                                    layer=("t", "v_avg", "I_bulk", "phi_bulk")),
+               many=True, flag="--cases", optional=True,
+               help="steady.csv of the DEM cases of one e_n (layer.csv beside each)"),
+        Tables("fit", _read_fit, flag="--fit", optional=True, spread=True,
+               help="the workflow's fit file of that e_n (its linear law)"),
+        options=_options, help="Fig. 3: linear mu(I) fit, Parez one-term solution vs DEM")
+def fig03_linear_rheology(cases: list[DemCase] | None, fit: dict | None, e_n: float,
+                          fit_path: Path | None = None) -> object:
+    cases = only_e_n(cases or [], e_n)
+    if fit is not None:
+        check_fit_e_n(fit, fit_path, e_n)
+    params, source, why = linear_parameters(fit, fit_path.name if fit_path else "fit", e_n)
+    return plot_linear(cases, params, source, why, e_n)

@@ -1,0 +1,168 @@
+"""Paper Figs. 17 and 18: the steady flow's oscillations. Fig. 17: h_bulk(t) and y_com(t)
+over a span of 200 time units from the start of the steady window, one line per angle.
+Fig. 18: (a) Re from h_max (black circles) and h_bulk (red triangles) against I_bulk with a
+log-scale inset; (b) v_slip / sqrt(g h_min) and, on the right ordinate, Delta h_bulk against
+I_bulk (h_min: the settled bed's height). Every number is the analysis' own (steady.csv,
+timeseries.csv); nothing is recomputed here but the one ratio v_slip / sqrt(h_min)."""
+
+from __future__ import annotations
+
+import argparse
+import math
+from collections.abc import Sequence
+from pathlib import Path
+
+import numpy as np
+
+from chuteflow.figure_io import pyplot
+from chuteflow.figures import Tables, figure
+
+from .dem_io import DemCase, case_reader, flag, number, only_e_n, settled_height
+from .dem_select import add_note
+
+FIG17_PANELS = (("h_bulk", "h_bulk / d"), ("com_y", "y_com / d"))
+
+
+def steady_start(case: DemCase) -> float:
+    """t_0 of Fig. 17: the start of the steady window (not steady: the spectra's window)."""
+    key = "t_steady" if flag(case.steady, "is_steady") else "spectrum_t_start"
+    value = number(case.steady, key)
+    if value is None:
+        raise ValueError(f"{case.folder / 'steady.csv'}: {key} is empty")
+    return value
+
+
+def plot_oscillations(cases: Sequence[DemCase], span: float, e_n: float) -> object:
+    """Fig. 17, two panels against t - t_0. gids: ``<column>:theta<a>``, ``note``."""
+    plt = pyplot()
+    fig, axes = plt.subplots(1, 2, figsize=(12, 4.8))
+    colours = plt.cm.viridis(np.linspace(0.0, 0.9, max(len(cases), 1)))
+    short, unsteady = [], []
+    for case, colour in zip(cases, colours, strict=True):
+        t0 = steady_start(case)
+        series = case.tables["timeseries"]
+        rows = series[(series["t"] >= t0) & (series["t"] <= t0 + span)]
+        if len(rows) == 0:
+            short.append(f"{case.label}: 0")
+            continue
+        if float(rows["t"].max()) - t0 < span - 1e-6:
+            short.append(f"{case.label}: {float(rows['t'].max()) - t0:.0f}")
+        if not flag(case.steady, "is_steady"):
+            unsteady.append(case.label)
+        for ax, (column, _) in zip(axes, FIG17_PANELS, strict=True):
+            (line,) = ax.plot(rows["t"] - t0, rows[column], "-", color=colour, lw=0.9,
+                              label=f"{case.label} (t_0 = {t0:g})")
+            line.set_gid(f"{column}:theta{case.theta:g}")
+    for k, (ax, (_, label)) in enumerate(zip(axes, FIG17_PANELS, strict=True)):
+        ax.set(xlabel="t - t_0 / sqrt(d/g)", ylabel=label)
+        ax.set_title(f"({'ab'[k]})", loc="left", fontsize=10)
+    axes[0].legend(fontsize=7)
+    fig.suptitle(f"Fig. 17: steady oscillations of h_bulk and y_com, e_n = {e_n:g} "
+                 f"(t_0: start of the steady window)", fontsize=10)
+    fig.tight_layout(rect=(0, 0, 1, 0.96))
+    notes = [] if cases else [f"no DEM case of e_n = {e_n:g} in the config"]
+    if short:
+        notes.append(f"shorter than the paper's {span:g} time units (run too short): "
+                     + ", ".join(short))
+    if unsteady:
+        notes.append("not steady, last quarter of the run used: " + ", ".join(unsteady))
+    add_note(fig, notes)
+    return fig
+
+
+def _fig17_options(parser: argparse.ArgumentParser) -> None:
+    parser.add_argument("--e-n", type=float, default=0.5, dest="e_n")
+    parser.add_argument("--span", type=float, default=200.0, help="time span drawn (paper: 200)")
+
+
+@figure("fig17_oscillations",
+        Tables("cases", case_reader(steady=("is_steady", "t_steady", "spectrum_t_start"),
+                                    timeseries=("t", "h_bulk", "com_y")),
+               many=True, flag="--cases", optional=True,
+               help="steady.csv of the DEM cases of one e_n (timeseries.csv beside each)"),
+        options=_fig17_options, help="Fig. 17: steady h_bulk(t) and y_com(t) oscillations")
+def fig17_oscillations(cases: list[DemCase] | None, e_n: float, span: float) -> object:
+    if not (math.isfinite(span) and span > 0):
+        raise ValueError(f"--span must be a positive number, got {span}")
+    return plot_oscillations(only_e_n(cases or [], e_n), span, e_n)
+
+
+def _bulk_cases(cases: Sequence[DemCase]) -> tuple[list[DemCase], list[str]]:
+    usable = [c for c in cases if flag(c.steady, "bulk_defined") and not flag(c.steady, "at_rest")]
+    return usable, [c.label for c in cases if c not in usable]
+
+
+def _reynolds_panel(ax, cases: Sequence[DemCase]) -> None:
+    inset = ax.inset_axes((0.1, 0.5, 0.38, 0.42))
+    x = [float(c.steady["I_bulk"]) for c in cases]
+    for column, style, label in (("Re_hmax", dict(marker="o", color="k"), "h = h_max"),
+                                 ("Re_hbulk", dict(marker="^", color="tab:red"), "h = h_bulk")):
+        y = [float(c.steady[column]) for c in cases]
+        (line,) = ax.plot(x, y, ls="none", ms=7, label=label, **style)
+        line.set_gid(f"dem:{column}")
+        (small,) = inset.plot(x, y, ls="none", ms=4, **style)
+        small.set_gid(f"inset:{column}")
+    positive = [float(c.steady[k]) for c in cases for k in ("Re_hmax", "Re_hbulk")
+                if float(c.steady[k]) > 0]
+    if positive:
+        inset.set_yscale("log")
+    inset.set_title("log scale", fontsize=7)
+    inset.tick_params(labelsize=6)
+    ax.set(xlabel="I_bulk", ylabel="Re = rho_avg v_avg h / eta_avg")
+    ax.set_title("(a)", loc="left", fontsize=10)
+    ax.legend(fontsize=8, loc="lower right")
+
+
+def _slip_panel(ax, cases: Sequence[DemCase], h_min: float) -> None:
+    x = [float(c.steady["I_bulk"]) for c in cases]
+    slip = [float(c.steady["v_slip"]) / math.sqrt(h_min) for c in cases]
+    (line,) = ax.plot(x, slip, "o", color="k", ls="none", ms=7, label="v_slip / sqrt(g h_min)")
+    line.set_gid("dem:v_slip_scaled")
+    ax.set(xlabel="I_bulk", ylabel="v_slip / sqrt(g h_min)")
+    right = ax.twinx()
+    (dh,) = right.plot(x, [float(c.steady["delta_h_bulk"]) for c in cases], "s", ls="none",
+                       color="tab:red", mfc="none", ms=7, label="Delta h_bulk / d")
+    dh.set_gid("dem:delta_h_bulk")
+    right.set_ylabel("Delta h_bulk / d", color="tab:red")
+    ax.set_title(f"(b) h_min = {h_min:.4g} d (settled bed)", loc="left", fontsize=9)
+    ax.legend(handles=[line, dh], fontsize=8, loc="upper left")
+
+
+def plot_reynolds(cases: Sequence[DemCase], h_min: float | None, e_n: float) -> object:
+    """Fig. 18, two panels. gids: ``dem:Re_hmax``, ``dem:Re_hbulk``, ``inset:<same>``,
+    ``dem:v_slip_scaled``, ``dem:delta_h_bulk``, ``note``."""
+    plt = pyplot()
+    fig, (ax_a, ax_b) = plt.subplots(1, 2, figsize=(12, 4.8))
+    usable, left_out = _bulk_cases(cases)
+    _reynolds_panel(ax_a, usable)
+    notes = [] if cases else [f"no DEM case of e_n = {e_n:g} in the config"]
+    if h_min is None:
+        notes.append("no settled bed given: v_slip / sqrt(g h_min) not drawn")
+        ax_b.set_title("(b)", loc="left", fontsize=10)
+    else:
+        _slip_panel(ax_b, usable, h_min)
+    fig.suptitle(f"Fig. 18: Reynolds number, scaled slip and bulk-height oscillation range "
+                 f"against I at steady state, e_n = {e_n:g}", fontsize=10)
+    fig.tight_layout(rect=(0, 0, 1, 0.96))
+    if left_out:
+        notes.append("left out (no bulk values: at rest or bulk undefined): "
+                     + ", ".join(left_out))
+    add_note(fig, notes)
+    return fig
+
+
+def _fig18_options(parser: argparse.ArgumentParser) -> None:
+    parser.add_argument("--e-n", type=float, default=0.5, dest="e_n")
+
+
+@figure("fig18_reynolds",
+        Tables("cases", case_reader(steady=("I_bulk", "Re_hmax", "Re_hbulk", "v_slip",
+                                            "delta_h_bulk", "bulk_defined")),
+               many=True, flag="--cases", optional=True,
+               help="steady.csv of the DEM cases of one e_n"),
+        Tables("bed", Path, flag="--bed", optional=True,
+               help="the settled bed's folder (run.json: settled.h_max = h_min)"),
+        options=_fig18_options, help="Fig. 18: Re, v_slip / sqrt(g h_min), Delta h_bulk vs I")
+def fig18_reynolds(cases: list[DemCase] | None, bed: Path | None, e_n: float) -> object:
+    h_min = settled_height(bed) if bed is not None else None
+    return plot_reynolds(only_e_n(cases or [], e_n), h_min, e_n)

@@ -1,0 +1,60 @@
+"""Which of the config's cases stand for the paper's: the nearest angle, and the note a figure
+carries when the config lacks what the paper shows (a figure never fails for that reason)."""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+from typing import TYPE_CHECKING, TypeVar
+
+if TYPE_CHECKING:
+    from matplotlib.figure import Figure
+
+T = TypeVar("T")
+
+
+def nearest(items: Sequence[T], angle_of, wanted: float, tolerance: float | None = None,
+            exclude: Sequence[T] = ()) -> T | None:
+    """The item whose angle is nearest ``wanted`` (ties: the steeper), not in ``exclude``
+    and within ``tolerance`` degrees if given; None if there is none."""
+    best = None
+    for item in items:
+        if any(item is other for other in exclude):
+            continue
+        gap = abs(angle_of(item) - wanted)
+        if tolerance is not None and gap > tolerance + 1e-9:
+            continue
+        key = (gap, -angle_of(item))
+        if best is None or key < best[0]:
+            best = (key, item)
+    return None if best is None else best[1]
+
+
+def stand_in(wanted: float, found: float | None) -> str:
+    """'' if the paper's angle is there, else what stands in for it."""
+    if found is None:
+        return f"paper's {wanted:g} deg: no case in the config"
+    if abs(found - wanted) > 1e-9:
+        return f"paper's {wanted:g} deg: config's nearest {found:g} deg"
+    return ""
+
+
+def add_note(fig: Figure, lines: Sequence[str]) -> None:
+    """The figure's notes (missing cases, stand-ins) under the panels, with gid ``note``."""
+    text = "; ".join(line for line in lines if line)
+    if not text:
+        return
+    import textwrap
+
+    wrapped = "\n".join(textwrap.wrap(text, 180))
+    n = wrapped.count("\n") + 1
+    fig.subplots_adjust(bottom=max(fig.subplotpars.bottom, 0.06 + 0.035 * n))
+    fig.text(0.01, 0.005, wrapped, fontsize=8, va="bottom", ha="left", color="tab:red",
+             gid="note")
+
+
+def missing_panel(ax, text: str) -> None:
+    """A panel left empty because its case is not in the config: it says so."""
+    ax.text(0.5, 0.5, text, transform=ax.transAxes, ha="center", va="center", fontsize=9,
+            color="tab:red", wrap=True, gid="missing")
+    ax.set_xticks([])
+    ax.set_yticks([])
