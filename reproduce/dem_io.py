@@ -13,7 +13,7 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 
-from analysis.readers import read_csv_checked, read_json_checked
+from analysis.readers import first_number, read_csv_checked, read_json_checked
 from chuteflow.dumps import read_dump
 
 
@@ -118,13 +118,22 @@ def read_last_snapshot(path: str | Path) -> Snapshot:
                     window.column("type")[last].astype(int), window.box[last].copy())
 
 
+def _window_file(folder: Path, t: float) -> str:
+    """The dump window of report time t (plain or .gz) as the DEM names it."""
+    name = f"dumps/window_t{t:g}.lammpstrj"
+    return name + ".gz" if (folder / f"{name}.gz").is_file() else name
+
+
 def case_dumps(case_dir: str | Path) -> dict[float, Path]:
     """Report time -> dump file of a DEM case folder, as its run.json lists them."""
     folder = Path(case_dir)
     info = read_json_checked(folder / "run.json")
     dumps = info.get("dumps")
+    if dumps is None and isinstance(info.get("report_times"), list):
+        dumps = {t: _window_file(folder, float(t)) for t in info["report_times"]}
     if not isinstance(dumps, dict) or not dumps:
-        raise ValueError(f"{folder / 'run.json'}: no 'dumps' mapping (report time -> file)")
+        raise ValueError(f"{folder / 'run.json'}: no 'dumps' mapping (report time -> file) "
+                         "and no 'report_times'")
     out = {}
     for key, name in dumps.items():
         path = folder / str(name)
@@ -138,10 +147,11 @@ def case_angle(case_dir: str | Path) -> tuple[float, float]:
     """(theta_deg, e_n) of a DEM case folder from its run.json."""
     path = Path(case_dir) / "run.json"
     info = read_json_checked(path)
-    try:
-        return float(info["theta"]), float(info["e_n"])
-    except (KeyError, TypeError, ValueError):
-        raise ValueError(f"{path}: needs numbers 'theta' and 'e_n'") from None
+    theta = first_number(info, ("theta_deg", "theta"), str(path))
+    e_n = first_number(info, ("e_n",), str(path))
+    if theta is None or e_n is None:
+        raise ValueError(f"{path}: needs the numbers 'theta' (or 'theta_deg') and 'e_n'")
+    return theta, e_n
 
 
 def bed_snapshot(bed_dir: str | Path) -> Snapshot:

@@ -63,6 +63,11 @@ def _mu_panel(ax, cases: Sequence[DemCase], params: dict, source: str) -> list[D
     (line,) = ax.plot(grid, LINEAR.curve(grid, params), "-", color=LINEAR.colour,
                       label=f"mu = {params['b']:.3g} I + {params['tan_theta_r']:.3g} ({source})")
     line.set_gid("law:linear")
+    if not source.startswith("paper"):
+        paper = laws_for(read_paper(), 0.5, "paper", strict=False)["linear"]
+        (line,) = ax.plot(grid, LINEAR.curve(grid, paper), "--", color="0.5",
+                          label=f"paper: mu = {paper['b']:g} I + {paper['tan_theta_r']:g}")
+        line.set_gid("paper:linear")
     ax.set(xlabel="I", ylabel="mu")
     ax.legend(fontsize=7)
     return used

@@ -3,6 +3,7 @@ carries when the config lacks what the paper shows (a figure never fails for tha
 
 from __future__ import annotations
 
+import textwrap
 from collections.abc import Sequence
 from typing import TYPE_CHECKING, TypeVar
 
@@ -43,11 +44,10 @@ def add_note(fig: Figure, lines: Sequence[str]) -> None:
     text = "; ".join(line for line in lines if line)
     if not text:
         return
-    import textwrap
-
-    wrapped = "\n".join(textwrap.wrap(text, 180))
-    n = wrapped.count("\n") + 1
-    fig.subplots_adjust(bottom=max(fig.subplotpars.bottom, 0.06 + 0.035 * n))
+    wrapped = "\n".join(textwrap.wrap(text, int(15 * fig.get_figwidth())))
+    n_lines = wrapped.count("\n") + 1
+    height = n_lines * 8 * 1.4 / (72 * fig.get_figheight())  # 8 pt lines, in figure fractions
+    fig.subplots_adjust(bottom=min(fig.subplotpars.bottom + height + 0.01, 0.45))
     fig.text(0.01, 0.005, wrapped, fontsize=8, va="bottom", ha="left", color="tab:red",
              gid="note")
 

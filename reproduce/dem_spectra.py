@@ -37,7 +37,7 @@ def dominant(case: DemCase, quantity: str) -> bool:
 
 
 def _paper_lines(ax, e_n: float, angle: float | None = None) -> None:
-    """The paper's frequencies as vertical dotted lines (only that of ``angle`` if given)."""
+    """The paper's frequencies as vertical dotted lines (only that of its ``angle`` if given)."""
     if abs(e_n - PAPER_E_N) > 1e-9:
         return
     for theta, f in paper_frequencies().items():
@@ -79,7 +79,8 @@ def plot_spectra(cases: Sequence[DemCase], e_n: float, f_max: float) -> object:
     return fig
 
 
-def _three_spectra(ax, case: DemCase, e_n: float, f_max: float) -> None:
+def _three_spectra(ax, case: DemCase, e_n: float, f_max: float, wanted: float,
+                   letter: str) -> None:
     rows = _positive(case, f_max)
     right = ax.twinx()
     for quantity, (colour, _, label) in QUANTITIES.items():
@@ -87,12 +88,14 @@ def _three_spectra(ax, case: DemCase, e_n: float, f_max: float) -> None:
         (line,) = target.plot(rows["f"], rows[f"A_{quantity}"], "-", color=colour, lw=1.0,
                               label=label)
         line.set_gid(f"spectrum:{quantity}:theta{case.theta:g}")
-    _paper_lines(ax, e_n, case.theta)
+    _paper_lines(ax, e_n, wanted)
     ax.set(ylabel="amplitude of y_com, h_bulk / d", xlim=(0, f_max))
     right.set_ylabel("amplitude of KE / m g d", color="tab:blue")
     verdicts = ", ".join(f"{QUANTITIES[q][2]}: {'peak' if dominant(case, q) else 'no peak'}"
                          for q in QUANTITIES)
-    ax.set_title(f"theta = {case.theta:g} deg ({verdicts})", fontsize=8, loc="left")
+    paper = "" if abs(case.theta - wanted) < 1e-9 else f", standing for the paper's {wanted:g}"
+    ax.set_title(f"({letter}) theta = {case.theta:g} deg{paper} ({verdicts})", fontsize=8,
+                 loc="left")
 
 
 def plot_spectra_three(cases: Sequence[DemCase], e_n: float, f_max: float,
@@ -112,8 +115,7 @@ def plot_spectra_three(cases: Sequence[DemCase], e_n: float, f_max: float,
                           f"within {STAND_IN_TOLERANCE:g} deg in the config")
             continue
         shown.append(case)
-        _three_spectra(ax, case, e_n, f_max)
-        ax.text(-0.08, 1.02, f"({'abc'[k]})", transform=ax.transAxes, fontsize=10)
+        _three_spectra(ax, case, e_n, f_max, wanted, "abc"[k])
     axes[-1, 0].set_xlabel("f / sqrt(g/d)")
     fig.suptitle(f"Fig. 20: spectra of y_com (black), h_bulk (red), KE (blue, right), "
                  f"e_n = {e_n:g}", fontsize=10)
