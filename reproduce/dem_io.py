@@ -51,6 +51,8 @@ def read_cases(paths: Iterable[str | Path], steady: Sequence[str] = (),
     ``timeseries=("t", "com_y")``). Two files of one (e_n, angle) are an error."""
     cases: dict[tuple[float, float], DemCase] = {}
     for path in map(Path, paths):
+        if not path.exists():
+            raise FileNotFoundError(f"{path}: not found (a steady.csv or an analysis folder)")
         folder = path if path.is_dir() else path.parent
         row = _steady_row(folder / "steady.csv", steady)
         theta, e_n = float(row["theta_deg"]), float(row["e_n"])

@@ -15,7 +15,7 @@ from chuteflow.figures import Tables, figure
 from continuum.laws import LAWS, law_names
 
 from .dem_io import DemCase, case_reader, flag
-from .dem_select import add_note
+from .dem_select import add_note, legend
 
 #: e_n -> (line style of the modified rheology, DEM marker); JFP is always dashed
 E_N_STYLE = {0.5: ("-", "o"), 0.1: ("-.", "s")}
@@ -83,7 +83,7 @@ def plot_laws(cases: Sequence[DemCase], paper: dict, n_curve: int = 400) -> obje
     for ax, (panel, (_, _, ylabel)) in zip(axes, enumerate(PANELS), strict=True):
         ax.set(xlabel="I", ylabel=ylabel.split(" (")[0].split(" = ")[0])
         ax.set_title(f"({'abc'[panel]})", loc="left", fontsize=10)
-        ax.legend(fontsize=7)
+        legend(ax, fontsize=7)
     fig.suptitle("Fig. 1: the paper's laws (solid: modified rheology MK + dilatancy + N1/P; "
                  "dashed: JFP) and the DEM's steady bulk points", fontsize=10)
     fig.tight_layout()

@@ -20,7 +20,7 @@ from continuum.laws import LAWS
 from continuum.parez import paper_t1, parez_one_term_v_avg
 
 from .dem_io import DemCase, case_reader, flag, number, only_e_n
-from .dem_select import add_note
+from .dem_select import add_note, legend
 
 LINEAR = LAWS["linear"]
 #: the paper's Fig. 3 (e_n = 0.5, theta <= 28 deg)
@@ -69,14 +69,14 @@ def _mu_panel(ax, cases: Sequence[DemCase], params: dict, source: str) -> list[D
                           label=f"paper: mu = {paper['b']:g} I + {paper['tan_theta_r']:g}")
         line.set_gid("paper:linear")
     ax.set(xlabel="I", ylabel="mu")
-    ax.legend(fontsize=7)
+    legend(ax, fontsize=7)
     return used
 
 
 def _series_panels(axes, cases: Sequence[DemCase], params: dict) -> list[str]:
     """DEM symbols and the one-term lines of every case; returns the cases without a line."""
     plt = pyplot()
-    colours = plt.cm.viridis(np.linspace(0.0, 0.85, max(len(cases), 1)))
+    colours = plt.cm.viridis(np.linspace(0.0, 0.85, len(cases)))
     no_line = []
     t_end = max([1.0, *(float(c.tables["layer"]["t"].max()) for c in cases)])
     for case, colour in zip(cases, colours, strict=True):
@@ -102,7 +102,7 @@ def _series_panels(axes, cases: Sequence[DemCase], params: dict) -> list[str]:
             line.set_gid(f"parez:{column}:theta{case.theta:g}")
     for ax, (_, label) in zip(axes, SERIES, strict=True):
         ax.set(xlabel="t / sqrt(d/g)", ylabel=label)
-    axes[0].legend(fontsize=7)
+    legend(axes[0], fontsize=7)
     return no_line
 
 

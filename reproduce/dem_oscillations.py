@@ -18,7 +18,7 @@ from chuteflow.figure_io import pyplot
 from chuteflow.figures import Tables, figure
 
 from .dem_io import DemCase, case_reader, flag, number, only_e_n, settled_height
-from .dem_select import add_note
+from .dem_select import add_note, legend
 
 FIG17_PANELS = (("h_bulk", "h_bulk / d"), ("com_y", "y_com / d"))
 
@@ -36,7 +36,7 @@ def plot_oscillations(cases: Sequence[DemCase], span: float, e_n: float) -> obje
     """Fig. 17, two panels against t - t_0. gids: ``<column>:theta<a>``, ``note``."""
     plt = pyplot()
     fig, axes = plt.subplots(1, 2, figsize=(12, 4.8))
-    colours = plt.cm.viridis(np.linspace(0.0, 0.9, max(len(cases), 1)))
+    colours = plt.cm.viridis(np.linspace(0.0, 0.9, len(cases)))
     short, unsteady = [], []
     for case, colour in zip(cases, colours, strict=True):
         t0 = steady_start(case)
@@ -56,7 +56,7 @@ def plot_oscillations(cases: Sequence[DemCase], span: float, e_n: float) -> obje
     for k, (ax, (_, label)) in enumerate(zip(axes, FIG17_PANELS, strict=True)):
         ax.set(xlabel="t - t_0 / sqrt(d/g)", ylabel=label)
         ax.set_title(f"({'ab'[k]})", loc="left", fontsize=10)
-    axes[0].legend(fontsize=7)
+    legend(axes[0], fontsize=7)
     fig.suptitle(f"Fig. 17: steady oscillations of h_bulk and y_com, e_n = {e_n:g} "
                  f"(t_0: start of the steady window)", fontsize=10)
     fig.tight_layout(rect=(0, 0, 1, 0.96))
@@ -110,7 +110,7 @@ def _reynolds_panel(ax, cases: Sequence[DemCase]) -> None:
     inset.tick_params(labelsize=6)
     ax.set(xlabel="I_bulk", ylabel="Re = rho_avg v_avg h / eta_avg")
     ax.set_title("(a)", loc="left", fontsize=10)
-    ax.legend(fontsize=8, loc="lower right")
+    legend(ax, fontsize=8, loc="lower right")
 
 
 def _slip_panel(ax, cases: Sequence[DemCase], h_min: float) -> None:
@@ -125,7 +125,7 @@ def _slip_panel(ax, cases: Sequence[DemCase], h_min: float) -> None:
     dh.set_gid("dem:delta_h_bulk")
     right.set_ylabel("Delta h_bulk / d", color="tab:red")
     ax.set_title(f"(b) h_min = {h_min:.4g} d (settled bed)", loc="left", fontsize=9)
-    ax.legend(handles=[line, dh], fontsize=8, loc="upper left")
+    legend(ax, handles=[line, dh], fontsize=8, loc="upper left")
 
 
 def plot_reynolds(cases: Sequence[DemCase], h_min: float | None, e_n: float) -> object:

@@ -18,7 +18,7 @@ from chuteflow.figures import Tables, figure
 from continuum.parez import paper_t1, parez_one_term_v_avg, parez_one_term_velocity, parez_velocity
 from continuum.run_files import RunFiles, read_run
 
-from .dem_select import add_note, missing_panel, nearest, stand_in
+from .dem_select import add_note, legend, missing_panel, nearest, stand_in
 
 #: how far past T1 the default report times of panel (a) reach, and its time axis in (b)
 T1_SPAN_A, T1_SPAN_B = 4.0, 6.0
@@ -65,7 +65,7 @@ def default_times(run: RunFiles, p: dict, n_max: int = 7) -> list[float]:
 def _profiles_panel(ax, run: RunFiles, times: Sequence[float]) -> list[str]:
     p = run_physics(run)
     plt = pyplot()
-    colours = plt.cm.plasma(np.linspace(0.0, 0.85, max(len(times), 1)))
+    colours = plt.cm.plasma(np.linspace(0.0, 0.85, len(times)))
     y = np.linspace(0.0, p["h"], 200)
     missing = []
     for t, colour in zip(times, colours, strict=True):
@@ -85,7 +85,7 @@ def _profiles_panel(ax, run: RunFiles, times: Sequence[float]) -> list[str]:
     ax.set(xlabel="v / sqrt(g d)", ylabel="y / d")
     ax.set_title(f"(a) theta = {p['theta_deg']:g} deg: symbols numerical, dashed one-term, "
                  "solid three-term", loc="left", fontsize=8)
-    ax.legend(fontsize=7)
+    legend(ax, fontsize=7)
     return missing
 
 
@@ -93,7 +93,7 @@ def _v_avg_panel(ax, runs: Sequence[RunFiles]) -> None:
     physics = [run_physics(r) for r in runs]
     t_max = T1_SPAN_B * max(paper_t1(p["theta_deg"], p["b"], p["phi"], p["h"]) for p in physics)
     plt = pyplot()
-    colours = plt.cm.viridis(np.linspace(0.0, 0.85, max(len(runs), 1)))
+    colours = plt.cm.viridis(np.linspace(0.0, 0.85, len(runs)))
     t = np.linspace(0.0, t_max, 300)
     for run, p, colour in zip(runs, physics, colours, strict=True):
         rows = run.timeseries[run.timeseries["t"] <= t_max]
@@ -104,7 +104,7 @@ def _v_avg_panel(ax, runs: Sequence[RunFiles]) -> None:
         one.set_gid(f"parez1:v_avg:theta{p['theta_deg']:g}")
     ax.set(xlabel="t / sqrt(d/g)", ylabel="v_avg / sqrt(g d)", xlim=(0, t_max))
     ax.set_title("(b) symbols numerical, solid one-term", loc="left", fontsize=8)
-    ax.legend(fontsize=7)
+    legend(ax, fontsize=7)
 
 
 def plot_parez(runs: Sequence[RunFiles], theta: float, times: Sequence[float] | None) -> object:

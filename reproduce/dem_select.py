@@ -58,3 +58,9 @@ def missing_panel(ax, text: str) -> None:
             color="tab:red", wrap=True, gid="missing")
     ax.set_xticks([])
     ax.set_yticks([])
+
+
+def legend(ax, **options) -> None:
+    """The legend of ``ax``, if it has a labelled artist (an empty figure has none)."""
+    if options.get("handles") or ax.get_legend_handles_labels()[0]:
+        ax.legend(**options)

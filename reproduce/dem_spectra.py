@@ -15,7 +15,7 @@ from chuteflow.figures import Tables, figure
 from chuteflow.paper import paper_values
 
 from .dem_io import DemCase, case_reader, only_e_n
-from .dem_select import add_note, missing_panel, nearest, stand_in
+from .dem_select import add_note, legend, missing_panel, nearest, stand_in
 
 #: quantity -> (colour, marker, label), as the paper draws them (Figs. 20, 21)
 QUANTITIES = {"com_y": ("k", "o", "y_com"), "h_bulk": ("tab:red", "s", "h_bulk"),
@@ -57,7 +57,7 @@ def plot_spectra(cases: Sequence[DemCase], e_n: float, f_max: float) -> object:
     gids: ``spectrum:com_y:theta<a>``, ``peak:com_y:theta<a>``, ``paper:f:theta<a>``."""
     plt = pyplot()
     fig, ax = plt.subplots(figsize=(9, 5.5))
-    colours = plt.cm.viridis(np.linspace(0.0, 0.9, max(len(cases), 1)))
+    colours = plt.cm.viridis(np.linspace(0.0, 0.9, len(cases)))
     for case, colour in zip(cases, colours, strict=True):
         rows = _positive(case, f_max)
         (line,) = ax.plot(rows["f"], rows["A_com_y"], "-", color=colour, lw=1.0,
@@ -71,7 +71,7 @@ def plot_spectra(cases: Sequence[DemCase], e_n: float, f_max: float) -> object:
     if cases:
         ax.set_yscale("log")
     ax.set(xlabel="f / sqrt(g/d)", ylabel="amplitude of y_com / d", xlim=(0, f_max))
-    ax.legend(fontsize=7, ncol=2)
+    legend(ax, fontsize=7, ncol=2)
     ax.set_title(f"Fig. 19: spectra of the centre of mass y_com, e_n = {e_n:g} "
                  "(triangles: dominant peaks)", fontsize=10)
     fig.tight_layout()
@@ -153,7 +153,7 @@ def plot_peaks(cases: Sequence[DemCase], e_n: float) -> object:
         stars.set_gid("paper:f_peak")
     ax_f.set(xlabel="theta / deg", ylabel="dominant frequency f / sqrt(g/d)")
     ax_f.set_title("(a)", loc="left", fontsize=10)
-    ax_f.legend(fontsize=7)
+    legend(ax_f, fontsize=7)
     right = ax_a.twinx()
     for quantity in QUANTITIES:
         _peak_points(right if quantity == "ke" else ax_a, cases, quantity, "A_peak")
@@ -161,7 +161,7 @@ def plot_peaks(cases: Sequence[DemCase], e_n: float) -> object:
     right.set_ylabel("amplitude A of KE / m g d", color="tab:blue")
     ax_a.set_title("(b)", loc="left", fontsize=10)
     handles = ax_a.get_legend_handles_labels()[0] + right.get_legend_handles_labels()[0]
-    ax_a.legend(handles=handles, fontsize=7)
+    legend(ax_a, handles=handles, fontsize=7)
     fig.suptitle(f"Fig. 21: dominant frequency and amplitude against theta, e_n = {e_n:g}",
                  fontsize=10)
     fig.tight_layout(rect=(0, 0, 1, 0.96))
