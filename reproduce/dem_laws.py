@@ -1,10 +1,11 @@
 """Paper Fig. 1: the laws mu(I), phi(I), N1/P(I) with the paper's parameters for both e_n,
-the modified rheology (MK, dilatancy, N1/P; Eqs. 8-10, 12) solid, JFP (Eq. 7) dashed, with
+the modified rheology (MK, dilatancy, N1/P; Eqs. 8-10) solid, JFP (Eq. 7) dashed, with
 the DEM's steady bulk points of the config's cases as symbols."""
 
 from __future__ import annotations
 
 from collections.abc import Sequence
+from typing import TYPE_CHECKING
 
 import numpy as np
 
@@ -16,6 +17,9 @@ from continuum.laws import LAWS, law_names
 
 from .dem_io import DemCase, case_reader, flag
 from .dem_select import add_note, legend
+
+if TYPE_CHECKING:
+    from matplotlib.figure import Figure
 
 #: e_n -> (line style of the modified rheology, DEM marker); JFP is always dashed
 E_N_STYLE = {0.5: ("-", "o"), 0.1: ("-.", "s")}
@@ -70,7 +74,7 @@ def _law_curves(axes, paper: dict, grid: np.ndarray) -> None:
                  transform=axes[1].transAxes, color=LAWS["jfp"].colour)
 
 
-def plot_laws(cases: Sequence[DemCase], paper: dict, n_curve: int = 400) -> object:
+def plot_laws(cases: Sequence[DemCase], paper: dict, n_curve: int = 400) -> Figure:
     """Three panels (mu, phi, N1/P against I), paper's laws for e_n = 0.5 and 0.1 and the
     DEM's steady bulk points. gids: ``paper:<law>:en<e>``, ``paper:jfp_n1``,
     ``dem:<column>:en<e>[:not_steady]``, ``note``."""
@@ -99,6 +103,6 @@ def plot_laws(cases: Sequence[DemCase], paper: dict, n_curve: int = 400) -> obje
                many=True, flag="--cases", optional=True,
                help="steady.csv of the DEM cases (any e_n)"),
         help="Fig. 1: mu, phi, N1/P laws of the paper (both e_n) with DEM points")
-def fig01_rheology_laws(cases: list[DemCase] | None) -> object:
+def fig01_rheology_laws(cases: list[DemCase] | None) -> Figure:
     """The figure of the CLI: the paper's table from chuteflow/data/paper_values.yaml."""
     return plot_laws(cases or [], read_paper())

@@ -1,7 +1,7 @@
 """Paper Fig. 3: (a) the DEM's steady mu(I) up to 28 deg with the linear fit
 mu = tan(theta_r) + b I; (b-d) v_avg, I_bulk, phi_bulk against t, DEM symbols against the
-one-term solution of Parez et al. (Eq. 21) with the fit's parameters and the DEM's steady
-h_s (h_bulk) and phi_s (phi_bulk), as the paper does."""
+one-term solution of Parez et al. (the paper's Sec. IV A) with the fit's parameters and the
+DEM's steady h_s (h_bulk) and phi_s (phi_bulk), as the paper does."""
 
 from __future__ import annotations
 
@@ -9,6 +9,7 @@ import argparse
 import math
 from collections.abc import Sequence
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 import numpy as np
 
@@ -22,6 +23,9 @@ from continuum.parez import paper_t1, parez_one_term_v_avg
 from .dem_io import DemCase, case_reader, flag, number, only_e_n
 from .dem_select import add_note, legend
 
+if TYPE_CHECKING:
+    from matplotlib.figure import Figure
+
 LINEAR = LAWS["linear"]
 #: the paper's Fig. 3 (e_n = 0.5, theta <= 28 deg)
 MAX_THETA = LINEAR.fit_max_theta
@@ -30,7 +34,8 @@ SERIES = (("v_avg", "v_avg / sqrt(g d)"), ("I_bulk", "I_bulk"), ("phi_bulk", "ph
 
 def one_term_inertial_number(t: np.ndarray, theta_deg: float, tan_theta_r: float, b: float,
                              phi: float, h: float) -> np.ndarray:
-    """I(t) of Eq. 21 with the hydrostatic pressure P = phi cos(theta) (h - y): uniform in y,
+    """I(t) of the one-term solution (Sec. IV A) with the hydrostatic pressure
+    P = phi cos(theta) (h - y): uniform in y,
     I = (tan(theta) - tan(theta_r)) / b (1 - exp(-t / T1)), T1 the paper's."""
     t1 = paper_t1(theta_deg, b, phi, h)
     delta = math.tan(math.radians(theta_deg)) - tan_theta_r
@@ -107,7 +112,7 @@ def _series_panels(axes, cases: Sequence[DemCase], params: dict) -> list[str]:
 
 
 def plot_linear(cases: Sequence[DemCase], params: dict, source: str, why_not_fit: str,
-                e_n: float = 0.5) -> object:
+                e_n: float = 0.5) -> Figure:
     """2 x 2 panels (a) mu(I) with the linear law, (b-d) v_avg, I_bulk, phi_bulk vs t.
     gids: ``dem:mu_bulk``, ``law:linear``, ``dem:<col>:theta<a>``, ``parez:<col>:theta<a>``."""
     plt = pyplot()
@@ -147,7 +152,7 @@ def _options(parser: argparse.ArgumentParser) -> None:
                help="the workflow's fit file of that e_n (its linear law)"),
         options=_options, help="Fig. 3: linear mu(I) fit, Parez one-term solution vs DEM")
 def fig03_linear_rheology(cases: list[DemCase] | None, fit: dict | None, e_n: float,
-                          fit_path: Path | None = None) -> object:
+                          fit_path: Path | None = None) -> Figure:
     cases = only_e_n(cases or [], e_n)
     if fit is not None:
         check_fit_e_n(fit, fit_path, e_n)

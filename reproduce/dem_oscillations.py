@@ -11,6 +11,7 @@ import argparse
 import math
 from collections.abc import Sequence
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 import numpy as np
 
@@ -19,6 +20,9 @@ from chuteflow.figures import Tables, figure
 
 from .dem_io import DemCase, case_reader, flag, number, only_e_n, settled_height
 from .dem_select import add_note, legend
+
+if TYPE_CHECKING:
+    from matplotlib.figure import Figure
 
 FIG17_PANELS = (("h_bulk", "h_bulk / d"), ("com_y", "y_com / d"))
 
@@ -32,7 +36,7 @@ def steady_start(case: DemCase) -> float:
     return value
 
 
-def plot_oscillations(cases: Sequence[DemCase], span: float, e_n: float) -> object:
+def plot_oscillations(cases: Sequence[DemCase], span: float, e_n: float) -> Figure:
     """Fig. 17, two panels against t - t_0. gids: ``<column>:theta<a>``, ``note``."""
     plt = pyplot()
     fig, axes = plt.subplots(1, 2, figsize=(12, 4.8))
@@ -81,7 +85,7 @@ def _fig17_options(parser: argparse.ArgumentParser) -> None:
                many=True, flag="--cases", optional=True,
                help="steady.csv of the DEM cases of one e_n (timeseries.csv beside each)"),
         options=_fig17_options, help="Fig. 17: steady h_bulk(t) and y_com(t) oscillations")
-def fig17_oscillations(cases: list[DemCase] | None, e_n: float, span: float) -> object:
+def fig17_oscillations(cases: list[DemCase] | None, e_n: float, span: float) -> Figure:
     if not (math.isfinite(span) and span > 0):
         raise ValueError(f"--span must be a positive number, got {span}")
     return plot_oscillations(only_e_n(cases or [], e_n), span, e_n)
@@ -128,7 +132,7 @@ def _slip_panel(ax, cases: Sequence[DemCase], h_min: float) -> None:
     legend(ax, handles=[line, dh], fontsize=8, loc="upper left")
 
 
-def plot_reynolds(cases: Sequence[DemCase], h_min: float | None, e_n: float) -> object:
+def plot_reynolds(cases: Sequence[DemCase], h_min: float | None, e_n: float) -> Figure:
     """Fig. 18, two panels. gids: ``dem:Re_hmax``, ``dem:Re_hbulk``, ``inset:<same>``,
     ``dem:v_slip_scaled``, ``dem:delta_h_bulk``, ``note``."""
     plt = pyplot()
@@ -163,6 +167,6 @@ def _fig18_options(parser: argparse.ArgumentParser) -> None:
         Tables("bed", Path, flag="--bed", optional=True,
                help="the settled bed's folder (run.json: settled.h_max = h_min)"),
         options=_fig18_options, help="Fig. 18: Re, v_slip / sqrt(g h_min), Delta h_bulk vs I")
-def fig18_reynolds(cases: list[DemCase] | None, bed: Path | None, e_n: float) -> object:
+def fig18_reynolds(cases: list[DemCase] | None, bed: Path | None, e_n: float) -> Figure:
     h_min = settled_height(bed) if bed is not None else None
     return plot_reynolds(only_e_n(cases or [], e_n), h_min, e_n)

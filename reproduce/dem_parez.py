@@ -1,6 +1,6 @@
 """Paper Fig. 4: our numerical solution of the linear mu(I) start-up (the workflow's continuum
 runs of the ``linear`` scene, symbols) against the Parez series with the same parameters,
-phi and h: (a) v(y) at several times at 24 deg, one-term (Eq. 21, dashed) and three-term
+phi and h: (a) v(y) at several times at 24 deg, one-term (Sec. IV A, dashed) and three-term
 (solid) solutions; (b) v_avg(t) at every angle, one-term solution (solid)."""
 
 from __future__ import annotations
@@ -8,6 +8,7 @@ from __future__ import annotations
 import argparse
 from collections.abc import Sequence
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 import numpy as np
 
@@ -19,6 +20,9 @@ from continuum.parez import paper_t1, parez_one_term_v_avg, parez_one_term_veloc
 from continuum.run_files import RunFiles, read_run
 
 from .dem_select import add_note, legend, missing_panel, nearest, stand_in
+
+if TYPE_CHECKING:
+    from matplotlib.figure import Figure
 
 #: how far past T1 the default report times of panel (a) reach, and its time axis in (b)
 T1_SPAN_A, T1_SPAN_B = 4.0, 6.0
@@ -107,7 +111,7 @@ def _v_avg_panel(ax, runs: Sequence[RunFiles]) -> None:
     legend(ax, fontsize=7)
 
 
-def plot_parez(runs: Sequence[RunFiles], theta: float, times: Sequence[float] | None) -> object:
+def plot_parez(runs: Sequence[RunFiles], theta: float, times: Sequence[float] | None) -> Figure:
     """Fig. 4 from the linear-law runs (any angles). gids: ``numerical:v:t<T>``,
     ``parez1:v:t<T>``, ``parez3:v:t<T>``, ``numerical:v_avg:theta<a>``,
     ``parez1:v_avg:theta<a>``, ``missing``, ``note``."""
@@ -154,5 +158,5 @@ def _options(parser: argparse.ArgumentParser) -> None:
                help="continuum run folders of the linear scene (summary.json or the folder)"),
         options=_options, help="Fig. 4: Parez one- and three-term solutions vs our numerics")
 def fig04_parez_numerical(runs: list[RunFiles] | None, theta: float,
-                          times: list[float] | None) -> object:
+                          times: list[float] | None) -> Figure:
     return plot_parez(runs or [], theta, times)

@@ -9,6 +9,7 @@ import argparse
 import math
 from collections.abc import Sequence
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 import numpy as np
 
@@ -17,6 +18,9 @@ from chuteflow.figures import Tables, figure
 
 from .dem_io import Snapshot, bed_snapshot, case_angle, case_dumps, read_last_snapshot
 from .dem_select import add_note, stand_in
+
+if TYPE_CHECKING:
+    from matplotlib.figure import Figure
 
 BASE_COLOUR, FLOW_COLOUR = "k", "0.62"
 #: the paper's snapshots are of e_n = 0.5
@@ -73,7 +77,7 @@ def _title(snap: Snapshot) -> str:
     return f"t = {snap.time:g}: {snap.n_base} base, {snap.kind.size - snap.n_base} flowing"
 
 
-def plot_snapshot(snap: Snapshot, theta: float, e_n: float, paper_angle: float) -> object:
+def plot_snapshot(snap: Snapshot, theta: float, e_n: float, paper_angle: float) -> Figure:
     """Fig. 2: one snapshot of the bed at ``theta`` (the paper's: ``paper_angle``)."""
     plt = pyplot()
     (xlo, xhi), _ = snap.box
@@ -92,7 +96,7 @@ def plot_snapshot(snap: Snapshot, theta: float, e_n: float, paper_angle: float) 
 
 
 def plot_snapshots(snaps: Sequence[Snapshot], theta: float, e_n: float,
-                   paper_angle: float, paper_times: Sequence[float]) -> object:
+                   paper_angle: float, paper_times: Sequence[float]) -> Figure:
     """Fig. 16: the bed at several times side by side (same y scale)."""
     plt = pyplot()
     fig, axes = plt.subplots(1, len(snaps), figsize=(3.6 * len(snaps) + 1, 7.5), sharey=True,
@@ -126,7 +130,7 @@ def _snapshot_options(parser: argparse.ArgumentParser) -> None:
 
 @figure("fig02_bed_snapshot", Tables("case", _case, help="DEM case folder (run.json, dumps/)"),
         options=_snapshot_options, help="Fig. 2: one snapshot of the bed, disks to scale")
-def fig02_bed_snapshot(case: dict, time: float | None, paper_angle: float) -> object:
+def fig02_bed_snapshot(case: dict, time: float | None, paper_angle: float) -> Figure:
     dumps = case["dumps"]
     if time is not None and time not in dumps:
         raise ValueError(f"{case['case']}: no dump window at t = {time:g} "
@@ -146,7 +150,7 @@ def _snapshots_options(parser: argparse.ArgumentParser) -> None:
                help="the settled bed's folder (bed.dump: t = 0)"),
         options=_snapshots_options, help="Fig. 16: the bed at several times")
 def fig16_bed_snapshots(case: dict, bed: Path | None, paper_angle: float,
-                        paper_times: list[float]) -> object:
+                        paper_times: list[float]) -> Figure:
     snaps = [bed_snapshot(bed)] if bed is not None else []
     snaps += [read_last_snapshot(path) for path in case["dumps"].values()]
     return plot_snapshots(snaps, case["theta"], case["e_n"], paper_angle, paper_times)

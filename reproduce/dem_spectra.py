@@ -7,6 +7,7 @@ from __future__ import annotations
 
 import argparse
 from collections.abc import Sequence
+from typing import TYPE_CHECKING
 
 import numpy as np
 
@@ -16,6 +17,9 @@ from chuteflow.paper import paper_values
 
 from .dem_io import DemCase, case_reader, only_e_n
 from .dem_select import add_note, legend, missing_panel, nearest, stand_in
+
+if TYPE_CHECKING:
+    from matplotlib.figure import Figure
 
 #: quantity -> (colour, marker, label), as the paper draws them (Figs. 20, 21)
 QUANTITIES = {"com_y": ("k", "o", "y_com"), "h_bulk": ("tab:red", "s", "h_bulk"),
@@ -52,7 +56,7 @@ def _positive(case: DemCase, f_max: float):
     return spectrum[(spectrum["f"] > 0) & (spectrum["f"] <= f_max)]
 
 
-def plot_spectra(cases: Sequence[DemCase], e_n: float, f_max: float) -> object:
+def plot_spectra(cases: Sequence[DemCase], e_n: float, f_max: float) -> Figure:
     """Fig. 19: A(y_com) against f, one line per angle, log amplitude; dominant peaks marked.
     gids: ``spectrum:com_y:theta<a>``, ``peak:com_y:theta<a>``, ``paper:f:theta<a>``."""
     plt = pyplot()
@@ -99,7 +103,7 @@ def _three_spectra(ax, case: DemCase, e_n: float, f_max: float, wanted: float,
 
 
 def plot_spectra_three(cases: Sequence[DemCase], e_n: float, f_max: float,
-                       angles: Sequence[float] = FIG20_ANGLES) -> object:
+                       angles: Sequence[float] = FIG20_ANGLES) -> Figure:
     """Fig. 20: y_com (black), h_bulk (red) and KE (blue, right ordinate) spectra at the
     paper's angles, or the config's nearest within 3 deg not shown already, else a panel
     that says so. gids: ``spectrum:<q>:theta<a>``, ``missing``, ``note``."""
@@ -137,7 +141,7 @@ def _peak_points(ax, cases: Sequence[DemCase], quantity: str, column: str) -> No
         line.set_gid(f"{column}:{quantity}" + ("" if is_dominant else ":not_dominant"))
 
 
-def plot_peaks(cases: Sequence[DemCase], e_n: float) -> object:
+def plot_peaks(cases: Sequence[DemCase], e_n: float) -> Figure:
     """Fig. 21: (a) the peak frequency and (b) its amplitude against theta for y_com,
     h_bulk and KE (KE's amplitude on the right ordinate); open symbols: no dominant peak
     (the largest peak only). gids: ``f_peak:<q>[:not_dominant]``,
@@ -196,14 +200,14 @@ def _f_max(value: float) -> float:
 @figure("fig19_spectra", Tables("cases", _SPECTRUM, many=True, flag="--cases", optional=True,
                                 help=_HELP),
         options=_f_options, help="Fig. 19: spectra of the centre of mass over angles")
-def fig19_spectra(cases: list[DemCase] | None, e_n: float, f_max: float) -> object:
+def fig19_spectra(cases: list[DemCase] | None, e_n: float, f_max: float) -> Figure:
     return plot_spectra(only_e_n(cases or [], e_n), e_n, _f_max(f_max))
 
 
 @figure("fig20_spectra_angles", Tables("cases", _SPECTRUM, many=True, flag="--cases",
                                        optional=True, help=_HELP),
         options=_f_options, help="Fig. 20: spectra of y_com, h_bulk, KE at 30, 36, 42 deg")
-def fig20_spectra_angles(cases: list[DemCase] | None, e_n: float, f_max: float) -> object:
+def fig20_spectra_angles(cases: list[DemCase] | None, e_n: float, f_max: float) -> Figure:
     return plot_spectra_three(only_e_n(cases or [], e_n), e_n, _f_max(f_max))
 
 
@@ -211,5 +215,5 @@ def fig20_spectra_angles(cases: list[DemCase] | None, e_n: float, f_max: float) 
         Tables("cases", case_reader(steady=PEAK_COLUMNS), many=True, flag="--cases",
                optional=True, help="steady.csv of the DEM cases of one e_n"),
         options=_options, help="Fig. 21: dominant frequency and amplitude against angle")
-def fig21_dominant_peaks(cases: list[DemCase] | None, e_n: float) -> object:
+def fig21_dominant_peaks(cases: list[DemCase] | None, e_n: float) -> Figure:
     return plot_peaks(only_e_n(cases or [], e_n), e_n)
