@@ -2,6 +2,8 @@
 
     python -m continuum run SCENE.yaml --out DIR [--set key=value ...]
     python -m continuum steady SCENE.yaml [--set key=value ...]
+    python -m continuum predict-steady SCENE.yaml [--set ...] [--bed BED_DIR] --factor F
+        --t-min T --cap T --fractions 0.25,0.5,1 --out PLAN.json [--args-out ARGS]
     python -m continuum figure [continuum] RUN_DIR_OR_FILE... --out fig.png
 
 Every error (bad scene or parameter file, bad --set, unwritable output, unreadable run folder,
@@ -51,6 +53,24 @@ def _parser() -> argparse.ArgumentParser:
     steady = sub.add_parser("steady", help="print the exact steady state of a scene (JSON)")
     steady.add_argument("scene")
     steady.add_argument("--set", action="append", default=[], metavar="KEY=VALUE")
+    predict = sub.add_parser("predict-steady", help="time to steady state (v_avg within "
+                             "--tol of the exact steady value) and the DEM run plan (JSON)")
+    predict.add_argument("scene")
+    predict.add_argument("--set", action="append", default=[], metavar="KEY=VALUE")
+    predict.add_argument("--bed", help="settled DEM bed folder: bed.h_min = its run.json "
+                         "settled.h_max")
+    predict.add_argument("--tol", type=float, default=0.02)
+    predict.add_argument("--factor", type=float, required=True, help="t_final / t_steady")
+    predict.add_argument("--t-min", type=float, required=True)
+    predict.add_argument("--cap", type=float, required=True)
+    predict.add_argument("--fractions", required=True, help="report times as fractions of "
+                         "t_final, comma separated")
+    predict.add_argument("--n-snap", type=int, default=60)
+    predict.add_argument("--snap-dt", type=float, default=0.1)
+    predict.add_argument("--series-dt", type=float, default=0.1)
+    predict.add_argument("--out", required=True, help="plan JSON")
+    predict.add_argument("--args-out", help="also the chute runner's flags "
+                         "(--t-final T --report-times T1,T2,...) as one line")
     fig = sub.add_parser("figure", help="PNG figures: continuum (the default, its name may "
                          "be left out) v_avg(t), I_bulk(t), h(t) and final profiles")
     add_figure_commands(fig.add_subparsers(dest="figure", required=True), "continuum")
@@ -131,12 +151,64 @@ def _steady(args) -> None:
                       "steady_state": steady_dict(state), "reason": reason}, indent=2))
 
 
+def _bed_height(bed: str) -> float:
+    """settled.h_max of a settled DEM bed's run.json (the layer height at rest)."""
+    path = Path(bed) / "run.json"
+    try:
+        h = float(json.loads(path.read_text())["settled"]["h_max"])
+    except OSError as err:
+        raise SceneError(f"--bed {bed}: cannot read {path} ({err.strerror})") from None
+    except (ValueError, KeyError, TypeError):
+        raise SceneError(f"--bed {bed}: {path} has no number settled.h_max") from None
+    if not h > 0:
+        raise SceneError(f"--bed {bed}: settled.h_max = {h} in {path}: must be > 0")
+    return h
+
+
+def _predict_steady(args) -> None:
+    from chuteflow.atomic_io import write_files_atomic
+
+    from .time_to_steady import PlanError, plan_run, predict_time_to_steady
+
+    settings = list(args.set) + ([f"bed.h_min={_bed_height(args.bed)}"] if args.bed else [])
+    scene = load_scene(args.scene, settings)
+    try:
+        fractions = [float(f) for f in args.fractions.split(",")]
+        plan_run(1.0, args.factor, args.t_min, args.cap, fractions, args.n_snap, args.snap_dt,
+                 args.series_dt)  # the settings, checked before the run
+    except ValueError as err:
+        raise SceneError(f"--fractions/--factor/--t-min/--cap: {err}") from None
+    for out in filter(None, (args.out, args.args_out)):
+        check_writable(out, folder=False)
+    try:
+        prediction = predict_time_to_steady(scene, args.tol)
+        plan = plan_run(prediction.t_steady, args.factor, args.t_min, args.cap, fractions,
+                        args.n_snap, args.snap_dt, args.series_dt)
+    except PlanError as err:
+        raise SceneError(str(err)) from None
+    times = ",".join(f"{t:g}" for t in plan.report_times)
+    record = {"scene": scene.name, "angle": scene.angle, "e_n": scene.e_n, "h_min": scene.h_min,
+              "tol": args.tol, "t_steady_predicted": prediction.t_steady,
+              "v_avg_steady": prediction.v_steady, "prediction": prediction.reason,
+              "continuum_t_end": prediction.t_end, "factor": args.factor, "t_min": args.t_min,
+              "cap": args.cap, "fractions": fractions, "t_final": plan.t_final,
+              "report_times": list(plan.report_times), "plan": plan.reason}
+    files = {args.out: json.dumps(record, indent=2) + "\n"}
+    if args.args_out:
+        files[args.args_out] = f"--t-final {plan.t_final:g} --report-times {times}\n"
+    write_files_atomic(files)
+    print(f"{scene.name} {scene.angle:g} deg e_n {scene.e_n:g} h_min {scene.h_min:.4g}: "
+          f"{prediction.reason}; t_steady = {prediction.t_steady}; t_final = "
+          f"{plan.t_final:g} ({plan.reason}); report times {times}", file=sys.stderr)
+
+
 def main(argv: list[str] | None = None) -> int:
     argv = list(sys.argv[1:] if argv is None else argv)
     if argv[:1] == ["figure"]:  # only then: the figures load pandas
         from . import plots  # noqa: F401 (it registers the figure)
     args = _parser().parse_args(with_default_figure(argv, "continuum", "continuum"))
-    command = {"run": _run, "steady": _steady, "figure": _figure}[args.command]
+    command = {"run": _run, "steady": _steady, "predict-steady": _predict_steady,
+               "figure": _figure}[args.command]
     try:
         command(args)
     except Exception as err:

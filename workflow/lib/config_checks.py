@@ -70,28 +70,94 @@ def check_schema(config: Mapping, schema_path: Path) -> None:
                       + (f" ({what})" if what else ""))
 
 
-def check_dem_times(dem: Mapping, knobs: Mapping[str, str]) -> None:
-    """dem.t_final and dem.report_times on the chute deck's grids (``knobs``: its defaults):
-    t_final a multiple of series_dt and at least one dump window long; the report times as
-    the runner requires them (``check_report_times``: multiples of snap_dt, increasing, each
-    window of n_snap snapshots inside [0, t_final] and after the previous one)."""
+#: The keys of ``dem.t_final: auto`` (each case runs a multiple of its predicted time to
+#: steady state, ``python -m continuum predict-steady``), with what each must be.
+AUTO_KEYS = {"t_final_factor": "t_final / the predicted time to steady state, > 0",
+             "t_final_min": "shortest run, sqrt(d/g)", "t_final_cap": "longest run, sqrt(d/g)",
+             "report_fractions": "report times as fractions of t_final, increasing, in (0, 1]"}
+
+
+def _check_fixed_times(dem: Mapping, n_snap: int, snap_dt: float, series_dt: float,
+                       dt: float) -> None:
     from lammps_inputs.params import DeckInputError, check_report_times, is_multiple
 
-    n_snap, snap_dt = int(float(knobs["n_snap"])), float(knobs["snap_dt"])
-    series_dt, dt = float(knobs["series_dt"]), float(knobs["dt"])
     window = (n_snap - 1) * snap_dt
-    t_final = float(dem["t_final"])
+    t_final = dem["t_final"]
+    if isinstance(t_final, bool) or not isinstance(t_final, int | float):
+        raise ConfigError(f"config key dem.t_final = {t_final!r}: must be a number or 'auto'")
+    t_final = float(t_final)
     if not is_multiple(t_final, series_dt):
         raise ConfigError(f"config key dem.t_final = {t_final:g}: must be a multiple of the "
                           f"series spacing series_dt = {series_dt:g} (chute.in)")
     if t_final < window * (1 - 1e-12):
         raise ConfigError(f"config key dem.t_final = {t_final:g}: shorter than one dump window "
                           f"({n_snap} snapshots {snap_dt:g} apart: {window:g})")
+    if not isinstance(dem["report_times"], list | tuple):
+        raise ConfigError(f"config key dem.report_times = {dem['report_times']!r}: a list of "
+                          "times ('auto' only with dem.t_final: auto)")
     try:
         check_report_times(dem["report_times"], t_final, n_snap, snap_dt, dt)
     except DeckInputError as err:
         raise ConfigError(f"config key dem.report_times = {list(dem['report_times'])}: "
                           f"{err}") from None
+
+
+def _check_auto_times(dem: Mapping, n_snap: int, snap_dt: float, series_dt: float,
+                      dt: float) -> None:
+    """Every plan ``python -m continuum predict-steady`` can make (t_final anywhere in
+    [t_final_min, t_final_cap]) passes the runner's checks: the report windows only move
+    apart as t_final grows, so the shortest and the longest run are checked."""
+    from continuum.time_to_steady import plan_run
+    from lammps_inputs.params import DeckInputError, check_report_times, is_multiple
+
+    if dem.get("report_times") != "auto":
+        raise ConfigError(f"config key dem.report_times = {dem.get('report_times')!r}: must "
+                          "be 'auto' with dem.t_final: auto (the times follow each run's "
+                          "length: dem.report_fractions)")
+    for key, what in AUTO_KEYS.items():
+        if key not in dem:
+            raise ConfigError(f"config key dem.{key}: missing; dem.t_final: auto needs it "
+                              f"({what})")
+    for key in ("t_final_factor", "t_final_min", "t_final_cap"):
+        value = dem[key]
+        if isinstance(value, bool) or not isinstance(value, int | float) or not value > 0:
+            raise ConfigError(f"config key dem.{key} = {value!r}: must be a number > 0 "
+                              f"({AUTO_KEYS[key]})")
+        if key != "t_final_factor" and not is_multiple(float(value), series_dt):
+            raise ConfigError(f"config key dem.{key} = {value:g}: must be a multiple of the "
+                              f"series spacing series_dt = {series_dt:g} (chute.in)")
+    t_min, cap = float(dem["t_final_min"]), float(dem["t_final_cap"])
+    if t_min > cap:
+        raise ConfigError(f"config key dem.t_final_min = {t_min:g}: exceeds dem.t_final_cap = "
+                          f"{cap:g}")
+    fractions = dem["report_fractions"]
+    if (not isinstance(fractions, list | tuple) or not fractions
+            or any(isinstance(f, bool) or not isinstance(f, int | float) for f in fractions)
+            or any(b <= a for a, b in zip(fractions, fractions[1:], strict=False))):
+        raise ConfigError(f"config key dem.report_fractions = {fractions!r}: must be a "
+                          "non-empty increasing list of numbers in (0, 1]")
+    for t_final in (t_min, cap):
+        try:
+            plan = plan_run(t_final, 1.0, t_min, cap, fractions, n_snap, snap_dt, series_dt)
+            check_report_times(plan.report_times, plan.t_final, n_snap, snap_dt, dt)
+        except (ValueError, DeckInputError) as err:
+            raise ConfigError(f"config key dem.report_fractions = {list(fractions)} with "
+                              f"t_final = {t_final:g}: {err}") from None
+
+
+def check_dem_times(dem: Mapping, knobs: Mapping[str, str]) -> None:
+    """dem.t_final and dem.report_times on the chute deck's grids (``knobs``: its defaults):
+    t_final a multiple of series_dt and at least one dump window long; the report times as
+    the runner requires them (``check_report_times``: multiples of snap_dt, increasing, each
+    window of n_snap snapshots inside [0, t_final] and after the previous one). With
+    ``t_final: auto`` (and ``report_times: auto``) the same for every plan the keys of
+    :data:`AUTO_KEYS` allow."""
+    n_snap, snap_dt = int(float(knobs["n_snap"])), float(knobs["snap_dt"])
+    series_dt, dt = float(knobs["series_dt"]), float(knobs["dt"])
+    if dem["t_final"] == "auto":
+        _check_auto_times(dem, n_snap, snap_dt, series_dt, dt)
+    else:
+        _check_fixed_times(dem, n_snap, snap_dt, series_dt, dt)
 
 
 def _yaml_text(value: object) -> str:

@@ -1,0 +1,141 @@
+"""Time to steady state from the continuum twin and the DEM run plan of ``dem.t_final: auto``.
+
+The prediction is checked on the linear law (its exact steady state, approached about
+exponentially) against the run's own dense series from ``python -m continuum run``; the plan
+against the chute runner's own window checks; the workflow config check names bad keys.
+"""
+
+from __future__ import annotations
+
+import json
+import subprocess
+import sys
+from pathlib import Path
+
+import numpy as np
+import pandas as pd
+import pytest
+
+from continuum.references import exact_steady
+from continuum.scene import load_scene
+from continuum.time_to_steady import PlanError, plan_run, predict_time_to_steady, time_within
+from lammps_inputs.params import check_report_times, is_multiple
+
+REPO = Path(__file__).resolve().parents[1]
+sys.path.insert(0, str(REPO / "workflow" / "lib"))
+
+import config_checks  # noqa: E402
+
+LINEAR = REPO / "config" / "scenes" / "linear.yaml"
+KNOBS = {"n_snap": "60", "snap_dt": "0.1", "series_dt": "0.1", "dt": "1e-4"}
+
+
+def test_time_within_is_the_last_entry_into_the_band():
+    t = np.array([0.0, 1.0, 2.0, 3.0, 4.0, 5.0])
+    v = np.array([0.0, 0.5, 1.0, 0.9, 0.99, 1.0])  # in, out again at t = 3, back in by t = 4
+    assert time_within(t, v, 1.0, 0.02) == pytest.approx(3.0 + (0.1 - 0.02) / (0.1 - 0.01))
+    assert time_within(t, v, 1.0, 0.6) == pytest.approx(0.8)  # 0.4 of the band by t = 0.8
+    assert time_within(t, np.ones(6), 1.0, 0.02) == 0.0
+    assert time_within(t, v[::-1], 1.0, 0.02) is None  # ends outside the band
+
+
+def test_linear_law_prediction_is_where_its_own_series_enters_the_two_percent_band(tmp_path):
+    settings = ["angle=24", "bed.h_min=10"]
+    scene = load_scene(LINEAR, settings)
+    prediction = predict_time_to_steady(scene, 0.02)
+    state, _ = exact_steady(scene)
+    assert prediction.v_steady == pytest.approx(state.v_avg)
+    t_pred = prediction.t_steady
+    assert t_pred is not None and t_pred > 0
+    # the run's own series, densely reported through the CLI, around the predicted time
+    times = sorted({*np.round(np.linspace(0.2, 3 * t_pred, 300), 3)})
+    out = tmp_path / "run"
+    run = subprocess.run(
+        [sys.executable, "-m", "continuum", "run", str(LINEAR), "--out", str(out),
+         *(x for s in settings for x in ("--set", s)),
+         "--set", f"numerics.t_final={times[-1]}", "--set", "numerics.stop_at_steady=false",
+         "--set", f"numerics.report_times={json.dumps([float(t) for t in times])}",
+         "--set", "outputs.profiles=false", "--set", "outputs.progress=false"],
+        capture_output=True, text=True, cwd=REPO)
+    assert run.returncode == 0, run.stderr
+    series = pd.read_csv(out / "timeseries.csv")
+    off = np.abs(series["v_avg"] / state.v_avg - 1.0)
+    before, after = series["t"] < 0.98 * t_pred, series["t"] > 1.02 * t_pred
+    assert (off[after] <= 0.02).all()
+    assert off[before].iloc[-1] > 0.02  # just before: still outside the band
+    # an exponential-ish approach from rest: monotone increase to the steady value
+    assert np.all(np.diff(series["v_avg"]) >= -1e-9 * state.v_avg)
+
+
+def test_steep_angle_without_steady_state_predicts_none_and_the_plan_takes_the_cap():
+    scene = load_scene(REPO / "config" / "scenes" / "jfp.yaml", ["angle=40"])  # tan > mu_m
+    prediction = predict_time_to_steady(scene)
+    assert prediction.t_steady is None and "no steady state" in prediction.reason
+    plan = plan_run(prediction.t_steady, 2.0, 100.0, 900.0, [0.5, 1.0], 60, 0.1, 0.1)
+    assert plan.t_final == 900.0 and plan.report_times == (450.0, 900.0)
+
+
+@pytest.mark.parametrize("t_steady", [0.0, 3.33, 123.456, 777.77, 1e5])
+def test_plan_obeys_bounds_grid_and_the_runners_window_checks(t_steady):
+    fractions = [0.2, 0.4, 0.6, 0.8, 1.0]
+    plan = plan_run(t_steady, 1.7, 50.0, 2000.0, fractions, 60, 0.1, 0.1)
+    assert 50.0 <= plan.t_final <= 2000.0
+    assert plan.t_final >= min(1.7 * t_steady, 2000.0) - 1e-9
+    assert is_multiple(plan.t_final, 0.1)
+    assert plan.report_times[-1] == plan.t_final
+    assert check_report_times(plan.report_times, plan.t_final, 60, 0.1, 1e-4) \
+        == list(plan.report_times)
+
+
+def test_plan_refuses_windows_that_overlap():
+    with pytest.raises(PlanError, match="report fraction 0.51"):
+        plan_run(1.0, 1.0, 20.0, 100.0, [0.5, 0.51], 60, 0.1, 0.1)
+    with pytest.raises(PlanError, match="cap"):
+        plan_run(1.0, 1.0, 200.0, 100.0, [1.0], 60, 0.1, 0.1)
+
+
+def _auto(**dem):
+    base = {"t_final": "auto", "report_times": "auto", "t_final_factor": 2.0,
+            "t_final_min": 100.0, "t_final_cap": 1000.0, "report_fractions": [0.25, 0.5, 1.0]}
+    return {**base, **dem}
+
+
+def test_config_check_accepts_auto_and_fixed():
+    config_checks.check_dem_times(_auto(), KNOBS)
+    config_checks.check_dem_times({"t_final": 300, "report_times": [100, 200, 300]}, KNOBS)
+
+
+@pytest.mark.parametrize(("dem", "key"), [
+    (_auto(t_final_factor=0), "dem.t_final_factor"),
+    (_auto(t_final_cap=1000.05), "dem.t_final_cap"),
+    (_auto(t_final_min=2000.0), "dem.t_final_min"),
+    (_auto(report_fractions=[0.01, 1.0]), "dem.report_fractions"),
+    (_auto(report_fractions=[0.5, 0.2]), "dem.report_fractions"),
+    (_auto(report_times=[100, 200]), "dem.report_times"),
+    ({k: v for k, v in _auto().items() if k != "t_final_cap"}, "dem.t_final_cap"),
+    ({"t_final": "soon", "report_times": [100]}, "dem.t_final"),
+    ({"t_final": 300, "report_times": "auto"}, "dem.report_times"),
+])
+def test_config_check_refuses_bad_values_naming_the_key(dem, key):
+    with pytest.raises(config_checks.ConfigError, match=f"^config key {key}"):
+        config_checks.check_dem_times(dem, KNOBS)
+
+
+def test_cli_writes_plan_and_runner_args_and_refuses_bad_bed(tmp_path):
+    bed = tmp_path / "bed"
+    bed.mkdir()
+    (bed / "run.json").write_text(json.dumps({"settled": {"h_max": 8.0}}))
+    base = [sys.executable, "-m", "continuum", "predict-steady", str(LINEAR), "--set",
+            "angle=22", "--factor", "2", "--t-min", "60", "--cap", "500", "--fractions",
+            "0.5,1", "--out", str(tmp_path / "plan.json")]
+    run = subprocess.run([*base, "--bed", str(bed), "--args-out", str(tmp_path / "args")],
+                         capture_output=True, text=True, cwd=REPO)
+    assert run.returncode == 0, run.stderr
+    plan = json.loads((tmp_path / "plan.json").read_text())
+    assert plan["h_min"] == 8.0
+    assert (tmp_path / "args").read_text().split() == [
+        "--t-final", f"{plan['t_final']:g}", "--report-times",
+        ",".join(f"{t:g}" for t in plan["report_times"])]
+    (bed / "run.json").write_text("{}")
+    bad = subprocess.run([*base, "--bed", str(bed)], capture_output=True, text=True, cwd=REPO)
+    assert bad.returncode == 2 and "settled.h_max" in bad.stderr
