@@ -1,3 +1,190 @@
-"""results/paper/comparison.csv: our fits and measured numbers against the paper's."""
+"""results/paper/comparison.csv (and its report table): our fits and measured numbers against
+the paper's Tables I-IV and the numbers its text states.
+
+Two kinds of rows, one table (:data:`COLUMNS`; every cell a number or text, never NaN):
+
+* ``parameter``: every parameter of every law of Tables I-IV and Fig. 3a for each e_n of the
+  config, ours (``fit.yaml`` of ``python -m analysis fit``) with its 1-sigma beside the
+  paper's, the difference in sigmas and a verdict (:func:`parameter_verdict`): ``agrees
+  within 1 sigma`` / ``agrees within 2 sigma`` / ``off by x % (n sigma)``, or ``not fitted:
+  <reason>`` (the fit's ``fit_info.<law>.skipped``).
+* ``reported``: every number of ``reported:`` in chuteflow/data/paper_values.yaml, ours as
+  measured from the cases' steady.csv (:mod:`reproduce.reported`, which says how in each row),
+  or ``not measured: <why>``.
+"""
 
 from __future__ import annotations
+
+import math
+from collections.abc import Mapping
+from dataclasses import dataclass
+from pathlib import Path
+
+import pandas as pd
+
+from chuteflow.paper import paper_values
+from continuum.laws import LAWS
+
+#: the table's columns, in order
+COLUMNS = ("kind", "quantity", "e_n", "ours", "ours_sigma", "paper", "tolerance",
+           "diff_sigma", "verdict", "how_measured")
+#: the fit's parameters that are settings, not fitted (the N1 law's switch I*)
+NOT_FITTED_KEYS = ("I_star",)
+
+
+def number_text(value: float | None, digits: int = 4) -> str:
+    """A number as table text (``%.<digits>g``); None -> '' (an undefined cell)."""
+    if value is None:
+        return ""
+    if not math.isfinite(float(value)):
+        raise ValueError(f"non-finite number {value!r} in the comparison table")
+    return f"{float(value):.{digits}g}"
+
+
+def row(kind: str, quantity: str, e_n: str, verdict: str, how: str, ours: float | str | None = None,
+        sigma: float | None = None, paper: float | str | None = None, tolerance: str = "",
+        diff_sigma: float | None = None) -> dict[str, str]:
+    """One row of the table, every cell text."""
+    def cell(value):
+        return value if isinstance(value, str) else number_text(value)
+
+    return {"kind": kind, "quantity": quantity, "e_n": e_n, "ours": cell(ours),
+            "ours_sigma": cell(sigma), "paper": cell(paper), "tolerance": tolerance,
+            "diff_sigma": number_text(diff_sigma, 3), "verdict": verdict, "how_measured": how}
+
+
+def parameter_verdict(ours: float, sigma: float, paper: float) -> tuple[float | None, str]:
+    """(|ours - paper| / sigma, verdict): within 1 or 2 sigma, else off by x % (n sigma);
+    a zero sigma (a parameter the fit sets, e.g. K with no point below I*) has no sigma
+    count."""
+    diff = ours - paper
+    off = f"{100.0 * diff / abs(paper):+.0f} %" if paper != 0 else f"{diff:+.3g}"
+    if not sigma > 0:
+        return None, ("agrees exactly (no 1-sigma)" if diff == 0
+                      else f"off by {off} (no 1-sigma)")
+    z = abs(diff) / sigma
+    if z <= 1.0:
+        return z, "agrees within 1 sigma"
+    if z <= 2.0:
+        return z, "agrees within 2 sigma"
+    return z, f"off by {off} ({z:.1f} sigma)"
+
+
+@dataclass(frozen=True)
+class FitFile:
+    """One ``analysis fit`` output: its e_n (text as in the file), content and path."""
+
+    e_n: str
+    data: Mapping
+    path: str
+
+
+def _paper_law(law: str, e_n: str) -> dict[str, float]:
+    table = paper_values()["rheology"].get(law) or {}
+    for key, value in table.items():
+        if key != "I_star" and float(key) == float(e_n):
+            return {k: float(v) for k, v in value.items()}
+    return {}
+
+
+def _paper_e_ns() -> list[str]:
+    keys = set()
+    for law in LAWS:
+        keys |= {f"{float(k):g}" for k in (paper_values()["rheology"].get(law) or {})
+                 if k != "I_star"}
+    return sorted(keys, key=float)
+
+
+def law_rows(law: str, e_n: str, fit: FitFile | None) -> list[dict[str, str]]:
+    """The rows of one law at one e_n: one per parameter (or one ``not fitted``/``not
+    measured`` row)."""
+    entry = LAWS[law]
+    paper = _paper_law(law, e_n)
+    title = entry.title
+    if fit is None:
+        return [row("parameter", f"{title}", e_n, "not measured: no fit file of this e_n (no "
+                    "DEM case of it in the config)", "no fit file", paper=", ".join(f"{k} = {v:g}"
+                                                                 for k, v in paper.items()))]
+    rheology = (fit.data.get("rheology") or {}).get(law) or {}
+    ours = next((v for k, v in rheology.items() if k != "I_star" and float(k) == float(e_n)),
+                None)
+    info = (fit.data.get("fit_info") or {}).get(law) or {}
+    how = f"{fit.path}: rheology.{law}, uncertainty.{law} (python -m analysis fit)"
+    if ours is None:
+        reason = info.get("skipped", "the fit file has no entry for this law")
+        return [row("parameter", title, e_n, f"not fitted: {reason}", how,
+                    paper=", ".join(f"{k} = {v:g}" for k, v in paper.items()))]
+    errors = next((v for k, v in ((fit.data.get("uncertainty") or {}).get(law) or {}).items()
+                   if k != "I_star" and float(k) == float(e_n)), {})
+    poor = set(info.get("poorly_determined", []))
+    rows = []
+    for key in entry.parameters:
+        if key in NOT_FITTED_KEYS or key not in ours:
+            continue
+        value, sigma = float(ours[key]), float(errors.get(key, 0.0))
+        note = " (poorly determined: 1-sigma >= |value|)" if key in poor else ""
+        if key not in paper:
+            rows.append(row("parameter", f"{law}.{key}", e_n, "no paper value" + note, how,
+                            value, sigma))
+            continue
+        z, verdict = parameter_verdict(value, sigma, paper[key])
+        rows.append(row("parameter", f"{law}.{key}", e_n, verdict + note, how, value, sigma,
+                        paper[key], "1-sigma of our fit", z))
+    return rows
+
+
+def parameter_rows(fits: list[FitFile]) -> list[dict[str, str]]:
+    """Every law's parameters for every e_n of the fits and of the paper's tables."""
+    by_e_n = {f"{float(f.e_n):g}": f for f in fits}
+    rows = []
+    for e_n in sorted(set(by_e_n) | set(_paper_e_ns()), key=float):
+        for law in LAWS:
+            if _paper_law(law, e_n) or e_n in by_e_n:
+                rows.extend(law_rows(law, e_n, by_e_n.get(e_n)))
+    return rows
+
+
+def comparison_table(fits: list[FitFile], steady: pd.DataFrame) -> pd.DataFrame:
+    """The whole table: parameter rows, then the reported numbers."""
+    from .reported import reported_rows
+
+    rows = parameter_rows(fits) + reported_rows(steady, fits)
+    return pd.DataFrame(rows, columns=list(COLUMNS))
+
+
+def read_fit_file(path: str | Path) -> FitFile:
+    """A fit.yaml of ``analysis fit`` (needs ``fit_info.e_n``)."""
+    from analysis.readers import read_yaml_checked
+
+    data = read_yaml_checked(path, "fit file")
+    info = data.get("fit_info")
+    if not isinstance(info, Mapping) or "e_n" not in info:
+        raise ValueError(f"{path}: no fit_info.e_n (not a file of `python -m analysis fit`)")
+    return FitFile(f"{float(info['e_n']):g}", data, str(path))
+
+
+def table_html(frame: pd.DataFrame, source: str) -> str:
+    """The comparison table as one HTML page for the workflow report (verdicts coloured)."""
+    import html
+
+    def css(verdict: str) -> str:
+        if verdict.startswith("agrees"):
+            return "ok"
+        return "bad" if verdict.startswith("off") else "na"
+
+    head = "".join(f"<th>{html.escape(c)}</th>" for c in COLUMNS)
+    body = "".join(
+        f"<tr class=\"{css(str(r['verdict']))}\">"
+        + "".join(f"<td>{html.escape(str(r[c]))}</td>" for c in COLUMNS) + "</tr>\n"
+        for _, r in frame.iterrows())
+    counts = frame["verdict"].map(css).value_counts()
+    summary = (f"{counts.get('ok', 0)} agree, {counts.get('bad', 0)} off, "
+               f"{counts.get('na', 0)} not fitted / not measured / no paper value")
+    style = ("body{font-family:sans-serif;font-size:13px;margin:1em}table{border-collapse:"
+             "collapse}th,td{border:1px solid #bbb;padding:2px 6px;text-align:left}th{"
+             "background:#eee}tr.ok td{background:#eef8ee}tr.bad td{background:#fbeaea}"
+             "tr.na td{color:#777}")
+    return (f"<!DOCTYPE html>\n<html><head><meta charset=\"utf-8\"><title>Comparison with the "
+            f"paper</title><style>{style}</style></head>\n<body><h2>Comparison with the paper"
+            f"</h2>\n<p>{html.escape(summary)}; source: <code>{html.escape(source)}</code></p>\n"
+            f"<table><tr>{head}</tr>\n{body}</table></body></html>\n")

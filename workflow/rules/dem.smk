@@ -3,7 +3,43 @@ LIGGGHTS).
 
 The decks and the runner's code are inputs (ancient: their times alone rerun nothing) and
 hashes in params (an edited value reruns; a comment does not): see workflow/lib/provenance.py.
+
+With ``dem.t_final: auto`` each case's run length comes from its continuum twin
+(dem_t_final: ``python -m continuum predict-steady``, the scene config/scenes/mk_n1.yaml at the
+case's angle and e_n, the settled bed's height, the paper's parameters): t_final = factor x
+the predicted time to steady state within [t_final_min, t_final_cap], report times at
+dem.report_fractions of it. The chute rule then reads the runner's flags from that plan.
 """
+
+import t_final_auto  # workflow/lib (on sys.path: common.smk)
+
+#: The continuum twin that predicts each case's time to steady state (t_final: auto).
+T_FINAL_SCENE = "config/scenes/mk_n1.yaml"
+
+
+if t_final_auto.is_auto(config["dem"]):
+
+    rule dem_t_final:
+        input:
+            bed="results/dem/en{en}/{size}/bed",
+            scene=T_FINAL_SCENE,
+            code=code_inputs("continuum"),
+        output:
+            plan="results/dem/en{en}/{size}/t_final/theta{theta}.json",
+            args="results/dem/en{en}/{size}/t_final/theta{theta}.args",
+        params:
+            settings=t_final_auto.predict_settings(
+                config["dem"], provenance.deck_defaults(deck_files("chute.in"))),
+            code=code_digest("continuum"),
+        conda:
+            "../envs/chuteflow.yaml"
+        log:
+            "results/logs/dem/t_final_en{en}_{size}_theta{theta}.log",
+        shell:
+            "python -m continuum predict-steady {input.scene} --set angle={wildcards.theta}"
+            " --set e_n={wildcards.en} --set parameters=paper --set effects.slip=none"
+            " --set outputs.progress=false --bed {input.bed} {params.settings}"
+            " --out {output.plan} --args-out {output.args} 2> {log}"
 
 
 rule dem_settle:
@@ -33,13 +69,14 @@ rule dem_settle:
 rule dem_chute:
     input:
         bed="results/dem/en{en}/{size}/bed",
+        plan=lambda w: t_final_auto.plan_files(config["dem"], w),
         decks=deck_inputs("chute.in"),
         code=code_inputs("lammps_inputs"),
     output:
         directory("results/dem/en{en}/{size}/theta{theta}"),
     params:
         t_final=config["dem"]["t_final"],
-        report_times=",".join(fmt(t) for t in config["dem"]["report_times"]),
+        report_times=t_final_auto.report_times_text(config["dem"], fmt),
         flags=dem_flags(),
         decks=deck_digest("chute.in"),
         code=code_digest("lammps_inputs"),
@@ -54,5 +91,5 @@ rule dem_chute:
         "results/logs/dem/chute_en{en}_{size}_theta{theta}.log",
     shell:
         "python -m lammps_inputs chute --bed {input.bed} --theta {wildcards.theta}"
-        " --t-final {params.t_final} --report-times {params.report_times} {params.flags}"
+        f" {t_final_auto.chute_time_flags(config['dem'])} {{params.flags}}"
         " {params.engine} --out {output} 2> {log}"

@@ -1,2 +1,57 @@
 """results/paper/comparison.csv (and its report table): our fits and measured numbers against
-the paper's Tables I-IV and the numbers its text states."""
+the paper's Tables I-IV and the numbers its text states; results/paper/steady_bulk.csv and its
+figure: the steady DEM bulk I, mu, phi at each angle against the paper's laws at that angle.
+Thin rules over `python -m reproduce table` and `python -m reproduce figure`."""
+
+#: the paper's full model, whose exact steady state at each angle steady_bulk.csv lists
+PAPER_MODEL_SCENE = "config/scenes/mk_n1.yaml"
+
+
+import paper_inputs  # workflow/lib (on sys.path: common.smk)
+
+
+rule paper_comparison_table:
+    input:
+        fits=fit_files(),
+        steady=paper_inputs.steady_files(dem_cases(), config["dem"]["size"]),
+        scene=PAPER_MODEL_SCENE,
+        code=code_inputs("reproduce"),
+    output:
+        table="results/paper/comparison.csv",
+        steady_bulk="results/paper/steady_bulk.csv",
+    params:
+        code=code_digest("reproduce"),
+    conda:
+        "../envs/chuteflow.yaml"
+    log:
+        "results/logs/paper/comparison_table.log",
+    shell:
+        "python -m reproduce table --fit {input.fits} --steady {input.steady}"
+        " --scene {input.scene} --out {output.table}"
+        " --steady-bulk-out {output.steady_bulk} 2> {log}"
+
+
+FIGURES.append((rules.paper_comparison_table, lambda: [{}]))
+
+
+rule paper_steady_bulk_figure:
+    input:
+        table="results/paper/steady_bulk.csv",
+        code=code_inputs("reproduce"),
+    output:
+        report(
+            "results/paper/steady_bulk_vs_laws.png",
+            caption="../report/paper_tables_steady_bulk.rst",
+            category="Paper figures",
+        ),
+    params:
+        code=code_digest("reproduce"),
+    conda:
+        "../envs/chuteflow.yaml"
+    log:
+        "results/logs/paper/steady_bulk_vs_laws.log",
+    shell:
+        "python -m reproduce figure steady_bulk_vs_laws {input.table} --out {output} 2> {log}"
+
+
+FIGURES.append((rules.paper_steady_bulk_figure, lambda: [{}]))

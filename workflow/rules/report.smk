@@ -48,3 +48,27 @@ rule report_fit_table:
         "results/logs/report/fit_en{en}_{size}.log",
     shell:
         "python -m analysis.report_tables fit {input.fit} --out {output} 2> {log}"
+
+
+# The comparison with the paper (issue 10; its CSV: workflow/rules/paper_tables.smk).
+rule report_comparison_table:
+    input:
+        table="results/paper/comparison.csv",
+        code=code_inputs("reproduce"),
+    output:
+        report(
+            "results/report/comparison.html",
+            caption="../report/paper_tables_comparison.rst",
+            category="Comparison with the paper",
+        ),
+    params:
+        code=code_digest("reproduce"),
+    conda:
+        "../envs/chuteflow.yaml"
+    log:
+        "results/logs/report/comparison.log",
+    shell:
+        "python -m reproduce table-html {input.table} --out {output} 2> {log}"
+
+
+FIGURES.append((rules.report_comparison_table, lambda: [{}]))

@@ -1,0 +1,155 @@
+"""results/paper/steady_bulk.csv and steady_bulk_vs_laws.png: the steady DEM bulk I, mu and
+phi at each angle against the paper's fitted laws at that angle.
+
+Per case: the DEM's steady bulk values (steady.csv), the paper's MK friction (Table II, Eq. 8)
+and dilatancy (Table III, Eq. 9) at the DEM's I_bulk, and the exact steady state of the
+paper's full model at the case's angle (the continuum twin's scene, config/scenes/mk_n1.yaml:
+MK + N1 + dilatancy, solved by ``continuum.references.exact_steady``): the I, mu and phi the
+paper's laws predict for that tan(theta). Undefined cells are empty with ``defined = 0`` and
+the reason in ``note`` (never NaN).
+"""
+
+from __future__ import annotations
+
+import math
+from pathlib import Path
+
+import numpy as np
+import pandas as pd
+
+from chuteflow.figures import Tables, figure
+from continuum.laws import LAWS
+
+COLUMNS = ("e_n", "theta_deg", "tan_theta", "is_steady", "t_steady", "I_bulk", "I_bulk_err",
+           "mu_bulk", "mu_bulk_err", "phi_bulk", "mu_mk_paper_at_I", "mu_dev",
+           "phi_paper_at_I", "phi_dev", "I_paper_steady", "mu_paper_steady",
+           "phi_paper_steady", "I_over_paper", "defined", "note")
+#: the columns left empty when a case has no bulk rheology or the paper's model no steady state
+BLANK = ("I_bulk", "I_bulk_err", "mu_bulk", "mu_bulk_err", "mu_mk_paper_at_I", "mu_dev",
+         "phi_paper_at_I", "phi_dev", "I_paper_steady", "mu_paper_steady", "phi_paper_steady",
+         "I_over_paper")
+
+
+def paper_steady(scene_path: str | Path, theta: float, e_n: float) -> tuple[dict | None, str]:
+    """Exact steady state (I, mu, phi) of the paper's model at ``theta`` (None: why not)."""
+    from continuum.references import exact_steady
+    from continuum.scene import load_scene
+
+    scene = load_scene(scene_path, [("angle", theta), ("e_n", e_n), ("parameters", "paper"),
+                                    ("effects.slip", "none")])
+    state, reason = exact_steady(scene)
+    if state is None:
+        return None, f"the paper's model has no steady state at {theta:g} deg: {reason}"
+    return {"I": state.I, "mu": state.mu, "phi": state.phi}, ""
+
+
+def _paper_law(law: str, e_n: float) -> dict[str, float] | None:
+    from continuum.parameters import ParameterError, load_parameters
+
+    try:
+        return load_parameters("paper").law(law, e_n)
+    except ParameterError:
+        return None
+
+
+def case_row(case: pd.Series, scene_path: str | Path) -> dict:
+    """One case against the paper's laws and its model's steady state at the case's angle."""
+    e_n, theta = float(case["e_n"]), float(case["theta_deg"])
+    out = {k: "" for k in COLUMNS}
+    out.update(e_n=e_n, theta_deg=theta, tan_theta=math.tan(math.radians(theta)),
+               is_steady=int(case.get("is_steady", 0)), t_steady=float(case.get("t_steady", 0)),
+               phi_bulk=float(case["phi_bulk"]))
+    notes = []
+    bulk = case.get("bulk_defined", 1) == 1 and case.get("at_rest", 0) == 0
+    if bulk:
+        inertial = float(case["I_bulk"])
+        out.update(I_bulk=inertial, mu_bulk=float(case["mu_bulk"]),
+                   I_bulk_err=float(case.get("I_bulk_err", 0.0)),
+                   mu_bulk_err=float(case.get("mu_bulk_err", 0.0)))
+        mk, dil = _paper_law("mk", e_n), _paper_law("dilatancy", e_n)
+        if mk is not None:
+            mu = float(LAWS["mk"].curve(np.array([inertial]), mk)[0])
+            out.update(mu_mk_paper_at_I=mu, mu_dev=out["mu_bulk"] / mu - 1.0)
+        if dil is not None:
+            phi = float(LAWS["dilatancy"].curve(np.array([inertial]), dil)[0])
+            out.update(phi_paper_at_I=phi, phi_dev=out["phi_bulk"] / phi - 1.0)
+        if mk is None or dil is None:
+            notes.append(f"the paper has no MK/dilatancy table for e_n {e_n:g}")
+    else:
+        notes.append("no bulk rheology (at rest or bulk undefined)")
+    state, why = paper_steady(scene_path, theta, e_n) if _paper_law("mk", e_n) else (None, "")
+    if state is not None:
+        out.update(I_paper_steady=state["I"], mu_paper_steady=state["mu"],
+                   phi_paper_steady=state["phi"])
+        if bulk:
+            out["I_over_paper"] = out["I_bulk"] / state["I"]
+    elif why:
+        notes.append(why)
+    out["defined"] = int(not notes)
+    out["note"] = "; ".join(notes)
+    return out
+
+
+def steady_bulk_table(steady: pd.DataFrame, scene_path: str | Path) -> pd.DataFrame:
+    """One row per case (by e_n, angle)."""
+    rows = [case_row(case, scene_path)
+            for _, case in steady.sort_values(["e_n", "theta_deg"]).iterrows()]
+    return pd.DataFrame(rows, columns=list(COLUMNS))
+
+
+def read_steady_bulk(path: Path) -> pd.DataFrame:
+    """steady_bulk.csv, checked for its columns (empty cells read as NaN)."""
+    from analysis.readers import read_csv_checked
+
+    return read_csv_checked(path, COLUMNS)
+
+
+MARKERS = {0.5: "o", 0.1: "s"}
+COLOURS = {0.5: "tab:blue", 0.1: "tab:red"}
+
+
+@figure("steady_bulk_vs_laws", Tables("table", read_steady_bulk, help="steady_bulk.csv"))
+def draw_steady_bulk(table: pd.DataFrame):
+    """Steady DEM bulk mu, phi (symbols) against the paper's MK and dilatancy laws (lines),
+    and the DEM's I_bulk against the I of the paper's steady state at each angle."""
+    from chuteflow.figure_io import pyplot
+
+    plt = pyplot()
+    fig, axes = plt.subplots(1, 3, figsize=(13.5, 4.2))
+    flowing = table[table["I_bulk"].notna()]
+    if flowing.empty:
+        for ax in axes:
+            ax.text(0.5, 0.5, "no case with steady bulk rheology in this config",
+                    ha="center", va="center", transform=ax.transAxes)
+    for e_n in sorted(table["e_n"].unique(), reverse=True):
+        rows = flowing[np.isclose(flowing["e_n"], e_n)]
+        colour, marker = COLOURS.get(e_n, "k"), MARKERS.get(e_n, "^")
+        i_max = max(1.6, float(rows["I_bulk"].max()) * 1.1) if not rows.empty else 1.6
+        grid = np.linspace(1e-3, i_max, 300)
+        for ax, law, column in ((axes[0], "mk", "mu_bulk"), (axes[1], "dilatancy", "phi_bulk")):
+            params = _paper_law(law, float(e_n))
+            if params is not None:
+                ax.plot(grid, LAWS[law].curve(grid, params), "-", color=colour,
+                        label=f"paper {LAWS[law].short}, e_n = {e_n:g}")
+            steady = rows["is_steady"] == 1
+            for mask, fill, what in ((steady, colour, "steady"), (~steady, "none", "not steady")):
+                if mask.any():
+                    err = rows.loc[mask, f"{column}_err"] if column == "mu_bulk" else None
+                    ax.errorbar(rows.loc[mask, "I_bulk"], rows.loc[mask, column], yerr=err,
+                                fmt=marker, mfc=fill, mec=colour, ecolor=colour,
+                                label=f"DEM e_n = {e_n:g} ({what})")
+        paper = table[np.isclose(table["e_n"], e_n) & table["I_paper_steady"].notna()]
+        axes[2].plot(paper["theta_deg"], paper["I_paper_steady"], "-", color=colour,
+                     label=f"paper's model steady I, e_n = {e_n:g}")
+        axes[2].plot(rows["theta_deg"], rows["I_bulk"], marker, color=colour, ls="none",
+                     label=f"DEM I_bulk, e_n = {e_n:g}")
+    axes[0].set(xlabel="I", ylabel="mu = |tau_yx| / P (bulk)", title="(a) friction")
+    axes[1].set(xlabel="I", ylabel="phi (bulk)", title="(b) solids fraction")
+    axes[2].set(xlabel="theta (deg)", ylabel="I (bulk)", yscale="log",
+                title="(c) steady I at each angle")
+    for ax in axes:
+        ax.legend(fontsize=7)
+    fig.suptitle("Steady DEM bulk values (symbols; open: not steady) against the paper's laws "
+                 "(lines)", fontsize=10)
+    fig.tight_layout()
+    return fig

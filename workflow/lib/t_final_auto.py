@@ -1,0 +1,45 @@
+"""``dem.t_final: auto`` in the DEM rules (workflow/rules/dem.smk): where each case's run plan
+lives, the options that make it (``python -m continuum predict-steady``) and the chute runner's
+time flags, fixed or read from the plan. Checked beforehand by config_checks.check_dem_times.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable, Mapping
+
+
+def is_auto(dem: Mapping) -> bool:
+    """Whether each case's t_final comes from its predicted time to steady state."""
+    return dem["t_final"] == "auto"
+
+
+def plan_files(dem: Mapping, wildcards, suffix: str = "args") -> list[str]:
+    """The run plan of a case (auto), or nothing (a fixed t_final)."""
+    if not is_auto(dem):
+        return []
+    return [f"results/dem/en{wildcards.en}/{wildcards.size}/t_final/"
+            f"theta{wildcards.theta}.{suffix}"]
+
+
+def report_times_text(dem: Mapping, fmt: Callable[[object], str]) -> str:
+    """The config's report times as the runner's option value ('auto': from each plan)."""
+    times = dem["report_times"]
+    return times if times == "auto" else ",".join(fmt(t) for t in times)
+
+
+def chute_time_flags(dem: Mapping) -> str:
+    """The chute rule's time flags: the config's, or (auto) the plan's runner arguments."""
+    if is_auto(dem):
+        return "$(cat {input.plan})"
+    return "--t-final {params.t_final} --report-times {params.report_times}"
+
+
+def predict_settings(dem: Mapping, knobs: Mapping[str, str]) -> str:
+    """dem.t_final_* and dem.report_fractions, with the chute deck's grids, as the options
+    of ``python -m continuum predict-steady``."""
+    if not is_auto(dem):
+        return ""
+    fractions = ",".join(f"{float(f):g}" for f in dem["report_fractions"])
+    return (f"--factor {dem['t_final_factor']} --t-min {dem['t_final_min']}"
+            f" --cap {dem['t_final_cap']} --fractions {fractions} --n-snap {knobs['n_snap']}"
+            f" --snap-dt {knobs['snap_dt']} --series-dt {knobs['series_dt']}")
