@@ -61,7 +61,8 @@ def _table_html(args: argparse.Namespace) -> int:
 
     from .comparison import COLUMNS, table_html
 
-    frame = read_csv_checked(args.table, COLUMNS).fillna("")
+    frame = read_csv_checked(args.table, COLUMNS)
+    frame = frame.astype(object).where(frame.notna(), "")
     _say(f"wrote {write_text_atomic(args.out, table_html(frame, str(args.table)))}")
     return 0
 

@@ -122,13 +122,17 @@ def law_rows(law: str, e_n: str, fit: FitFile | None) -> list[dict[str, str]]:
         if key in NOT_FITTED_KEYS or key not in ours:
             continue
         value, sigma = float(ours[key]), float(errors.get(key, 0.0))
-        note = " (poorly determined: 1-sigma >= |value|)" if key in poor else ""
+        loose = key in poor or sigma >= abs(value) > 0
+        note = " (not determined: 1-sigma >= |value|)" if loose else ""
         if key not in paper:
             rows.append(row("parameter", f"{law}.{key}", e_n, "no paper value" + note, how,
                             value, sigma))
             continue
         z, verdict = parameter_verdict(value, sigma, paper[key])
-        rows.append(row("parameter", f"{law}.{key}", e_n, verdict + note, how, value, sigma,
+        if loose:  # any value lies within such a sigma: no agreement to claim
+            away = "no 1-sigma" if z is None else f"{z:.2g} sigma from the paper"
+            verdict = f"not determined: 1-sigma >= |value| ({away})"
+        rows.append(row("parameter", f"{law}.{key}", e_n, verdict, how, value, sigma,
                         paper[key], "1-sigma of our fit", z))
     return rows
 

@@ -124,8 +124,9 @@ def inertial_range(key, paper, steady, fits) -> list[dict[str, str]]:
 
 
 def law_valid_up_to(law: str, e_n: float) -> Callable:
-    """Largest angle up to which every case's bulk mu is within LAW_VALID of the paper's
-    law at the case's I_bulk."""
+    """Largest angle up to which the cases' bulk mu stays within LAW_VALID of the paper's law
+    at the case's I_bulk, counted from the first angle where it holds (a gentler case off
+    the law, e.g. a noisy creeping one, is named in the row, not taken as the limit)."""
     def measure(key, paper, steady, fits):
         params = paper_law(law, e_n)
         rows = flowing(steady, e_n)
@@ -138,16 +139,20 @@ def law_valid_up_to(law: str, e_n: float) -> Callable:
         how = (f"{STEADY} mu_bulk vs the paper's {LAWS[law].short} mu(I_bulk), e_n {e_n:g} "
                f"angles {_angles(rows)}: |dev| = "
                + ", ".join(f"{100 * d:.0f} %" for d in dev)
-               + f"; valid: within {LAW_VALID:.0%}")
-        if not good[0]:
+               + f"; valid: within {LAW_VALID:.0%}, from the first angle where it holds")
+        if not good.any():
             return [row("reported", key, f"{e_n:g}", unsteady_note(rows)
-                        + "off: not valid even at the gentlest "
-                        f"angle {theta[0]:g} deg", how, "none", paper=float(paper),
-                        tolerance=f"{ANGLE_STEP:g} deg")]
-        last = theta[len(theta) - 1 if good.all() else int(np.argmin(good)) - 1]
-        bound = " (valid at every angle of the config: a lower bound)" if good.all() else ""
+                        + "off: not valid at any angle of the config", how, "none",
+                        paper=float(paper), tolerance=f"{ANGLE_STEP:g} deg")]
+        first = int(np.argmax(good))
+        bad_after = np.flatnonzero(~good[first:])
+        last = theta[-1] if bad_after.size == 0 else theta[first + int(bad_after[0]) - 1]
+        notes = ("" if bad_after.size else " (valid up to the steepest angle of the config: "
+                 "a lower bound)")
+        if first > 0:
+            notes += f" (off at the gentler {_angles(rows.iloc[:first])} deg)"
         return [row("reported", key, f"{e_n:g}",
-                    unsteady_note(rows) + _angle_verdict(last, float(paper)) + bound,
+                    unsteady_note(rows) + _angle_verdict(last, float(paper)) + notes,
                     how, last, paper=float(paper), tolerance=f"{ANGLE_STEP:g} deg")]
     return measure
 
@@ -217,9 +222,10 @@ def slip_scatter(key, paper, steady, fits) -> list[dict[str, str]]:
         how = (f"{STEADY} slip_scatter (95th percentile of |v_slip - fit| / v_ss), e_n {e_n:g},"
                f" angles {_angles(rows)}: " + ", ".join(f"{s:.3f}" for s in scatter))
         inside = (scatter >= lo * (1 - APPROX)) & (scatter <= hi * (1 + APPROX))
-        verdict = (f"agrees: every case within {lo:g}-{hi:g} (+-{APPROX:.0%})" if inside.all()
+        band = f"{lo:g}" if lo == hi else f"{lo:g}-{hi:g}"
+        verdict = (f"agrees: every case within {band} (+-{APPROX:.0%})" if inside.all()
                    else f"off: {int((~inside).sum())} of {len(scatter)} cases outside "
-                   f"{lo:g}-{hi:g} (+-{APPROX:.0%})")
+                   f"{band} (+-{APPROX:.0%})")
         span = (f"{scatter.min():.3g}" if scatter.min() == scatter.max()
                 else f"{scatter.min():.3g}-{scatter.max():.3g}")
         out.append(row("reported", quantity, f"{e_n:g}", unsteady_note(rows) + verdict, how,

@@ -139,10 +139,14 @@ def draw_steady_bulk(table: pd.DataFrame):
                                 fmt=marker, mfc=fill, mec=colour, ecolor=colour,
                                 label=f"DEM e_n = {e_n:g} ({what})")
         paper = table[np.isclose(table["e_n"], e_n) & table["I_paper_steady"].notna()]
-        axes[2].plot(paper["theta_deg"], paper["I_paper_steady"], "-", color=colour,
+        axes[2].plot(paper["theta_deg"], paper["I_paper_steady"], "-x", color=colour,
                      label=f"paper's model steady I, e_n = {e_n:g}")
-        axes[2].plot(rows["theta_deg"], rows["I_bulk"], marker, color=colour, ls="none",
-                     label=f"DEM I_bulk, e_n = {e_n:g}")
+        steady = rows["is_steady"] == 1
+        for mask, fill, what in ((steady, colour, "steady"), (~steady, "none", "not steady")):
+            if mask.any():
+                axes[2].plot(rows.loc[mask, "theta_deg"], rows.loc[mask, "I_bulk"], marker,
+                             mfc=fill, mec=colour, ls="none",
+                             label=f"DEM I_bulk, e_n = {e_n:g} ({what})")
     axes[0].set(xlabel="I", ylabel="mu = |tau_yx| / P (bulk)", title="(a) friction")
     axes[1].set(xlabel="I", ylabel="phi (bulk)", title="(b) solids fraction")
     axes[2].set(xlabel="theta (deg)", ylabel="I (bulk)", yscale="log",

@@ -51,11 +51,16 @@ def write_steady(tmp_path: Path, rows: list[dict]) -> list[str]:
 
 def synthetic_fit(tmp_path: Path) -> Path:
     """MK at e_n 0.5 with known offsets from the paper: 0.5, 1.5 and 11 sigma; JFP skipped."""
-    fit = {"rheology": {"mk": {"0.5": {"mu_s": 0.245, "c1": 0.695, "c2": 0.33, "I0": 0.39}}},
-           "uncertainty": {"mk": {"0.5": {"mu_s": 0.01, "c1": 0.01, "c2": 0.01, "I0": 0.0}}},
+    n1 = {"A": 0.2, "B": 0.43, "C": -0.1, "K": -0.06}
+    fit = {"rheology": {"mk": {"0.5": {"mu_s": 0.245, "c1": 0.695, "c2": 0.33, "I0": 0.39}},
+                        "normal_stress_difference": {"I_star": 0.1, "0.5": n1}},
+           "uncertainty": {"mk": {"0.5": {"mu_s": 0.01, "c1": 0.01, "c2": 0.01, "I0": 0.0}},
+                           "normal_stress_difference": {
+                               "0.5": {"A": 0.3, "B": 0.01, "C": 0.01, "K": 0.01}}},
            "fit_info": {"e_n": 0.5, "angles_deg": [20, 24],
                         "jfp": {"skipped": "JFP fit needs more than 3 points (angles), got 2"},
-                        "mk": {"n_points": 5}}}
+                        "mk": {"n_points": 5},
+                        "normal_stress_difference": {"poorly_determined": ["A"]}}}
     path = tmp_path / "fit.yaml"
     path.write_text(yaml.safe_dump(fit))
     return path
@@ -96,6 +101,11 @@ def test_parameter_rows_from_a_fit_with_known_sigmas(table):
     assert frame.loc[("mk.c2", "0.5"), "verdict"] == "off by +50 % (11.0 sigma)"
     assert frame.loc[("mk.c2", "0.5"), "paper"] == "0.22"
     assert frame.loc[("mk.I0", "0.5"), "verdict"] == "agrees exactly (no 1-sigma)"
+    # A = 0.2 +- 0.3 against the paper's 0.1: within 1 sigma, but any value would be
+    assert frame.loc[("normal_stress_difference.A", "0.5"), "verdict"] == (
+        "not determined: 1-sigma >= |value| (0.33 sigma from the paper)")
+    assert frame.loc[("normal_stress_difference.B", "0.5"), "verdict"] == "agrees within 1 sigma"
+    assert ("normal_stress_difference.I_star", "0.5") not in frame.index
     jfp = frame.loc[("JFP mu(I) (Table I)", "0.5"), "verdict"]
     assert jfp == "not fitted: JFP fit needs more than 3 points (angles), got 2"
     dil = frame.loc[("dilatancy phi(I) = phi_max - a I^alpha (Table III)", "0.5"), "verdict"]

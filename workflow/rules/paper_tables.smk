@@ -1,7 +1,8 @@
 """results/paper/comparison.csv (and its report table): our fits and measured numbers against
 the paper's Tables I-IV and the numbers its text states; results/paper/steady_bulk.csv and its
 figure: the steady DEM bulk I, mu, phi at each angle against the paper's laws at that angle.
-Thin rules over `python -m reproduce table` and `python -m reproduce figure`."""
+Thin rules over `python -m reproduce table` and `python -m reproduce figure`; the tables are
+inputs of the figure (a target of `rule all`) and of the report's comparison page."""
 
 #: the paper's full model, whose exact steady state at each angle steady_bulk.csv lists
 PAPER_MODEL_SCENE = "config/scenes/mk_n1.yaml"
@@ -30,8 +31,6 @@ rule paper_comparison_table:
         " --scene {input.scene} --out {output.table}"
         " --steady-bulk-out {output.steady_bulk} 2> {log}"
 
-
-FIGURES.append((rules.paper_comparison_table, lambda: [{}]))
 
 
 rule paper_steady_bulk_figure:

@@ -69,6 +69,3 @@ rule report_comparison_table:
         "results/logs/report/comparison.log",
     shell:
         "python -m reproduce table-html {input.table} --out {output} 2> {log}"
-
-
-FIGURES.append((rules.report_comparison_table, lambda: [{}]))

@@ -6,4 +6,9 @@ def report_targets():
     size = config["dem"]["size"]
     e_ns = sorted({e for e, _ in dem_cases()})
     return ["results/report/config.html",
-            *(f"results/report/fit_en{e}_{size}.html" for e in e_ns)]
+            *(f"results/report/fit_en{e}_{size}.html" for e in e_ns),
+            *COMPARISON_REPORT]
+
+
+#: the comparison with the paper (issue 10: report.smk's report_comparison_table)
+COMPARISON_REPORT = ["results/report/comparison.html"]
