@@ -25,6 +25,7 @@ REPO = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(REPO / "workflow" / "lib"))
 
 import config_checks  # noqa: E402
+import t_final_auto  # noqa: E402
 
 LINEAR = REPO / "config" / "scenes" / "linear.yaml"
 KNOBS = {"n_snap": "60", "snap_dt": "0.1", "series_dt": "0.1", "dt": "1e-4"}
@@ -139,3 +140,24 @@ def test_cli_writes_plan_and_runner_args_and_refuses_bad_bed(tmp_path):
     (bed / "run.json").write_text("{}")
     bad = subprocess.run([*base, "--bed", str(bed)], capture_output=True, text=True, cwd=REPO)
     assert bad.returncode == 2 and "settled.h_max" in bad.stderr
+
+
+def test_planned_runs_are_the_plans_of_the_cli_and_fixed_runs_their_t_final(tmp_path):
+    dem = {**_auto(t_final_cap=400.0), "cases": [{"e_n": 0.5, "angles": [22, 40]}]}
+    runs = t_final_auto.planned_runs(dem, 8.0, KNOBS, str(LINEAR))
+    bed = tmp_path / "bed"
+    bed.mkdir()
+    (bed / "run.json").write_text(json.dumps({"settled": {"h_max": 8.0}}))
+    out = tmp_path / "plan.json"
+    run = subprocess.run(
+        [sys.executable, "-m", "continuum", "predict-steady", str(LINEAR), "--set", "angle=22",
+         "--set", "e_n=0.5", "--set", "parameters=paper", "--set", "effects.slip=none",
+         "--bed", str(bed), "--factor", "2", "--t-min", "100", "--cap", "400",
+         "--fractions", "0.25,0.5,1", "--out", str(out)], capture_output=True, text=True,
+        cwd=REPO)
+    assert run.returncode == 0, run.stderr
+    assert runs[(0.5, 22.0)] == json.loads(out.read_text())["t_final"]
+    assert 100.0 <= runs[(0.5, 22.0)] < runs[(0.5, 40.0)] <= 400.0  # steeper: longer
+    fixed = {"t_final": 300, "cases": dem["cases"]}
+    assert t_final_auto.planned_runs(fixed, 8.0, KNOBS) == {(0.5, 22.0): 300.0,
+                                                            (0.5, 40.0): 300.0}

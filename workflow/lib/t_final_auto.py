@@ -43,3 +43,27 @@ def predict_settings(dem: Mapping, knobs: Mapping[str, str]) -> str:
     return (f"--factor {dem['t_final_factor']} --t-min {dem['t_final_min']}"
             f" --cap {dem['t_final_cap']} --fractions {fractions} --n-snap {knobs['n_snap']}"
             f" --snap-dt {knobs['snap_dt']} --series-dt {knobs['series_dt']}")
+
+
+def planned_runs(dem: Mapping, h_min: float, knobs: Mapping[str, str],
+                 scene: str = "config/scenes/mk_n1.yaml") -> dict[tuple[float, float], float]:
+    """``{(e_n, angle): t_final}`` the auto plans give for a bed of height ``h_min`` (before
+    any bed exists: the settled heights are measured later; small bed ~25.5): the cost of a
+    ``t_final: auto`` grid (a fixed t_final: the same value for every case)."""
+    cases = [(float(c["e_n"]), float(a)) for c in dem["cases"] for a in c["angles"]]
+    if not is_auto(dem):
+        return {case: float(dem["t_final"]) for case in cases}
+    from continuum.scene import load_scene
+    from continuum.time_to_steady import plan_run, predict_time_to_steady
+
+    runs = {}
+    for e_n, angle in cases:
+        twin = load_scene(scene, [("angle", angle), ("e_n", e_n), ("parameters", "paper"),
+                                  ("effects.slip", "none"), ("bed.h_min", h_min),
+                                  ("outputs.progress", False)])
+        plan = plan_run(predict_time_to_steady(twin).t_steady, float(dem["t_final_factor"]),
+                        float(dem["t_final_min"]), float(dem["t_final_cap"]),
+                        dem["report_fractions"], int(float(knobs["n_snap"])),
+                        float(knobs["snap_dt"]), float(knobs["series_dt"]))
+        runs[(e_n, angle)] = plan.t_final
+    return runs
