@@ -1,0 +1,69 @@
+"""``dem.t_final: auto`` in the DEM rules (workflow/rules/dem.smk): where each case's run plan
+lives, the options that make it (``python -m continuum predict-steady``) and the chute runner's
+time flags, fixed or read from the plan. Checked beforehand by config_checks.check_dem_times.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable, Mapping
+
+
+def is_auto(dem: Mapping) -> bool:
+    """Whether each case's t_final comes from its predicted time to steady state."""
+    return dem["t_final"] == "auto"
+
+
+def plan_files(dem: Mapping, wildcards, suffix: str = "args") -> list[str]:
+    """The run plan of a case (auto), or nothing (a fixed t_final)."""
+    if not is_auto(dem):
+        return []
+    return [f"results/dem/en{wildcards.en}/{wildcards.size}/t_final/"
+            f"theta{wildcards.theta}.{suffix}"]
+
+
+def report_times_text(dem: Mapping, fmt: Callable[[object], str]) -> str:
+    """The config's report times as the runner's option value ('auto': from each plan)."""
+    times = dem["report_times"]
+    return times if times == "auto" else ",".join(fmt(t) for t in times)
+
+
+def chute_time_flags(dem: Mapping) -> str:
+    """The chute rule's time flags: the config's, or (auto) the plan's runner arguments."""
+    if is_auto(dem):
+        return "$(cat {input.plan})"
+    return "--t-final {params.t_final} --report-times {params.report_times}"
+
+
+def predict_settings(dem: Mapping, knobs: Mapping[str, str]) -> str:
+    """dem.t_final_* and dem.report_fractions, with the chute deck's grids, as the options
+    of ``python -m continuum predict-steady``."""
+    if not is_auto(dem):
+        return ""
+    fractions = ",".join(f"{float(f):g}" for f in dem["report_fractions"])
+    return (f"--factor {dem['t_final_factor']} --t-min {dem['t_final_min']}"
+            f" --cap {dem['t_final_cap']} --fractions {fractions} --n-snap {knobs['n_snap']}"
+            f" --snap-dt {knobs['snap_dt']} --series-dt {knobs['series_dt']}")
+
+
+def planned_runs(dem: Mapping, h_min: float, knobs: Mapping[str, str],
+                 scene: str = "config/scenes/mk_n1.yaml") -> dict[tuple[float, float], float]:
+    """``{(e_n, angle): t_final}`` the auto plans give for a bed of height ``h_min`` (before
+    any bed exists: the settled heights are measured later; small bed ~25.5): the cost of a
+    ``t_final: auto`` grid (a fixed t_final: the same value for every case)."""
+    cases = [(float(c["e_n"]), float(a)) for c in dem["cases"] for a in c["angles"]]
+    if not is_auto(dem):
+        return {case: float(dem["t_final"]) for case in cases}
+    from continuum.scene import load_scene
+    from continuum.time_to_steady import plan_run, predict_time_to_steady
+
+    runs = {}
+    for e_n, angle in cases:
+        twin = load_scene(scene, [("angle", angle), ("e_n", e_n), ("parameters", "paper"),
+                                  ("effects.slip", "none"), ("bed.h_min", h_min),
+                                  ("outputs.progress", False)])
+        plan = plan_run(predict_time_to_steady(twin).t_steady, float(dem["t_final_factor"]),
+                        float(dem["t_final_min"]), float(dem["t_final_cap"]),
+                        dem["report_fractions"], int(float(knobs["n_snap"])),
+                        float(knobs["snap_dt"]), float(knobs["series_dt"]))
+        runs[(e_n, angle)] = plan.t_final
+    return runs
