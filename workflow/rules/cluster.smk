@@ -14,11 +14,16 @@ def settle_cost(wildcards):
 
 
 def chute_cost(wildcards):
-    return cost.chute(wildcards.size, config["dem"]["t_final"])
+    """A chute case; with ``t_final: auto`` at its cap (the longest it may run)."""
+    dem = config["dem"]
+    return cost.chute(wildcards.size,
+                      dem["t_final_cap"] if dem["t_final"] == "auto" else dem["t_final"])
 
 
 def analysis_cost(wildcards):
-    return cost.analysis(wildcards.size, len(config["dem"]["report_times"]))
+    dem = config["dem"]
+    times = dem["report_fractions"] if dem["report_times"] == "auto" else dem["report_times"]
+    return cost.analysis(wildcards.size, len(times))
 
 
 def runtime_of(job_cost):

@@ -31,14 +31,32 @@ properties:
         default: lammps
       seed: {type: integer, minimum: 1}
       t_final:
-        description: end of each chute run, in sqrt(d/g)
+        description: end of each chute run in sqrt(d/g), or auto (a multiple of the case's predicted time to steady state)
+        oneOf:
+          - {type: number, exclusiveMinimum: 0}
+          - {const: auto}
+      report_times:
+        description: ends of the 60-snapshot dump windows, each in [5.9, t_final], or auto (dem.report_fractions of t_final)
+        oneOf:
+          - {type: array, minItems: 1, items: {type: number, minimum: 5.9}}
+          - {const: auto}
+      t_final_factor:
+        description: "t_final: auto runs this multiple of the predicted time to steady state"
         type: number
         exclusiveMinimum: 0
-      report_times:
-        description: ends of the 60-snapshot dump windows, each in [5.9, t_final]
+      t_final_min:
+        description: "t_final: auto never runs shorter, sqrt(d/g)"
+        type: number
+        exclusiveMinimum: 0
+      t_final_cap:
+        description: "t_final: auto never runs longer, sqrt(d/g)"
+        type: number
+        exclusiveMinimum: 0
+      report_fractions:
+        description: "report_times: auto puts the report times at these fractions of t_final"
         type: array
         minItems: 1
-        items: {type: number, minimum: 5.9}
+        items: {type: number, exclusiveMinimum: 0, maximum: 1}
       stress: {type: boolean, description: dump the per-atom contact stress}
       chunks: {type: boolean, description: also write LAMMPS's own bin/1d profiles}
       cases:
