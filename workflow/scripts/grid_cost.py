@@ -13,6 +13,7 @@ groups them (a case's chute and analysis in one job).
 from __future__ import annotations
 
 import argparse
+import dataclasses
 import heapq
 import re
 import subprocess
@@ -32,9 +33,14 @@ CLUSTER_SMK = REPO / "workflow" / "rules" / "cluster.smk"
 #: The rules that run as SLURM jobs, in DAG order, with their cost given the config.
 CLUSTER_RULES = {
     "dem_settle": lambda dem: cost.settle(dem["size"]),
-    "dem_chute": lambda dem: cost.chute(dem["size"], dem["t_final"]),
-    "analysis_case": lambda dem: cost.analysis(dem["size"], len(dem["report_times"])),
+    "dem_chute": lambda dem: cost.chute(
+        dem["size"], dem["t_final_cap"] if dem["t_final"] == "auto" else dem["t_final"]),
+    "analysis_case": lambda dem: cost.analysis(dem["size"], len(
+        dem["report_fractions"] if dem["report_times"] == "auto" else dem["report_times"])),
 }
+#: The settled bed's height over the flowing disks' area per length: measured 25.5 / 23.9 on the
+#: small bed (n_flow pi / 4 / L / 0.82), used for ``t_final: auto`` before any bed exists.
+SETTLED_HEIGHT_FACTOR = 25.5 / 23.9
 _STATS_ROW = re.compile(r"^(\w+)\s+(\d+)$")
 _LOCALRULES = re.compile(r"^localrules:\n((?:[ \t]+\w+,?\n)+)", re.M)
 
@@ -84,6 +90,21 @@ def slurm_groups(profile: Path = PROFILE) -> dict[str, str]:
     return yaml.safe_load(profile.read_text()).get("groups", {}) if profile.is_file() else {}
 
 
+def auto_chute_seconds(dem: dict) -> list[float]:
+    """``t_final: auto``: each case's chute estimate at its planned t_final (the continuum
+    twin's predicted time to steady state at the bed's estimated settled height)."""
+    import math
+
+    from t_final_auto import planned_runs
+
+    from lammps_inputs.params import check_size, deck_knobs
+
+    bed = check_size(dem["size"])
+    h_min = SETTLED_HEIGHT_FACTOR * bed["n_flow"] * math.pi / 4 / bed["L"] / 0.82
+    runs = planned_runs(dem, h_min, deck_knobs("chute.in"))
+    return [cost.chute(dem["size"], t).seconds for t in runs.values()]
+
+
 def estimate(counts: dict[str, int], config: dict, cores: int,
              groups: dict[str, str] | None = None) -> dict:
     """Per rule: jobs, cost; totals: core-hours, requested core-hours, wall time on ``cores``."""
@@ -106,10 +127,15 @@ def estimate(counts: dict[str, int], config: dict, cores: int,
             grouped.setdefault(group, []).append(cluster[rule]["jobs"])
     ungrouped = sum(r["jobs"] for rule, r in cluster.items() if rule not in groups)
     slurm_jobs = ungrouped + sum(max(ns) for ns in grouped.values())
-    core_s = sum(r["jobs"] * r["cost"].seconds for r in rows)
-    requested_s = sum(r["jobs"] * r["cost"].runtime_min * 60.0 for r in cluster.values())
     # wall: the beds, then every case (chute + analysis) on `cores`, then the local jobs
     stage = {rule: [r["cost"].seconds] * r["jobs"] for rule, r in cluster.items()}
+    if dem["t_final"] == "auto" and "dem_chute" in stage:
+        stage["dem_chute"] = auto_chute_seconds(dem)
+        mean = sum(stage["dem_chute"]) / len(stage["dem_chute"])
+        chute = cluster["dem_chute"]
+        chute["cost"] = dataclasses.replace(chute["cost"], seconds=mean)
+    core_s = sum(r["jobs"] * r["cost"].seconds for r in rows)
+    requested_s = sum(r["jobs"] * r["cost"].runtime_min * 60.0 for r in cluster.values())
     n_cases = len(stage.get("dem_chute", []))
     cases = [c + a for c, a in zip(stage.get("dem_chute", []),
                                    stage.get("analysis_case", [0.0] * n_cases), strict=True)]
