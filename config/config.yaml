@@ -23,12 +23,14 @@ compare:
 
 # Continuum predictions (issue 2). Each run names a scene template in config/scenes/,
 # the restitution coefficient whose parameter table it takes, and the angles in degrees.
+# The paper's Figs. 13-15 need mk_n1 against mk_const_h at 20, 24, 28, 32, 36 deg and against
+# mk_no_n1 at 20, 24, 28, 30, 32 deg (workflow/rules/paper_compare.smk).
 continuum:
   parameters: paper            # 'paper' = chuteflow/data/paper_values.yaml
   runs:
-    - {scene: mk_n1, e_n: 0.5, angles: [20, 24, 28, 32, 36, 40, 42]}
+    - {scene: mk_n1, e_n: 0.5, angles: [20, 24, 28, 30, 32, 36, 40, 42]}
     - {scene: mk_n1, e_n: 0.1, angles: [20, 28, 36, 42]}
-    - {scene: mk_const_h, e_n: 0.5, angles: [28, 36, 42]}
-    - {scene: mk_no_n1, e_n: 0.5, angles: [28, 36]}
+    - {scene: mk_const_h, e_n: 0.5, angles: [20, 24, 28, 32, 36, 42]}
+    - {scene: mk_no_n1, e_n: 0.5, angles: [20, 24, 28, 30, 32, 36]}
     - {scene: jfp, e_n: 0.5, angles: [20, 24, 28, 32]}
     - {scene: linear, e_n: 0.5, angles: [20, 24, 28]}

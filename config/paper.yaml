@@ -26,5 +26,5 @@ continuum:
     - {scene: jfp, e_n: 0.5, angles: [16, 18, 20, 22, 24, 26, 28, 30, 32, 34]}
     - {scene: mk_n1, e_n: 0.5, angles: [16, 18, 20, 22, 24, 26, 28, 30, 32, 34, 36, 38, 40, 42]}
     - {scene: mk_n1, e_n: 0.1, angles: [20, 22, 24, 26, 28, 30, 34, 38, 42]}
-    - {scene: mk_const_h, e_n: 0.5, angles: [28, 32, 36, 40, 42]}
-    - {scene: mk_no_n1, e_n: 0.5, angles: [20, 24, 28]}
+    - {scene: mk_const_h, e_n: 0.5, angles: [20, 24, 28, 32, 36, 40, 42]}   # Figs. 13, 14
+    - {scene: mk_no_n1, e_n: 0.5, angles: [20, 24, 28, 30, 32]}              # Fig. 15

@@ -1,0 +1,108 @@
+"""One continuum model against its ablation (paper Figs. 13-15): variable against constant
+layer height (mk_n1 vs mk_const_h), with against without N1 (mk_n1 vs mk_no_n1). Solid lines:
+the full model, dashed: the ablation; no DEM. v_avg - v_slip as in the paper (the scenes
+run without slip, so v_slip = 0 and this is v_avg).
+
+gids: ``<kind>:v_rel:theta<T>`` and ``<kind>:<field>:t<T>`` (kind solid | dashed).
+"""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+
+import numpy as np
+
+from .cmp_cases import angles_text, same
+from .cmp_profiles import FIELDS, continuum_at
+from .cmp_readers import ContinuumTables
+from .cmp_style import LINESTYLES, T_LABEL, angle_colour, empty_panel, time_style
+
+
+def run_at(runs: Sequence[ContinuumTables] | None, theta: float) -> ContinuumTables | None:
+    match = [r for r in runs or [] if same(r.theta, theta)]
+    return match[0] if match else None
+
+
+def relative_velocity(run: ContinuumTables) -> tuple[np.ndarray, np.ndarray]:
+    """(t, v_avg - v_slip) of a run, sorted by t (the paper's Figs. 13, 15 quantity)."""
+    ts = run.timeseries.sort_values("t")
+    return ts["t"].to_numpy(float), (ts["v_avg"] - ts["v_slip"]).to_numpy(float)
+
+
+def settle_time(t: np.ndarray, v: np.ndarray, tol: float = 0.02) -> float:
+    """The first time after which v stays within ``tol`` of its last value (the last time
+    for a series that never settles)."""
+    off = np.abs(v - v[-1]) > tol * max(abs(float(v[-1])), 1e-12)
+    return float(t[np.nonzero(off)[0][-1] + 1]) if off.any() else float(t[0])
+
+
+def nice_ceil(x: float) -> float:
+    """The smallest of 1, 2, 5 x 10^k at or above x."""
+    if x <= 0:
+        return 1.0
+    k = 10.0 ** np.floor(np.log10(x))
+    return float(next(m * k for m in (1, 2, 5, 10) if m * k >= x * (1 - 1e-12)))
+
+
+def draw_pairs(ax, angles: Sequence[float], lines: dict[str, Sequence[ContinuumTables] | None],
+               t_max: float | None = None) -> list[str]:
+    """v_avg - v_slip against t at each angle: the solid and the dashed model, up to
+    ``t_max`` (default: twice the time the slowest run takes to settle within 2 %); notes on
+    the runs missing or ended by the model."""
+    missing: dict[str, list[float]] = {kind: [] for kind in lines}
+    notes: list[str] = []
+    settle = []
+    drawn = 0
+    for theta in angles:
+        colour = angle_colour(theta)
+        for kind, runs in lines.items():
+            run = run_at(runs, theta)
+            if run is None:
+                missing[kind].append(theta)
+                continue
+            t, v = relative_velocity(run)
+            settle.append(settle_time(t, v))
+            if run.ended_early:
+                notes.append(f"{theta:g} deg, {run.model}: the run ends, {run.ended_early}")
+            (art,) = ax.plot(t, v, LINESTYLES[kind], color=colour, lw=1.4, marker=".",
+                             ms=3, label=f"{theta:g} deg, {run.model}")
+            art.set_gid(f"{kind}:v_rel:theta{theta:g}")
+            drawn += 1
+    if not drawn:
+        empty_panel(ax, "no continuum run at these angles")
+    if t_max is None and settle:
+        t_max = nice_ceil(2.0 * max(settle))
+    if t_max is not None:
+        ax.set_xlim(0.0, t_max)
+    ax.set(xlabel=T_LABEL, ylabel="(v_avg - v_slip) / sqrt(g d)")
+    if drawn:
+        ax.legend(fontsize=7, loc="lower right")
+    return notes + [f"{kind} lines: no run at {angles_text(m)} deg in this config"
+                    for kind, m in missing.items() if m]
+
+
+def draw_ablation_profiles(axes: Sequence, fields: Sequence[str], times: Sequence[float],
+                           lines: dict[str, ContinuumTables | None]) -> list[str]:
+    """Profiles of ``fields`` against y at ``times``, solid and dashed model; notes on what
+    is missing."""
+    notes = [f"{kind} lines: no run at this angle in this config"
+             for kind, run in lines.items() if run is None]
+    for ax, name in zip(axes, fields, strict=True):
+        field = FIELDS[name]
+        for k, t in enumerate(times):
+            colour, _ = time_style(k)
+            for kind, run in lines.items():
+                prof = None if run is None else continuum_at(run, t)
+                if prof is None:
+                    if run is not None:
+                        notes.append(f"{run.model}: no profile at t = {t:g} (run reports "
+                                     f"{angles_text(sorted(run.profiles['t'].unique()))})")
+                    continue
+                (art,) = ax.plot(prof[field.continuum], prof["y"], LINESTYLES[kind],
+                                 color=colour, lw=1.4,
+                                 label=f"t = {t:g}" if kind == "solid" else None)
+                art.set_gid(f"{kind}:{name}:t{t:g}")
+        if not any(run is not None for run in lines.values()):
+            empty_panel(ax, "no continuum run")
+        ax.set(xlabel=field.label, ylabel="y / d")
+    return notes

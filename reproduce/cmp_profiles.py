@@ -1,0 +1,105 @@
+"""Profiles against y at the report times (paper Figs. 5, 9, 11a-c): DEM symbols (strip
+averages of profiles.csv) against the continuum twin's lines at the same times.
+
+gids: ``dem:<field>:t<T>`` and ``continuum:<field>:t<T>:<solid|dashed>``.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+from dataclasses import dataclass
+
+import numpy as np
+
+from analysis.figures_case import profile_rows
+
+from .cmp_cases import partners
+from .cmp_readers import ContinuumTables, DemTables
+from .cmp_style import LINESTYLES, clip_dilute, empty_panel, time_style
+
+
+@dataclass(frozen=True)
+class ProfileField:
+    """One profile panel: the DEM and continuum columns, the axis label, and which DEM strips
+    carry the value (all with disks, or those with the rheology defined)."""
+
+    dem: str
+    continuum: str
+    label: str
+    select: str = "n_disks"
+    clip: bool = False
+
+
+FIELDS = {
+    "v": ProfileField("vx", "v", "v_x / sqrt(g d)"),
+    "gdot": ProfileField("gdot", "gdot", "gdot / sqrt(g/d)", clip=True),
+    "I": ProfileField("I", "I", "I", "rheology_defined", clip=True),
+    "phi": ProfileField("phi", "phi", "phi"),
+    "tau": ProfileField("tau_yx", "tau", "tau_yx / (rho_p g d)"),
+    "eta": ProfileField("eta", "eta", "eta / (rho_p sqrt(g d^3))", "rheology_defined",
+                        clip=True),
+    "P": ProfileField("P", "P", "P / (rho_p g d)"),
+}
+
+
+def continuum_at(run: ContinuumTables, t: float):
+    """The run's profile at time ``t`` (sorted by y), or None if it reports no such time."""
+    rows = run.profiles[np.isclose(run.profiles["t"], t, rtol=0.0, atol=1e-6)]
+    return rows.sort_values("y") if len(rows) else None
+
+
+def report_times(dem: DemTables) -> list[float]:
+    return sorted(float(t) for t in dem.profiles["t"].unique())
+
+
+def draw_profiles(axes: Sequence, fields: Sequence[str], dem: DemTables | None,
+                  lines: dict[str, list[ContinuumTables]]) -> list[str]:
+    """One panel per field: DEM symbols per report time, continuum lines (``lines``: 'solid'
+    and 'dashed' runs at the DEM case's angle) at the same times. Returns notes on what is
+    missing."""
+    if dem is None:
+        for ax, name in zip(axes, fields, strict=True):
+            empty_panel(ax, "no DEM case")
+            ax.set(xlabel=FIELDS[name].label, ylabel="y / d")
+        return []
+    notes: list[str] = []
+    times = report_times(dem)
+    for ax, name in zip(axes, fields, strict=True):
+        field = FIELDS[name]
+        shown = []
+        for k, t in enumerate(times):
+            colour, marker = time_style(k)
+            rows = profile_rows(dem.profiles, t, field.select)
+            (art,) = ax.plot(rows[field.dem], rows["y_mid"], marker, ls="none", color=colour,
+                             mfc="none", ms=4.5, label=f"DEM t = {t:g}")
+            art.set_gid(f"dem:{name}:t{t:g}")
+            shown.append(rows[field.dem].to_numpy(float))
+            for kind, runs in lines.items():
+                for run in runs:
+                    prof = continuum_at(run, t)
+                    if prof is None:
+                        notes.append(f"{run.model}: no profile at t = {t:g} ({run.source})")
+                        continue
+                    (art,) = ax.plot(prof[field.continuum], prof["y"], LINESTYLES[kind],
+                                     color=colour, lw=1.3,
+                                     label=f"{run.model}" if k == 0 else None)
+                    art.set_gid(f"continuum:{name}:t{t:g}:{kind}")
+        off = field.clip and clip_dilute(ax, np.concatenate(shown) if shown else [])
+        ax.set(xlabel=field.label + (" (dilute top off-scale)" if off else ""), ylabel="y / d")
+    return notes
+
+
+def twin_lines(dem: DemTables | None, solid: Sequence[ContinuumTables] | None,
+               dashed: Sequence[ContinuumTables] | None) -> tuple[dict, list[str]]:
+    """The continuum runs at the DEM case's angle and e_n, and notes for a missing twin."""
+    lines: dict[str, list[ContinuumTables]] = {"solid": [], "dashed": []}
+    notes = []
+    if dem is None:
+        return lines, notes
+    for kind, runs in (("solid", solid), ("dashed", dashed)):
+        match = partners(dem, runs)
+        lines[kind] = match
+        if runs is not None and not match:
+            notes.append(f"{kind} lines: no continuum run at {dem.theta:g} deg, "
+                         f"e_n {dem.e_n:g}")
+    return lines, notes
