@@ -32,12 +32,11 @@ class ProfileField:
 
 FIELDS = {
     "v": ProfileField("vx", "v", "v_x / sqrt(g d)"),
-    "gdot": ProfileField("gdot", "gdot", "gdot / sqrt(g/d)", clip=True),
+    "gdot": ProfileField("gdot", "gdot", "gdot / sqrt(g/d)"),
     "I": ProfileField("I", "I", "I", "rheology_defined", clip=True),
     "phi": ProfileField("phi", "phi", "phi"),
     "tau": ProfileField("tau_yx", "tau", "tau_yx / (rho_p g d)"),
-    "eta": ProfileField("eta", "eta", "eta / (rho_p sqrt(g d^3))", "rheology_defined",
-                        clip=True),
+    "eta": ProfileField("eta", "eta", "eta / (rho_p sqrt(g d^3))", "rheology_defined"),
     "P": ProfileField("P", "P", "P / (rho_p g d)"),
 }
 

@@ -60,6 +60,7 @@ def draw_series(ax, quantity: str, dem: Sequence[DemTables] | None,
                                  lw=1.3)
                 art.set_gid(f"continuum:{quantity}:{key}:{kind}")
     ax.set(xlabel=T_LABEL, ylabel=QUANTITIES[quantity])
+    ax.set_xlim(left=0.0)
     if legend and cases:
         ax.legend(fontsize=7, title="DEM", title_fontsize=7)
     return notes

@@ -63,7 +63,7 @@ def draw_slip(ax, case: DemTables | None, title: str) -> list[str]:
         "DEM slip at the report times only (timeseries.csv has no v_slip column yet)"]
     fit = slip_fit(case.steady or {})
     if isinstance(fit, str):
-        empty_panel(ax, f"no exponential fit:\n{fit}")
+        empty_panel(ax, f"no exponential fit: {fit}", corner=True)
         notes.append(f"{case.theta:g} deg, e_n {case.e_n:g}: {fit}")
     else:
         v_ss, t_s, scatter = fit

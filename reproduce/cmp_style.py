@@ -63,10 +63,11 @@ def legend(ax, **options) -> None:
         ax.legend(fontsize=7, **options)
 
 
-def empty_panel(ax, message: str) -> None:
-    """A panel without data says why."""
-    text = ax.text(0.5, 0.5, textwrap.fill(message, 34), transform=ax.transAxes,
-                   ha="center", va="center", fontsize=8, color="dimgray")
+def empty_panel(ax, message: str, corner: bool = False) -> None:
+    """A panel without (some of its) data says why: centred, or in the upper left corner."""
+    x, y, ha, va = (0.04, 0.96, "left", "top") if corner else (0.5, 0.5, "center", "center")
+    text = ax.text(x, y, textwrap.fill(message, 34), transform=ax.transAxes,
+                   ha=ha, va=va, fontsize=8, color="dimgray")
     text.set_gid("empty")
 
 

@@ -33,7 +33,9 @@ INPUTS = (
            optional=True, help="continuum runs drawn as dashed lines (the model compared)"),
 )
 SERIES = ("v_avg", "I_bulk", "phi_bulk", "v_slip")
-DEM_NOTE = "symbols: DEM (large: report windows of layer.csv; dots: dense timeseries.csv)"
+DEM_NOTE = ("symbols: DEM (large: report windows of layer.csv; dots: dense timeseries.csv, "
+            "whose phi_bulk takes its bulk band from h_bulk(t) and centre-binned strips)")
+PROFILE_NOTE = "symbols: DEM strip averages (profiles.csv: 1 d strips, 60 snapshots ending at t)"
 
 
 def _angles(default: Sequence[float], name: str = "--angles", what: str = "the paper's angles"):
@@ -68,7 +70,7 @@ def _profiles_figure(fig_no: str, fields: Sequence[str], dem, solid, dashed, ang
     panel_letters(axes)
     where = "" if case is None else f" at {case.theta:g} deg, e_n {case.e_n:g}"
     return finish(fig, f"Fig. {fig_no}: profiles{where}; DEM (symbols) against the "
-                  f"continuum twin ({model_names(lines)})", [*notes, DEM_NOTE])
+                  f"continuum twin ({model_names(lines)})", [*notes, PROFILE_NOTE])
 
 
 @figure("fig05_profiles_24deg", *INPUTS, options=_profile_options(24, (100, 200, 500)),
@@ -97,8 +99,9 @@ def _series_figure(fig_no: str, dem, solid, dashed, angles: Sequence[float], e_n
         notes += draw_series(ax, q, dem, lines, with_lines=q != "v_slip", legend=ax is axes[0])
     panel_letters(axes)
     return finish(fig, f"Fig. {fig_no}: e_n {e_n}, DEM (symbols) against the continuum twins "
-                  f"({model_names(lines)})", [*notes, DEM_NOTE,
-                                                "v_slip: DEM only, as in the paper"])
+                  f"({model_names(lines)})",
+                  [*notes, DEM_NOTE, "v_slip: DEM only, as in the paper" if "v_slip" in
+                   quantities else ""])
 
 
 @figure("fig06_series_jfp_low", *INPUTS, options=_angles((16, 18, 20, 22, 24, 26, 28)),
@@ -153,7 +156,7 @@ def fig11(dem=None, solid=None, dashed=None, angles=(32, 34, 36, 38, 40)):
         notes += draw_series(ax, q, dem, series_lines, legend=ax is axes[3])
     panel_letters(axes)
     return finish(fig, "Fig. 11: e_n 0.5, DEM (symbols) against the continuum twins "
-                  f"({model_names(series_lines)})", [*notes, DEM_NOTE])
+                  f"({model_names(series_lines)})", [*notes, PROFILE_NOTE, DEM_NOTE])
 
 
 def _fig12_options(parser: argparse.ArgumentParser) -> None:
@@ -180,8 +183,10 @@ def fig12(dem=None, solid=None, dashed=None, angles=(20, 22, 24, 26, 28, 30, 34,
             ax.legend(fontsize=7, title="DEM", title_fontsize=7, loc="lower right")
         if low:
             inset = ax.inset_axes((0.14, 0.56, 0.36, 0.36) if q != "phi_bulk"
-                                  else (0.14, 0.1, 0.36, 0.36))
+                                  else (0.6, 0.58, 0.37, 0.36))
             notes += draw_series(inset, q, low, lines, legend=False)
+            if ax is axes[0]:
+                inset.legend(fontsize=5, loc="lower right")
             inset.set(xlabel="", ylabel="", title=f"<= {inset_below:g} deg")
             inset.tick_params(labelsize=6)
             inset.title.set_fontsize(7)
