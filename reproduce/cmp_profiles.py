@@ -51,18 +51,27 @@ def report_times(dem: DemTables) -> list[float]:
     return sorted(float(t) for t in dem.profiles["t"].unique())
 
 
+def nearest_times(times: Sequence[float], wanted: Sequence[float] | None) -> list[float]:
+    """For each of the paper's times the nearest report time, sorted, without repeats (all
+    report times when the paper's are not given)."""
+    if not wanted or not times:
+        return sorted(times)
+    return sorted({min(times, key=lambda t: (abs(t - w), t)) for w in wanted})
+
+
 def draw_profiles(axes: Sequence, fields: Sequence[str], dem: DemTables | None,
-                  lines: dict[str, list[ContinuumTables]]) -> list[str]:
-    """One panel per field: DEM symbols per report time, continuum lines (``lines``: 'solid'
-    and 'dashed' runs at the DEM case's angle) at the same times. Returns notes on what is
-    missing."""
+                  lines: dict[str, list[ContinuumTables]],
+                  times: Sequence[float] | None = None) -> list[str]:
+    """One panel per field: DEM symbols at the report ``times`` (default: all), continuum
+    lines (``lines``: 'solid' and 'dashed' runs at the DEM case's angle) at the same times.
+    Returns notes on what is missing."""
     if dem is None:
         for ax, name in zip(axes, fields, strict=True):
             empty_panel(ax, "no DEM case")
             ax.set(xlabel=FIELDS[name].label, ylabel="y / d")
         return []
     notes: list[str] = []
-    times = report_times(dem)
+    times = report_times(dem) if times is None else times
     for ax, name in zip(axes, fields, strict=True):
         field = FIELDS[name]
         shown = []

@@ -29,7 +29,7 @@ def exponential_slip(t: np.ndarray, v_ss: float, t_s: float) -> np.ndarray:
 
 def slip_fit(steady: dict) -> tuple[float, float, float] | str:
     """(v_ss, t_s, slip_scatter) of a steady.csv row, or why there is none."""
-    if int(steady.get("slip_fit_ok", 0)) != 1:
+    if steady.get("slip_fit_ok") != 1:
         return str(steady.get("slip_fit_reason") or "slip fit not determined")
     values = tuple(float(steady[k]) for k in ("v_ss", "t_s", "slip_scatter"))
     if not all(math.isfinite(v) for v in values) or values[1] <= 0:

@@ -18,7 +18,7 @@ from chuteflow.figures import Tables, figure
 
 from .cmp_ablation import draw_ablation_profiles, draw_pairs, run_at
 from .cmp_cases import angles_text, missing_note, stand_in
-from .cmp_profiles import draw_profiles, report_times, twin_lines
+from .cmp_profiles import draw_profiles, nearest_times, report_times, twin_lines
 from .cmp_readers import read_continuum_tables, read_dem_tables, read_many
 from .cmp_series import draw_series, model_names, split_at
 from .cmp_slip import draw_slip
@@ -59,13 +59,12 @@ def _profiles_figure(fig_no: str, fields: Sequence[str], dem, solid, dashed, ang
     case, note = stand_in(dem, angle)
     fig, axes = new_figure(*shape)
     lines, notes = twin_lines(case, solid, dashed)
-    notes = [note, *notes, *draw_profiles(axes, fields, case, lines)]
-    if case is not None:
-        times = report_times(case)
-        if len(times) != len(paper_times) or any(
-                abs(a - b) > 1e-6 for a, b in zip(times, sorted(paper_times), strict=True)):
-            notes.append(f"times: the DEM report windows t = {angles_text(times)} "
-                         f"(the paper's t = {angles_text(paper_times)})")
+    times = nearest_times(report_times(case), paper_times) if case is not None else []
+    notes = [note, *notes, *draw_profiles(axes, fields, case, lines, times)]
+    if case is not None and (len(times) != len(paper_times) or any(
+            abs(a - b) > 1e-6 for a, b in zip(times, sorted(paper_times), strict=True))):
+        notes.append(f"times: the DEM report windows t = {angles_text(times)}, nearest to "
+                     f"the paper's t = {angles_text(paper_times)}")
     legend(axes[0])
     panel_letters(axes)
     where = "" if case is None else f" at {case.theta:g} deg, e_n {case.e_n:g}"

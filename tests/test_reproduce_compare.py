@@ -17,6 +17,7 @@ from analysis.figures import artists_by_gid, plt
 from chuteflow.figures import draw_figure
 from reproduce.__main__ import build_parser, main
 from reproduce.cmp_ablation import nice_ceil, settle_time
+from reproduce.cmp_profiles import nearest_times
 from reproduce.cmp_readers import model_label
 from reproduce.cmp_slip import exponential_slip
 
@@ -143,7 +144,8 @@ def test_profiles_show_exactly_the_dem_strips_and_the_twin_at_the_same_times(cas
         np.testing.assert_array_equal(y, line["y"])
         assert one(fig, f"continuum:v:t{t:g}:dashed").get_linestyle() == "--"
     assert "28 deg, e_n 0.5" in texts(fig)
-    assert "the paper's t = 100, 200, 400, 2000" in notes_text(fig)
+    assert "t = 100, 200, 300, nearest to the paper's t = 100, 200, 400, 2000" in \
+        notes_text(fig)
     plt.close(fig)
 
 
@@ -232,6 +234,17 @@ def test_bad_input_exits_2_naming_the_file(cases, capsys):
                  "--out", str(cases["tmp"] / "b.png")]) == 2
     assert "missing column(s) tau" in capsys.readouterr().err
     assert not (cases["tmp"] / "b.png").exists()
+
+
+def test_profile_times_are_the_report_windows_nearest_to_the_papers(cases):
+    fig = figure_of(["fig05_profiles_24deg", "--dem", cases["dem"][24.0], "--paper-times",
+                     "90", "110", "250", "--out", "x.png"])
+    assert artists_by_gid(fig, "dem:v:t100") and artists_by_gid(fig, "dem:v:t200")
+    assert not artists_by_gid(fig, "dem:v:t300")  # no paper time is nearest to it
+    assert "t = 100, 200, nearest to the paper's t = 90, 110, 250" in notes_text(fig)
+    plt.close(fig)
+    assert nearest_times([100.0, 200.0, 300.0], [100, 200, 500]) == [100.0, 200.0, 300.0]
+    assert nearest_times([100.0, 200.0], None) == [100.0, 200.0]
 
 
 def test_small_functions_against_exact_values():
