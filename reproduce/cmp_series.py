@@ -36,9 +36,9 @@ def draw_series(ax, quantity: str, dem: Sequence[DemTables] | None,
     for case in cases:
         colour, marker = angle_colour(case.theta), angle_marker(case.theta)
         key = f"theta{case.theta:g}"
-        dense = case.timeseries
-        if dense is not None and quantity in dense.columns:
-            rows = dense[["t", quantity]].dropna().iloc[thinned(len(dense))]
+        if quantity in case.timeseries.columns:
+            rows = case.timeseries[["t", quantity]].dropna()
+            rows = rows.iloc[thinned(len(rows))]
             (art,) = ax.plot(rows["t"], rows[quantity], ".", color=colour, ms=1.5, alpha=0.35)
             art.set_gid(f"dem_dense:{quantity}:{key}")
         layer = case.layer[["t", quantity]].dropna().sort_values("t")

@@ -50,7 +50,8 @@ def _profile_options(angle: float, paper_times: Sequence[float]):
         parser.add_argument("--angle", type=float, default=angle,
                             help=f"the paper's angle (deg; default {angle:g})")
         parser.add_argument("--paper-times", type=float, nargs="+", default=list(paper_times),
-                            help="the paper's report times (for the note)")
+                            help="the paper's report times: the nearest report windows "
+                                 "are drawn")
     return add
 
 
