@@ -45,7 +45,18 @@ SERIES_OBSERVABLES: tuple[Observable, ...] = (
                "required"),
     Observable("n_flow", "n_flow_now", "count(flow)", "1",
                "number of flowing disks (constant; a loss stops the run)", "passed"),
+    Observable("v_slip", "slip_vx", "vcm(flow,x,slip_strip)",
+               "sqrt(g d)",
+               "mass-weighted x-velocity of the flowing disks whose centre lies in the base "
+               "strip 0 <= y <= 1 (0 when the strip is empty: see n_slip)", "passed"),
+    Observable("n_slip", "slip_n", "count(flow,slip_strip)", "1",
+               "number of flowing disks whose centre lies in the base strip 0 <= y <= 1",
+               "passed"),
 )
+
+#: the base strip of ``v_slip`` / ``n_slip``: disk centres in [y0, y0 + thickness] with y0 = 0
+#: the top of the base (run.json y_origin), in d; the profile's first strip has the same bounds
+SLIP_STRIP = (0.0, 1.0)
 
 #: every column of series.dat: LAMMPS's step first (fix ave/time writes it)
 SERIES_COLUMNS: tuple[str, ...] = ("step", *(o.name for o in SERIES_OBSERVABLES))

@@ -27,7 +27,7 @@ from lammps_inputs.params import DeckInputError
 from lammps_inputs.runner import chute, collide, settle
 
 SERIES_COLUMNS = ["step", "time", "ke", "ke_rot", "com_x", "com_y", "vcom_x", "vcom_y",
-                  "h_max", "n_flow"]
+                  "h_max", "n_flow", "v_slip", "n_slip"]
 DUMP_COLUMNS = ["id", "type", "radius", "x", "y", "vx", "vy", "omegaz"]
 NOT_INSTALLED = liggghts_available()
 needs_liggghts = pytest.mark.skipif(NOT_INSTALLED is not None,
@@ -142,6 +142,29 @@ def test_tilted_bed_flows_and_writes_the_contract_formats(beds, flow28):
     assert (dens.count == 100).all()
     area_per_length = np.pi * np.sum(bed.column("radius")[0][~base] ** 2) / 10.0
     np.testing.assert_allclose(dens.phi.sum(axis=1), area_per_length, rtol=1e-5)
+
+
+@needs_liggghts
+@pytest.mark.timeout(120)
+def test_liggghts_slip_series_is_the_centre_binned_base_strip_of_its_dumps(flow28):
+    """series.dat v_slip, n_slip (region group functions of ../observables.in, which LIGGGHTS
+    evaluates also at the t = 0 print between runs): per snapshot, the flowing disks centred
+    in 0 <= y <= 1 of the dumps, mass weighted; the t = 0 row is the settled bed's."""
+    series = read_series(flow28 / "series.dat", required=tuple(SERIES_COLUMNS))
+    assert np.isfinite(series["v_slip"]).all() and (series["n_slip"] > 0).all()
+    by_time = series.set_index(np.round(series["time"], 6))
+    for t_end in (5.9, 12):
+        dump = read_dump(flow28 / f"dumps/window_t{t_end:g}.lammpstrj", expected_snapshots=60)
+        flow = dump.column("type")[0] == 1
+        y = dump.column("y")[:, flow]
+        inside = (y >= 0.0) & (y <= 1.0)
+        mass = np.pi * dump.column("radius")[:, flow] ** 2 * inside
+        v = (mass * dump.column("vx")[:, flow]).sum(axis=1) / mass.sum(axis=1)
+        rows = by_time.loc[np.round(dump.times, 6)]
+        np.testing.assert_array_equal(rows["n_slip"].to_numpy(), inside.sum(axis=1))
+        np.testing.assert_allclose(rows["v_slip"].to_numpy(), v, atol=1e-7, rtol=1e-6)
+    assert abs(series["v_slip"].iloc[0]) < 1e-3  # the bed at rest at t = 0
+    assert series["v_slip"].iloc[-1] > 0  # the base strip slides down +x
 
 
 @pytest.fixture(scope="module")
