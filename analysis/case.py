@@ -317,7 +317,13 @@ def _dense_series(case_dir: Path, frame: pd.DataFrame, area_per_length: float,
         source = "2*com_y" + why
     for extra in PASSED_COLUMNS:
         if extra in frame.columns:
-            out[extra] = frame[extra]
+            values = pd.to_numeric(frame[extra], errors="coerce")
+            finite = np.isfinite(values.to_numpy(dtype=float))
+            if not finite.all():
+                bad = int(np.argmax(~finite))
+                raise ValueError(f"{case_dir / 'series.dat'}: column {extra}: non-numeric or "
+                                 f"non-finite value (data row {bad + 1})")
+            out[extra] = values
     out.attrs["h_bulk_source"] = source
     return out
 
@@ -326,7 +332,7 @@ def _dense_series(case_dir: Path, frame: pd.DataFrame, area_per_length: float,
 BULK_COLUMNS = ("h_bulk", "I_bulk", "mu_bulk", "P_bulk", "N1_over_P_bulk", "eta_bulk",
                 "Re_hmax", "Re_hbulk")
 #: steady.csv columns that are empty where ``slip_fit_ok = 0`` (fit not determined)
-SLIP_COLUMNS = ("v_ss", "v_ss_err", "t_s", "t_s_err", "slip_scatter")
+SLIP_COLUMNS = ("v_ss", "v_ss_err", "t_s", "t_s_err", "v_ss_t_s_corr", "slip_scatter")
 _ERR_COLUMNS = tuple(f"{c}_err" for c in ("I_bulk", "mu_bulk", "N1_over_P_bulk"))
 LAYER_BLANKS = {"bulk_defined": BULK_COLUMNS}
 STEADY_BLANKS = {"bulk_defined": BULK_COLUMNS + _ERR_COLUMNS, "slip_fit_ok": SLIP_COLUMNS}
@@ -342,21 +348,42 @@ def _mean_err(values: pd.Series) -> tuple[float, float]:
     return mean, err
 
 
-def _slip_row(layer_table: pd.DataFrame, say: Callable[[str], None]) -> dict:
+#: steady.csv ``slip_fit_source``: the dense base-strip series, or the report windows' strip 0
+SLIP_SOURCE_DENSE = "dense"
+SLIP_SOURCE_WINDOWS = "report windows"
+
+
+def _slip_fit(layer_table: pd.DataFrame, dense: pd.DataFrame) -> tuple[layer.SlipFit, str]:
+    """The slip fit and its source: the dense series when the case has it (series.dat
+    ``v_slip``), else the report windows (older case folders)."""
+    if "v_slip" in dense.columns:
+        n_slip = dense["n_slip"].to_numpy() if "n_slip" in dense.columns else None
+        return (layer.fit_slip_dense(dense["t"].to_numpy(), dense["v_slip"].to_numpy(),
+                                     n_slip), SLIP_SOURCE_DENSE)
+    return (layer.fit_slip(layer_table["t"].to_numpy(), layer_table["v_slip"].to_numpy()),
+            SLIP_SOURCE_WINDOWS)
+
+
+def _slip_row(layer_table: pd.DataFrame, dense: pd.DataFrame,
+              say: Callable[[str], None]) -> dict:
     """steady.csv's slip columns: the fit, or empty values and why it is not determined."""
+    source = SLIP_SOURCE_DENSE if "v_slip" in dense.columns else SLIP_SOURCE_WINDOWS
     try:
-        slip = layer.fit_slip(layer_table["t"].to_numpy(), layer_table["v_slip"].to_numpy())
+        slip, source = _slip_fit(layer_table, dense)
     except (ValueError, RuntimeError) as exc:
         slip = None
         reason = f"not determined: {exc}"
     else:
         reason = slip.reason
     if slip is not None and slip.determined:
+        say(f"[analysis] slip fit ({source}, {slip.n_points} points): v_ss = {slip.v_ss:.4g} "
+            f"+- {slip.v_ss_err:.2g}, t_s = {slip.t_s:.4g} +- {slip.t_s_err:.2g}")
         return dict(v_ss=slip.v_ss, v_ss_err=slip.v_ss_err, t_s=slip.t_s, t_s_err=slip.t_s_err,
-                    slip_scatter=slip.scatter, slip_fit_ok=1, slip_fit_reason=reason)
-    say(f"[analysis] slip fit {reason}")
+                    v_ss_t_s_corr=slip.corr, slip_scatter=slip.scatter, slip_fit_ok=1,
+                    slip_fit_reason=reason, slip_fit_source=source)
+    say(f"[analysis] slip fit ({source}) {reason}")
     return {**dict.fromkeys(SLIP_COLUMNS, math.nan), "slip_fit_ok": 0,
-            "slip_fit_reason": reason}
+            "slip_fit_reason": reason, "slip_fit_source": source}
 
 
 def _window_tables(case_dir: Path, s: CaseSettings, windows: list[tuple[float, Path]],
@@ -455,7 +482,7 @@ def analyse_case(
     window = dense[dense["t"] >= t_spec]
     spectrum_table, peaks = _spectra(window, dt_series, steady.at_rest)
     row = _steady_row(s, steady, layer_table)
-    row.update(_slip_row(layer_table, say))
+    row.update(_slip_row(layer_table, dense, say))
     row["spectrum_t_start"] = t_spec
     row["h_bulk_series_source"] = dense.attrs["h_bulk_source"]
     row["delta_h_bulk"] = float(window["h_bulk"].max() - window["h_bulk"].min())

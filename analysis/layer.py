@@ -11,10 +11,14 @@ Definitions (written down in analysis/OUTPUTS.md too):
 * bulk averages -- mean over the strips whose centre lies in ``[0.2 h, 0.8 h]`` (h = h_max).
 * ``v_avg = (1/h) int_0^h v_x dy`` over the whole layer (h = h_max), slip included.
 * ``v_slip`` -- the mass-weighted velocity of the first strip above the base ``[0, t)``.
+* slip law -- ``v_slip(t) = v_ss (1 - exp(-t / t_s))`` (Fig. 8), fitted to the DEM's dense
+  base-strip series (series.dat ``v_slip``: disks by centre in ``[0, 1]``, every 0.1) when the
+  case has it (:func:`fit_slip_dense`), else to the report windows' strip 0 (:func:`fit_slip`).
 """
 
 from __future__ import annotations
 
+import math
 import warnings
 from dataclasses import dataclass
 
@@ -97,6 +101,10 @@ class SlipFit:
     scatter: float  # 95th percentile of |v - fit| / v_ss over the fitted points
     determined: bool = True
     reason: str = "determined"
+    corr: float = 0.0  # correlation coefficient of (v_ss, t_s) from the covariance
+    n_points: int = 0  # points fitted
+    #: factor by which the covariance was inflated for correlated residuals (1: white)
+    inflation: float = 1.0
 
 
 def slip_law(t: np.ndarray, v_ss: float, t_s: float) -> np.ndarray:
@@ -129,24 +137,99 @@ def slip_undetermined_reason(v_ss: float, t_s: float, v_ss_err: float, t_s_err: 
     return None
 
 
-def fit_slip(t: np.ndarray, v_slip: np.ndarray) -> SlipFit:
-    """Least-squares fit of :func:`slip_law` with its verdict; needs at least 3 points."""
-    t = np.asarray(t, dtype=float)
-    v = np.asarray(v_slip, dtype=float)
-    if t.size < 3:
-        raise ValueError(f"slip fit needs at least 3 report times, got {t.size}")
+def _fit_law(t: np.ndarray, v: np.ndarray, t_guess: float
+             ) -> tuple[np.ndarray, np.ndarray]:
+    """curve_fit of :func:`slip_law` from (mean of the later half, ``t_guess``)."""
     v_guess = float(np.mean(v[t >= np.median(t)])) or 1e-6
-    t_guess = float(max(np.median(t) / 3.0, 1e-3))
     with warnings.catch_warnings():  # a singular covariance is reported as not determined
         warnings.simplefilter("ignore", OptimizeWarning)
         params, cov = curve_fit(
             slip_law, t, v, p0=(v_guess, t_guess), bounds=([-np.inf, 1e-6], [np.inf, np.inf])
         )
+    return params, cov
+
+
+def _verdict(t: np.ndarray, v: np.ndarray, params: np.ndarray, cov: np.ndarray,
+             inflation: float = 1.0) -> SlipFit:
+    """The fit's errors, (v_ss, t_s) correlation, scatter and determinacy."""
     err = np.sqrt(np.clip(np.diag(cov), 0.0, None))
+    with np.errstate(invalid="ignore", divide="ignore"):
+        corr = float(cov[0, 1] / (err[0] * err[1])) if err[0] * err[1] > 0 else math.nan
     rel = np.abs(v - slip_law(t, *params)) / max(abs(params[0]), 1e-300)
     reason = slip_undetermined_reason(float(params[0]), float(params[1]), float(err[0]),
                                       float(err[1]), float(t.max()))
+    if reason is None and not math.isfinite(corr):
+        reason = "not determined: the v_ss-t_s correlation is not finite"
     return SlipFit(
         float(params[0]), float(params[1]), float(err[0]), float(err[1]),
         float(np.percentile(rel, 95)), reason is None, reason or "determined",
+        corr, int(t.size), inflation,
     )  # fmt: skip
+
+
+def fit_slip(t: np.ndarray, v_slip: np.ndarray) -> SlipFit:
+    """Least-squares fit of :func:`slip_law` to the report windows' v_slip, with its verdict;
+    needs at least 3 points (the fallback for case folders without the dense series)."""
+    t = np.asarray(t, dtype=float)
+    v = np.asarray(v_slip, dtype=float)
+    if t.size < 3:
+        raise ValueError(f"slip fit needs at least 3 report times, got {t.size}")
+    params, cov = _fit_law(t, v, float(max(np.median(t) / 3.0, 1e-3)))
+    return _verdict(t, v, params, cov)
+
+
+#: fewest dense points (rows with a disk in the base strip) a dense slip fit accepts
+MIN_DENSE_POINTS = 20
+
+
+def correlation_inflation(residuals: np.ndarray) -> float:
+    """Integrated autocorrelation time of the residuals in samples, ``1 + 2 sum rho_k``
+    (summed up to the first lag where rho_k <= 0; at least 1).
+
+    Dense DEM samples 0.1 apart are correlated over many samples; least squares treats them
+    as independent, so its covariance is multiplied by this factor (the number of samples
+    per independent one), which makes the 1-sigma errors honest for correlated noise.
+    """
+    r = np.asarray(residuals, dtype=float) - float(np.mean(residuals))
+    n = r.size
+    var = float(np.dot(r, r))
+    if n < 4 or var <= 0:
+        return 1.0
+    spectrum = np.fft.rfft(r, 2 * n)
+    acf = np.fft.irfft(spectrum * np.conj(spectrum))[:n] / var
+    negative = np.nonzero(acf[1:] <= 0.0)[0]
+    stop = int(negative[0]) + 1 if negative.size else n
+    return float(max(1.0, 1.0 + 2.0 * np.sum(acf[1:stop])))
+
+
+def _rise_time_guess(t: np.ndarray, v: np.ndarray) -> float:
+    """Start value of t_s: where a running mean of v first reaches 1 - 1/e of the late mean."""
+    late = float(np.mean(v[t >= np.median(t)]))
+    width = max(1, t.size // 100)
+    smooth = np.convolve(v, np.ones(width) / width, mode="same")
+    reached = np.nonzero(np.sign(late) * smooth >= (1.0 - math.exp(-1.0)) * abs(late))[0]
+    spacing = float(np.median(np.diff(t)))
+    return float(max(t[reached[0]] if reached.size else np.median(t) / 3.0, spacing))
+
+
+def fit_slip_dense(t: np.ndarray, v_slip: np.ndarray, n_slip: np.ndarray | None = None
+                   ) -> SlipFit:
+    """Fit :func:`slip_law` to the dense base-strip series (series.dat ``v_slip``).
+
+    Rows with no disk in the strip (``n_slip = 0``, where v_slip is written as 0) are left
+    out. The covariance is inflated by :func:`correlation_inflation` of the residuals; the
+    scatter is the 95th percentile of ``|v_slip - fit| / v_ss`` over the fitted points.
+    """
+    t = np.asarray(t, dtype=float)
+    v = np.asarray(v_slip, dtype=float)
+    if n_slip is not None:
+        keep = np.asarray(n_slip, dtype=float) > 0
+        t, v = t[keep], v[keep]
+    if t.size < MIN_DENSE_POINTS:
+        raise ValueError(f"dense slip fit needs at least {MIN_DENSE_POINTS} rows with a disk "
+                         f"in the base strip, got {t.size}")
+    if not (np.all(np.isfinite(t)) and np.all(np.isfinite(v))):
+        raise ValueError("dense slip series holds non-finite values")
+    params, cov = _fit_law(t, v, _rise_time_guess(t, v))
+    inflation = correlation_inflation(v - slip_law(t, *params))
+    return _verdict(t, v, params, cov * inflation, inflation)

@@ -9,6 +9,7 @@ the strip averaging and the CLI.
 from __future__ import annotations
 
 import json
+from collections.abc import Callable
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -73,8 +74,15 @@ def write_case(
     t_end: float = 100.0,
     ke_period: float = 10.0,
     gz: bool = False,
+    slip: Callable[[np.ndarray], np.ndarray] | None = None,
 ) -> Path:
-    """Write ``dumps/window_t<T>.lammpstrj``, ``series.dat`` and ``run.json`` for ``bed``."""
+    """Write ``dumps/window_t<T>.lammpstrj``, ``series.dat`` and ``run.json`` for ``bed``.
+
+    ``slip(t)`` gives series.dat its dense base-strip columns: ``v_slip = slip(t)`` (noise
+    included by the caller) and ``n_slip`` = the bed's bottom row (``box_length`` disks).
+    Without it the two columns are left out, as in a case folder written before them (the
+    analysis then fits the slip to the report windows).
+    """
     case_dir = Path(case_dir)
     rng = np.random.default_rng(bed.seed)
     dt_md = 1e-4
@@ -94,8 +102,15 @@ def write_case(
                "time": [f"{v:.4f}" for v in t], "ke": [f"{v:.8g}" for v in ke],
                "com_y": [f"{v:.8g}" for v in com_y], "h_max": [f"{v:.8g}" for v in h_max],
                "vcom_x": ["1"] * t.size, "n_flow": [str(bed.n_flow)] * t.size}
-    rows = zip(*(columns.get(name, ["0"] * t.size) for name in SERIES_COLUMNS), strict=True)
-    lines = [SERIES_HEADER, "", *(" ".join(row) for row in rows)]  # as fix ave/time writes
+    names = list(SERIES_COLUMNS)
+    if slip is None:
+        names = [n for n in names if n not in ("v_slip", "n_slip")]
+    else:
+        columns["v_slip"] = [f"{v:.10g}" for v in np.broadcast_to(slip(t), t.shape)]
+        columns["n_slip"] = [str(bed.box_length)] * t.size
+    rows = zip(*(columns.get(name, ["0"] * t.size) for name in names), strict=True)
+    header = SERIES_HEADER if slip is not None else "# " + " ".join(names)
+    lines = [header, "", *(" ".join(row) for row in rows)]  # as fix ave/time writes
     (case_dir / "series.dat").write_text("\n".join(lines) + "\n")
     run = {"theta_deg": 24.0, "e_n": 0.5, "dt": dt_md, "L": bed.box_length, "y_origin": 0.0,
            "n_flow": bed.n_flow, "rho_p": 1.0, "report_times": list(report_times)}
