@@ -23,7 +23,15 @@ Taken from the DEM case (chute ``run.json``) and its analysis (``steady.csv``, `
   v_slip(t) = v_ss (1 - exp(-t / t_s)) (the paper's BC2 with the DEM slip, Fig. 8) when
   the fit is determined (``slip_fit_ok = 1``, v_ss, t_s > 0, and the determinacy test of
   :func:`analysis.layer.slip_undetermined_reason` passes again on the file's values);
-  otherwise ``none`` with a warning giving steady.csv's ``slip_fit_reason``.
+  otherwise ``none`` with a warning giving steady.csv's ``slip_fit_reason``. steady.csv's
+  fit is the one of the dense base-strip series when the DEM wrote it (``slip_fit_source``).
+  ``slip="series"``: ``effects.slip = {series: {file: <analysis>/timeseries.csv, bin: 1}}``,
+  the DEM's dense v_slip(t) itself (every 0.1, rows without a disk in the strip left out),
+  averaged by the continuum over bins of :data:`SLIP_SERIES_BIN` = 1 time unit (10 samples:
+  the per-snapshot scatter of a strip of ~20 disks drops about 3 times, a rise over t_s of a
+  few time units stays resolved) and interpolated linearly as the base velocity; after the
+  series' end (t_final of the DEM) it holds the last bin's value (continuum/slip.py). An
+  analysis without the v_slip column (a DEM run older than it) is an error naming the file.
 * ``numerics.t_final`` = run.json ``t_final``; ``report_times`` = the DEM report times plus
   ``n_dense`` evenly spaced times in (0, t_final] (smooth lines in the comparison figure).
 
@@ -53,10 +61,14 @@ from analysis.readers import (
 from chuteflow.atomic_io import write_text_atomic
 from continuum.parameters import ParameterError, load_parameters
 from continuum.scene import Scene, SceneError, load_scene, required_laws, validate_scene
+from continuum.slip import read_series_file
 
 FALLBACKS = ("error", "paper")
 H_MIN_DEFINITIONS = ("mass", "settled")
-SLIP_SOURCES = ("dem", "none")
+SLIP_SOURCES = ("dem", "series", "none")
+#: width (sqrt(d/g)) of the time bins over which the continuum averages the dense slip series
+SLIP_SERIES_BIN = 1.0
+TIMESERIES = "timeseries.csv"
 MASS_RTOL = 1e-6  # layer.csv rows must agree on h_bulk * phi_bulk (no disk is ever lost)
 
 
@@ -174,6 +186,7 @@ class DemCaseInputs:
     report_times: list[float]
     steady_path: Path
     steady: pd.Series  # the one row of steady.csv
+    timeseries_path: Path  # the analysis' timeseries.csv (read only for slip "series")
     layer: pd.DataFrame
     mass: float  # h_bulk phi_bulk of layer.csv
 
@@ -224,8 +237,8 @@ def read_case_inputs(dem_case: Path, analysis: Path) -> DemCaseInputs:
         raise ValueError(f"{steady_path}: e_n = {row['e_n']:g} but {where} has e_n = {e_n:g}")
     layer = read_csv_checked(analysis / "layer.csv", ("t", "h_bulk", "phi_bulk"))
     mass = mass_per_width(layer, str(analysis / "layer.csv"))
-    return DemCaseInputs(dem_case, run, theta, e_n, t_final, dem_times, steady_path, row, layer,
-                         mass)
+    return DemCaseInputs(dem_case, run, theta, e_n, t_final, dem_times, steady_path, row,
+                         analysis / TIMESERIES, layer, mass)
 
 
 def _read_fit(fit: Path, e_n: float) -> dict:
@@ -268,10 +281,13 @@ def _parameter_source(raw: dict, template: Path, fit: Path, fit_data: dict, fall
 
 
 def _slip_effect(case: DemCaseInputs, slip: str, warnings: list[str]) -> object:
-    """effects.slip: the DEM's exponential slip fit when it is usable, else none."""
+    """effects.slip: the DEM's exponential slip fit when it is usable, else none; or the
+    dense series itself (``slip = "series"``)."""
     if slip == "none":
         warnings.append("slip: none (--slip none)")
         return "none"
+    if slip == "series":
+        return _slip_series(case)
     reason = slip_problem(case.steady, float(case.layer["t"].max()))
     if reason is None:
         return {"exponential": {"v_ss": float(case.steady["v_ss"]),
@@ -279,6 +295,22 @@ def _slip_effect(case: DemCaseInputs, slip: str, warnings: list[str]) -> object:
     warnings.append(f"WARNING: no usable DEM slip fit in {case.steady_path} ({reason}): "
                     "slip none")
     return "none"
+
+
+def _slip_series(case: DemCaseInputs) -> dict:
+    """``{series: {file, bin}}`` of the analysis' timeseries.csv, checked as the continuum
+    will read it (columns t, v_slip, finite, increasing times)."""
+    path = case.timeseries_path
+    try:
+        t, _ = read_series_file(path)
+    except ValueError as err:
+        raise ValueError(f"--slip series: {err}" + (
+            " (an analysis of a DEM run without the dense v_slip column: rerun the DEM and "
+            "its analysis, or use --slip dem)" if "lacks column" in str(err) else "")) from None
+    if t[-1] < case.t_final * (1 - 1e-9) - SLIP_SERIES_BIN:
+        raise ValueError(f"--slip series: {path} ends at t = {t[-1]:g}, the DEM case at "
+                         f"t_final = {case.t_final:g}: a timeseries.csv of another run?")
+    return {"series": {"file": str(path), "bin": SLIP_SERIES_BIN}}
 
 
 def _bed_height(raw: dict, case: DemCaseInputs, h_min: str) -> tuple[float, str]:
@@ -335,7 +367,8 @@ def _scene_text(raw: dict, template: Path, dem_case: Path, analysis: Path, fit: 
         "# Continuum scene composed by `python -m compare scene` (compare/scene.py)",
         f"# template: {template}",
         f"# DEM case: {dem_case} (angle, e_n, t_final, report times from run.json)",
-        f"# analysis: {analysis} (slip fit from steady.csv, mass from layer.csv)",
+        f"# analysis: {analysis} (slip: {_slip_words(raw['effects']['slip'])}; mass from "
+        "layer.csv)",
         f"# parameters: {raw['parameters']} (fit file given: {fit})",
         f"# bed.h_min: {how}",
         *[f"# {w}" for w in warnings],
@@ -343,12 +376,23 @@ def _scene_text(raw: dict, template: Path, dem_case: Path, analysis: Path, fit: 
     return "\n".join(header) + "\n" + yaml.safe_dump(raw, sort_keys=False)
 
 
+def _slip_words(slip: object) -> str:
+    if isinstance(slip, dict) and "series" in slip:
+        return (f"the dense series of {TIMESERIES}, {slip['series']['bin']:g}-unit bins, "
+                "last value held after its end")
+    if isinstance(slip, dict):
+        return "steady.csv's fit v_ss (1 - exp(-t / t_s))"
+    return "none"
+
+
 def _check_round_trip(scene: Scene, raw: dict) -> None:
     """The loaded scene must carry exactly the composed angle, e_n, h_min and slip."""
     slip = raw["effects"]["slip"]
     ok = (scene.angle == raw["angle"] and scene.e_n == raw["e_n"]
           and scene.h_min == raw["bed"]["h_min"])
-    if isinstance(slip, dict):
+    if isinstance(slip, dict) and "series" in slip:
+        ok = ok and scene.slip.kind == "series" and scene.slip.file == slip["series"]["file"]
+    elif isinstance(slip, dict):
         ok = ok and scene.slip.kind == "exponential" and scene.slip.v_ss == slip[
             "exponential"]["v_ss"] and scene.slip.t_s == slip["exponential"]["t_s"]
     else:

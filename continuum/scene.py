@@ -17,6 +17,9 @@ Schema (defaults in brackets)::
       dilatancy: true         # phi(I) (Eq. 10) or constant bed.phi
       dilation: true          # h(t) = h_min phi_max / phi_avg(t) (Algorithm 1) or h = h_min
       slip: none              # none | {exponential: {v_ss, t_s}} | {series: {t: [...], v: [...]}}
+                              # | {series: {file: timeseries.csv, bin: 1.0}} (columns t, v_slip
+                              # [, n_slip]: continuum/slip.py; bin: width of the time bins
+                              # averaged, 0 = as is [0]; the path as given, from the cwd)
     numerics: {elements: 50, rtol: 1e-4, atol: 1e-6, t_final: 1000, report_times: [...],
                regularisation: 1e-6, dt_initial: 1e-3, steady_tol: 1e-5, stop_at_steady: true,
                max_steps: 20000, newton_tol: 1e-10, max_newton: 15,
@@ -38,6 +41,7 @@ import yaml
 from .laws import law_names
 from .parameters import ParameterError, load_parameters
 from .rheology import n1_switch_point
+from .slip import bin_series, read_series_file
 from .yaml_files import read_mapping
 
 TOP_KEYS = ("angle", "e_n", "parameters", "bed", "effects", "numerics", "outputs", "name")
@@ -74,13 +78,18 @@ class SceneError(ValueError):
 
 @dataclass(frozen=True)
 class Slip:
-    """Base slip v(0, t): ``kind`` none | exponential (v_ss, t_s) | series (t, v)."""
+    """Base slip v(0, t): ``kind`` none | exponential (v_ss, t_s) | series (t, v).
+
+    A series read from a file keeps its path and bin width (``file``, ``bin``) and holds the
+    binned table in ``t``, ``v``."""
 
     kind: str = "none"
     v_ss: float = 0.0
     t_s: float = 1.0
     t: tuple[float, ...] = ()
     v: tuple[float, ...] = ()
+    file: str = ""
+    bin: float = 0.0
 
 
 @dataclass(frozen=True)
@@ -244,8 +253,10 @@ def _slip(value: object) -> Slip:
         if t_s <= 0:
             raise SceneError(f"{where}t_s = {t_s:g}: must be > 0")
         return Slip(kind="exponential", v_ss=v_ss, t_s=t_s)
+    if kind == "series" and "file" in spec:
+        return _slip_series_file(spec, where)
     if kind == "series":
-        _unknown(spec or {}, ("t", "v"), where, "slip key")
+        _unknown(spec or {}, ("t", "v"), where, "slip key (a table t, v or a file)")
         try:
             t = tuple(float(x) for x in spec["t"])
             v = tuple(float(x) for x in spec["v"])
@@ -259,6 +270,23 @@ def _slip(value: object) -> Slip:
             raise SceneError(f"{where}: values must be finite")
         return Slip(kind="series", t=t, v=v)
     raise SceneError(f"effects.slip: unknown slip '{kind}'; allowed: none, exponential, series")
+
+
+def _slip_series_file(spec: Mapping, where: str) -> Slip:
+    """``{series: {file, bin}}``: the table of a CSV file (continuum/slip.py), binned."""
+    _unknown(spec, ("file", "bin"), where, "slip key (a file: file, bin)")
+    file = spec["file"]
+    if not isinstance(file, str) or not file:
+        raise SceneError(f"{where}file = {file!r}: expected the path of a CSV file")
+    width = _number(spec, "bin", where, default=0.0)
+    if width < 0:
+        raise SceneError(f"{where}bin = {width:g}: must be >= 0 (0: the rows as they are)")
+    try:
+        t, v = bin_series(*read_series_file(file), width)
+    except ValueError as err:
+        raise SceneError(f"{where}file: {err}") from None
+    return Slip(kind="series", t=tuple(map(float, t)), v=tuple(map(float, v)), file=file,
+                bin=width)
 
 
 def _check_continuous_switch(n1: dict, source: str, e_n: float) -> None:
