@@ -6,13 +6,20 @@
    12 time units with windows ending at 6 and 12, so every step is inside a dump window: the
    worst case (a real case dumps only 6 of every report interval).
 2. Concurrency on two cores: one case alone, two cases side by side, one case on mpirun -np 2.
-3. Time step (0.5, 1, 2 x 1e-4) and stiffness (k_n = 2e4, 2e5, 2e6, with dt scaled to keep
+3. The base-strip slip columns (v_slip, n_slip of series.dat): the default chute deck against
+   a copy of the decks without the two columns, same bed, same variables, run by LAMMPS
+   directly (the runner would refuse a series.dat without them), interleaved in ABBA order,
+   paired ratio; once at the default series_dt and once with a row every step, where the
+   columns are evaluated 1000 times as often (their cost per evaluation, above the noise).
+4. Time step (0.5, 1, 2 x 1e-4) and stiffness (k_n = 2e4, 2e5, 2e6, with dt scaled to keep
    about 50 steps per contact) against the bulk I and phi of the small bed at 28 deg, from the
    analysis package (analysis.case), and the wall time per simulated time unit.  The small bed
    is still accelerating at t = 40, so this compares the flow at equal time, not the steady
    state; a second bed seed shows the realisation-to-realisation spread.
 
-Usage: python benchmarks/dem_cost.py [--workdir DIR] [--quick]   (a few minutes on 2 cores)
+Usage: python benchmarks/dem_cost.py [--workdir DIR] [--quick] [--tables 1,2,3,4]
+       [--bed SMALL_BED]   (a few minutes on 2 cores; --bed: an existing small e_n = 0.5 bed,
+       used by tables 1-3 instead of settling one)
 """
 
 from __future__ import annotations
@@ -25,7 +32,13 @@ import time
 from concurrent.futures import ThreadPoolExecutor
 from pathlib import Path
 
-from lammps_inputs.runner import chute, settle
+from lammps_inputs.engines import get_engine
+from lammps_inputs.lmp import DECK_DIR, run_lammps
+from lammps_inputs.runner import _plan_chute, chute, settle
+
+#: the series columns table 3 takes out of a copy of chute.in, and the title names with them
+SLIP_FIX_COLUMNS = " v_slip_vx v_slip_n"
+SLIP_TITLE_NAMES = " v_slip n_slip"
 
 
 def _table(title: str, header: list[str], rows: list[list[object]]) -> None:
@@ -100,6 +113,66 @@ def concurrency(work: Path, bed: Path) -> None:
             ["1 case, mpirun -np 2", wall_mpi, r_mpi, r_mpi, f"{wall_alone / wall_mpi:.2f}x"]])
 
 
+def _deck_copies(work: Path) -> dict[str, Path]:
+    """Two copies of the LAMMPS decks: as they are, and chute.in without the slip columns."""
+    folders = {}
+    for name, strip in (("with v_slip, n_slip (default)", False), ("without", True)):
+        folder = work / f"decks_{'without' if strip else 'with'}_slip"
+        folder.mkdir(parents=True, exist_ok=True)
+        for deck in DECK_DIR.glob("*.in"):
+            text = deck.read_text()
+            if strip and deck.name == "chute.in":
+                cut = text.replace(SLIP_FIX_COLUMNS, "", 1).replace(SLIP_TITLE_NAMES, "", 1)
+                if cut.count("\n") != text.count("\n") or len(text) - len(cut) != len(
+                        SLIP_FIX_COLUMNS) + len(SLIP_TITLE_NAMES):
+                    raise RuntimeError("chute.in's series fix changed: update SLIP_FIX_COLUMNS")
+                text = cut
+            (folder / deck.name).write_text(text)
+        folders[name] = folder
+    return folders
+
+
+def _paired(rates: dict[str, list[tuple[float, float]]], k: int) -> list[float]:
+    """Per pair: rate without the columns / rate with them - 1 (the columns' cost)."""
+    with_cols, without = rates.values()
+    return [b[k] / a[k] - 1 for a, b in zip(with_cols, without, strict=True)]
+
+
+def slip_column_cost(work: Path, bed: Path, repeats: int, t_final: float = 12.0) -> None:
+    """Table 3: the cost of the two slip columns, paired runs with and without them; once at
+    the default series_dt (the real cost) and once with a series row every step (the columns
+    evaluated 1000 times as often: the cost per evaluation, resolved above the noise)."""
+    eng = get_engine("lammps")
+    decks = _deck_copies(work)
+    rows = []
+    for label, series_dt, t_end in (("series_dt = 0.1 (default)", None, t_final),
+                                    ("series_dt = dt (every step)", 1e-4, 6.0)):
+        overrides = {} if series_dt is None else {"series_dt": series_dt}
+        plan = _plan_chute(eng, bed.resolve(), 28.0, t_end, sorted({6.0, t_end}), False, False,
+                           overrides)
+        rates: dict[str, list[tuple[float, float]]] = {name: [] for name in decks}
+        for k in range(repeats):  # ABBA: neither arm always runs first
+            order = list(decks.items()) if k % 2 == 0 else list(decks.items())[::-1]
+            for i, (name, folder) in enumerate(order):
+                run_dir = work / f"slip_cost_{series_dt}_{k}_{i}"
+                (run_dir / "dumps").mkdir(parents=True)
+                variables = {**plan.variables, "deckdir": str(folder)}
+                stats, _ = run_lammps(folder / "chute.in", variables, run_dir, progress=False,
+                                      launcher=eng.launcher())
+                rates[name].append((stats.atom_steps_per_s, stats.atom_steps_per_cpu_s))
+        for name, values in rates.items():
+            rows.append([label, name, statistics.median(r[0] for r in values) / 1e6,
+                         statistics.median(r[1] for r in values) / 1e6, ""])
+        cost = _paired(rates, 1)
+        rows.append([label, "cost of the columns (CPU, paired)", "", "",
+                     f"{100 * statistics.median(cost):+.2f} % (pairs {100 * min(cost):+.1f} "
+                     f".. {100 * max(cost):+.1f} %)"])
+    _table(f"3. Slip columns v_slip, n_slip of series.dat (small bed, 28 deg, default outputs, "
+           f"median of {repeats} ABBA-interleaved pairs, run by LAMMPS on copies of the decks)",
+           ["series", "decks", "M atom-steps/s (wall)", "M atom-steps per CPU s",
+            "cost: median (range)"], rows)
+
+
 def sensitivity(work: Path, beds: dict[tuple[float, int], Path], t_final: float) -> None:
     from analysis.case import CaseSettings, analyse_case  # the analysis package's own averages
 
@@ -122,7 +195,7 @@ def sensitivity(work: Path, beds: dict[tuple[float, int], Path], t_final: float)
         rows.append([label, float(last["I_bulk"]), float(last["phi_bulk"]),
                      float(last["v_avg"]), info["run"]["wall_s"] / t_final,
                      info["run"]["atom_steps_per_s"] / 1e6])
-    _table(f"3. Time step and stiffness: small bed, e_n = 0.5, 28 deg, window ending at "
+    _table(f"4. Time step and stiffness: small bed, e_n = 0.5, 28 deg, window ending at "
            f"t = {t_final:g} (analysis.case bulk 0.2-0.8 h)",
            ["case", "I_bulk", "phi_bulk", "v_avg", "wall s per time unit",
             "M atom-steps/s"], rows)
@@ -132,13 +205,18 @@ def main() -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--workdir", type=Path, default=None)
     parser.add_argument("--quick", action="store_true", help="fewer repeats, shorter runs")
+    parser.add_argument("--tables", default="1,2,3,4", help="which tables (comma separated)")
+    parser.add_argument("--bed", type=Path, default=None,
+                        help="an existing small e_n = 0.5 bed for tables 1-3 (else settled)")
     args = parser.parse_args()
+    tables = {int(t) for t in args.tables.split(",")}
     with tempfile.TemporaryDirectory(prefix="dem_cost.") as tmp:
         work = args.workdir or Path(tmp)
         work.mkdir(parents=True, exist_ok=True)
         start = time.monotonic()
-        beds = {}
-        for k_n, seed in ((2e5, 1), (2e5, 2), (2e4, 1), (2e6, 1)):
+        beds = {(2e5, 1): args.bed} if args.bed else {}
+        wanted = ((2e5, 1), (2e5, 2), (2e4, 1), (2e6, 1)) if 4 in tables else ((2e5, 1),)
+        for k_n, seed in (key for key in wanted if key not in beds):
             dt = {2e4: 2.5e-4, 2e5: 1e-4, 2e6: 2.5e-5}[k_n]
             out = work / f"bed_k{k_n:g}_s{seed}"
             info = settle(out, e_n=0.5, size="small", seed=seed, progress=False,
@@ -147,9 +225,14 @@ def main() -> int:
             print(f"settled small bed k_n = {k_n:g}, seed {seed}: t = {info['settled']['time']:g},"
                   f" h_max = {info['settled']['h_max']:.3g}, wall {info['run']['wall_s']:.1f} s",
                   file=sys.stderr)
-        overhead(work, beds[(2e5, 1)], repeats=1 if args.quick else 3)
-        concurrency(work, beds[(2e5, 1)])
-        sensitivity(work, beds, t_final=20 if args.quick else 40)
+        if 1 in tables:
+            overhead(work, beds[(2e5, 1)], repeats=1 if args.quick else 3)
+        if 2 in tables:
+            concurrency(work, beds[(2e5, 1)])
+        if 3 in tables:
+            slip_column_cost(work, beds[(2e5, 1)], repeats=2 if args.quick else 5)
+        if 4 in tables:
+            sensitivity(work, beds, t_final=20 if args.quick else 40)
         print(f"\n(total benchmark wall time {time.monotonic() - start:.0f} s)")
     return 0
 

@@ -16,6 +16,9 @@ import yaml
 
 #: Scene keys each continuum run sets itself (from its angle, e_n and continuum.parameters).
 RUN_SCENE_KEYS = ("angle", "e_n", "parameters")
+#: compare.slip: the base slip of the comparison's scenes (``python -m compare scene --slip``):
+#: the DEM's exponential fit, its dense series itself, or none; absent = dem
+COMPARE_SLIP = ("dem", "series", "none")
 
 
 class ConfigError(ValueError):
@@ -116,6 +119,15 @@ def override_settings(overrides: Mapping[str, object]) -> list[str]:
     return settings
 
 
+def compare_slip(config: Mapping) -> str:
+    """``compare.slip`` (default ``dem``), one of :data:`COMPARE_SLIP`."""
+    value = (config.get("compare") or {}).get("slip", "dem")
+    if not isinstance(value, str) or value not in COMPARE_SLIP:
+        raise ConfigError(f"config key compare.slip = {value!r}: allowed "
+                          f"{', '.join(COMPARE_SLIP)} (the DEM's fit, its dense series, none)")
+    return value
+
+
 def check_continuum(config: Mapping, scene_dir: Path) -> list[str]:
     """Load every continuum run's scene (template + run settings + overrides) as the rule
     will, and the comparison's template; return the override settings. With
@@ -128,6 +140,7 @@ def check_continuum(config: Mapping, scene_dir: Path) -> list[str]:
         raise ConfigError(f"config key continuum.parameters = '{source}': file not found "
                           "(give 'paper', 'dem' or the path of a parameter file)")
     settings = override_settings(continuum.get("overrides") or {})
+    compare_slip(config)
     template = scene_dir / f"{config['compare']['scene']}.yaml"
     try:
         load_scene(template)
