@@ -68,10 +68,12 @@ def test_lammps_series_is_the_centre_binned_base_strip_of_the_dumps(tiny_run):
 
 @pytest.mark.timeout(200)
 def test_window_means_agree_with_the_partial_area_strip_within_the_bound(tiny_run):
-    """Bound: the centre-binned and partial-area strips weigh disks of the same first layer
-    differently (partial area: also disks centred up to a radius below 0 or above 1), so they
-    differ by at most the shear across one strip, |v(strip 1) - v(strip 0)| of the profile,
-    plus three standard errors of the dense window mean (its 60 snapshots)."""
+    """Bound: both strips average the same first layer of disks, by centre in [0, 1] or by
+    area in [0, 1) (which also weighs disks centred up to a radius below 0 or above 1); their
+    weight-averaged heights differ by less than half a strip, so the values differ by at most
+    half the shear across one strip, |v(strip 1) - v(strip 0)| / 2 of the profile, plus three
+    standard errors of the dense window mean (60 snapshots). Measured: 0.06-0.14 of the
+    shear on this tiny bed, 0.04-0.08 on the small bed at 38 deg, e_n = 0.1, t = 100-300."""
     tables = analyse_case(tiny_run, CaseSettings(), progress=lambda _m: None)
     dense = tables.timeseries
     assert {"v_slip", "n_slip"} <= set(dense.columns)
@@ -82,7 +84,7 @@ def test_window_means_agree_with_the_partial_area_strip_within_the_bound(tiny_ru
         shear = abs(float(prof["vx"].iloc[1] - prof["vx"].iloc[0]))
         error = float(window["v_slip"].std(ddof=1)) / math.sqrt(len(window))
         diff = abs(float(window["v_slip"].mean()) - float(row["v_slip"]))
-        assert diff <= shear + 3 * error, (row["t"], diff, shear, error)
+        assert diff <= 0.5 * shear + 3 * error, (row["t"], diff, shear, error)
     steady = tables.steady.iloc[0]
     assert steady["slip_fit_source"] == "dense"
 
@@ -285,3 +287,16 @@ def test_bridge_gives_the_scene_the_dense_series(tmp_path):
     with pytest.raises(ValueError, match="lacks column.s. v_slip.*rerun the DEM"):
         compose_scene(template, tmp_path / "old", tmp_path / "old" / "an", "paper",
                       slip="series")
+
+
+def test_compare_slip_config_key_is_checked():
+    import sys
+
+    sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "workflow" / "lib"))
+    import config_checks
+
+    assert config_checks.compare_slip({"compare": {"scene": "mk_n1"}}) == "dem"
+    for value in config_checks.COMPARE_SLIP:
+        assert config_checks.compare_slip({"compare": {"slip": value}}) == value
+    with pytest.raises(config_checks.ConfigError, match=r"^config key compare\.slip = 'fit'"):
+        config_checks.compare_slip({"compare": {"slip": "fit"}})
