@@ -13,7 +13,7 @@ from chuteflow.dumps import read_dump
 from lammps_inputs.runner import chute, settle
 
 SERIES_COLUMNS = ["step", "time", "ke", "ke_rot", "com_x", "com_y", "vcom_x", "vcom_y",
-                  "h_max", "n_flow"]
+                  "h_max", "n_flow", "v_slip", "n_slip"]
 DUMP_COLUMNS = ["id", "type", "radius", "x", "y", "vx", "vy", "omegaz"]
 
 

@@ -200,7 +200,8 @@ def slip_scene(slip, t_final=200.0) -> dict:
 
 def write_slip_csv(path: Path, t: np.ndarray, v: np.ndarray, extra: str = "") -> Path:
     lines = ["t,v_slip" + (",n_slip" if extra else "")]
-    lines += [f"{a:.10g},{b:.10g}" + (f",{extra}" if extra else "") for a, b in zip(t, v)]
+    tail = f",{extra}" if extra else ""
+    lines += [f"{a:.10g},{b:.10g}{tail}" for a, b in zip(t, v, strict=True)]
     path.write_text("\n".join(lines) + "\n")
     return path
 
