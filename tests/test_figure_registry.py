@@ -16,6 +16,9 @@ import analysis.figures_case  # noqa: F401 (registers its figure before the regi
 import analysis.figures_rheology  # noqa: F401
 import compare.figure  # noqa: F401
 import continuum.plots  # noqa: F401
+import reproduce.figures_compare  # noqa: F401
+import reproduce.figures_dem  # noqa: F401
+import reproduce.steady_bulk  # noqa: F401
 from analysis.__main__ import main
 from analysis.figures import plt
 from analysis.readers import read_csv_checked
@@ -81,9 +84,14 @@ def test_a_registered_figure_refuses_a_bad_table_by_name_and_writes_nothing(
 
 
 def test_the_registered_figures_are_those_of_the_package_clis(registry):
-    assert {name: entry.package for name, entry in registry.items()} == {
+    packages = {name: entry.package for name, entry in registry.items()}
+    assert {n: p for n, p in packages.items() if p != "reproduce"} == {
         "case": "analysis", "rheology": "analysis", "compare": "compare",
         "continuum": "continuum"}
+    # the paper's figures: one per paper figure our data make (Figs. 1-21), by number
+    paper = sorted(n for n, p in packages.items() if p == "reproduce")
+    assert [n[:5] for n in paper if n.startswith("fig")] == [f"fig{k:02d}" for k in range(1, 22)]
+    assert set(paper) - {n for n in paper if n.startswith("fig")} == {"steady_bulk_vs_laws"}
 
 
 def test_a_figure_name_is_registered_once(registry):
@@ -102,14 +110,16 @@ def test_a_package_keeps_its_figure_command_without_a_name(registry):
 
 
 def test_every_figure_rule_adds_itself_to_the_figure_targets():
-    """A rule writing results/figures/ is a target of `rule all` through its FIGURES line."""
+    """A rule writing a PNG under results/figures/ or results/paper/ is a target of `rule all` through its FIGURES line."""
     rules, added = set(), set()
     for smk in sorted((ROOT / "workflow" / "rules").glob("*.smk")):
         text = smk.read_text()
         for name, body in re.findall(r"^rule (\w+):\n((?:[ \t]+.*\n|\n)*)", text, re.M):
-            if re.search(r'"results/figures/', body.split("params:")[0].split("output:")[-1]):
+            output = body.split("params:")[0].split("output:")[-1]
+            if re.search(r'"results/(figures|paper)/[^"]*\.png', output):
                 rules.add(name)
         added.update(re.findall(r"^FIGURES\.append\(\(rules\.(\w+),", text, re.M))
+    paper = {f"paper_fig{k:02d}" for k in range(1, 22)} | {"paper_steady_bulk_figure"}
     assert rules == {"analysis_case_figure", "analysis_rheology_figure", "continuum_figure",
-                     "compare_figure"}
+                     "compare_figure"} | paper
     assert added == rules
