@@ -96,6 +96,16 @@ def _grid_ceil(x: float, unit: float) -> float:
     return round(math.ceil(x / unit - 1e-9) * unit, 10)
 
 
+def _plan_ceil(x: float, unit: float) -> float:
+    """``x`` rounded up to two significant figures (and to the grid ``unit``): a prediction
+    that moves by a fraction of a per cent (another solver tolerance or order) keeps its plan,
+    so the DEM case does not rerun for it."""
+    if x <= unit:
+        return _grid_ceil(x, unit)
+    step = _grid_ceil(10.0 ** (math.floor(math.log10(x)) - 1), unit)
+    return _grid_ceil(math.ceil(x / step - 1e-9) * step, unit)
+
+
 def _is_multiple(value: float, unit: float) -> bool:
     ratio = value / unit
     return abs(ratio - round(ratio)) <= 1e-9 * max(1.0, abs(ratio))
@@ -123,8 +133,9 @@ def report_times_for(t_final: float, fractions: Sequence[float], n_snap: int,
 def plan_run(t_steady: float | None, factor: float, t_min: float, cap: float,
              fractions: Sequence[float], n_snap: int, snap_dt: float,
              series_dt: float) -> RunPlan:
-    """``t_final = clamp(factor * t_steady, t_min, cap)`` on the grid (the cap when no steady
-    state is predicted) and its report times (:func:`report_times_for`)."""
+    """``t_final = clamp(factor * t_steady, t_min, cap)``, rounded up to two significant
+    figures on the grid (the cap when no steady state is predicted), and its report times
+    (:func:`report_times_for`)."""
     unit = max(snap_dt, series_dt)
     if not (_is_multiple(unit, snap_dt) and _is_multiple(unit, series_dt)):
         raise PlanError(f"snap_dt = {snap_dt:g} and series_dt = {series_dt:g}: one must be a "
@@ -140,7 +151,7 @@ def plan_run(t_steady: float | None, factor: float, t_min: float, cap: float,
         t_final, reason = cap, "no steady state predicted: the cap"
     else:
         wanted = factor * t_steady
-        t_final = min(max(_grid_ceil(wanted, unit), t_min), cap)
+        t_final = min(max(_plan_ceil(wanted, unit), t_min), cap)
         reason = (f"{factor:g} x predicted {t_steady:.4g} = {wanted:.4g}"
                   + (", raised to t_min" if wanted < t_min else "")
                   + (", capped" if wanted > cap else ""))

@@ -88,6 +88,16 @@ def test_plan_obeys_bounds_grid_and_the_runners_window_checks(t_steady):
         == list(plan.report_times)
 
 
+def test_a_prediction_moved_by_a_fraction_of_a_per_cent_keeps_its_plan():
+    """Two solver versions predicted 259.67 and 259.10 (and 3064.3 and 3055.8) for the same
+    case: both plans run to the same two-significant-figure t_final, so the DEM case stays."""
+    fractions = [0.5, 1.0]
+    for old, new, t_final in ((259.67, 259.10, 390.0), (3064.3, 3055.8, 4600.0)):
+        plans = [plan_run(t, 1.5, 200.0, 5000.0, fractions, 60, 0.1, 0.1) for t in (old, new)]
+        assert plans[0].t_final == plans[1].t_final == t_final
+        assert plans[0].report_times == plans[1].report_times
+
+
 def test_plan_refuses_windows_that_overlap():
     with pytest.raises(PlanError, match="report fraction 0.51"):
         plan_run(1.0, 1.0, 20.0, 100.0, [0.5, 0.51], 60, 0.1, 0.1)

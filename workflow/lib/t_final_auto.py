@@ -6,6 +6,7 @@ time flags, fixed or read from the plan. Checked beforehand by config_checks.che
 from __future__ import annotations
 
 from collections.abc import Callable, Mapping
+from pathlib import Path
 
 
 def is_auto(dem: Mapping) -> bool:
@@ -27,10 +28,25 @@ def report_times_text(dem: Mapping, fmt: Callable[[object], str]) -> str:
     return times if times == "auto" else ",".join(fmt(t) for t in times)
 
 
+def t_final_param(dem: Mapping, checkpoints) -> object:
+    """The chute rule's ``t_final`` param: the config's number, or (auto) a function giving
+    the case's plan, the runner's time flags read from the dem_t_final checkpoint's output (so
+    the flags, not the plan file's time stamp, decide whether the case reruns)."""
+    if not is_auto(dem):
+        return dem["t_final"]
+
+    def plan_flags(wildcards) -> str:
+        plan = checkpoints.dem_t_final.get(en=wildcards.en, size=wildcards.size,
+                                           theta=wildcards.theta)
+        return Path(plan.output.args).read_text().strip()
+
+    return plan_flags
+
+
 def chute_time_flags(dem: Mapping) -> str:
     """The chute rule's time flags: the config's, or (auto) the plan's runner arguments."""
     if is_auto(dem):
-        return "$(cat {input.plan})"
+        return "{params.t_final}"
     return "--t-final {params.t_final} --report-times {params.report_times}"
 
 

@@ -8,7 +8,10 @@ With ``dem.t_final: auto`` each case's run length comes from its continuum twin
 (dem_t_final: ``python -m continuum predict-steady``, the scene config/scenes/mk_n1.yaml at the
 case's angle and e_n, the settled bed's height, the paper's parameters): t_final = factor x
 the predicted time to steady state within [t_final_min, t_final_cap], report times at
-dem.report_fractions of it. The chute rule then reads the runner's flags from that plan.
+dem.report_fractions of it. The chute rule then reads the runner's flags from that plan
+(dem_t_final is a checkpoint): they are the chute's params, so a case reruns when its plan
+says something new, not when the plan is merely remade (an edit of the continuum's code remakes
+every plan; t_final is rounded up to two significant figures, so it seldom moves).
 """
 
 import t_final_auto  # workflow/lib (on sys.path: common.smk)
@@ -19,7 +22,7 @@ T_FINAL_SCENE = "config/scenes/mk_n1.yaml"
 
 if t_final_auto.is_auto(config["dem"]):
 
-    rule dem_t_final:
+    checkpoint dem_t_final:
         input:
             bed="results/dem/en{en}/{size}/bed",
             scene=T_FINAL_SCENE,
@@ -69,13 +72,14 @@ rule dem_settle:
 rule dem_chute:
     input:
         bed="results/dem/en{en}/{size}/bed",
-        plan=lambda w: t_final_auto.plan_files(config["dem"], w),
+        plan=ancient(lambda w: t_final_auto.plan_files(config["dem"], w, "args")
+                     + t_final_auto.plan_files(config["dem"], w, "json")),
         decks=deck_inputs("chute.in"),
         code=code_inputs("lammps_inputs"),
     output:
         directory("results/dem/en{en}/{size}/theta{theta}"),
     params:
-        t_final=config["dem"]["t_final"],
+        t_final=t_final_auto.t_final_param(config["dem"], checkpoints),
         report_times=t_final_auto.report_times_text(config["dem"], fmt),
         flags=dem_flags(),
         decks=deck_digest("chute.in"),
