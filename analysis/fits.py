@@ -5,14 +5,15 @@ optional standard errors ``*_err`` (columns of steady.csv). Each fit uses
 ``scipy.optimize.curve_fit``; with errors given they are used as absolute sigmas, otherwise
 the parameter covariance is scaled by the residuals. Output follows the ``rheology:``
 section of chuteflow/data/paper_values.yaml, plus a parallel ``uncertainty:`` section
-(1-sigma) and ``fit_info:``.
+(1-sigma), the full parameter ``covariance:`` of each law (what the comparison's uncertainty
+bands sample, compare/bands.py) and ``fit_info:``.
 """
 
 from __future__ import annotations
 
 import warnings
 from collections.abc import Callable
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 
 import numpy as np
 import pandas as pd
@@ -27,6 +28,25 @@ LINEAR_MAX_THETA = LAWS["linear"].fit_max_theta
 NEEDED = ("theta_deg", "I_bulk", "mu_bulk", "phi_bulk", "N1_over_P_bulk")
 #: the steady.csv column each kind of law is fitted to
 KIND_COLUMNS = {"mu": "mu_bulk", "phi": "phi_bulk", "n1": "N1_over_P_bulk"}
+#: significant digits of the covariance entries written (variances can be far below 1e-6)
+COVARIANCE_DIGITS = 8
+
+
+@dataclass(frozen=True)
+class LawFit:
+    """One fitted law: values, 1-sigma errors, fit notes and the parameter covariance
+    (rows and columns in the order of ``value``)."""
+
+    value: dict
+    error: dict
+    info: dict
+    covariance: np.ndarray = field(repr=False)
+
+    def covariance_entry(self) -> dict:
+        """The ``covariance:`` entry of fit.yaml: parameter order and the symmetric matrix."""
+        cov = 0.5 * (self.covariance + self.covariance.T)
+        return {"parameters": list(self.value),
+                "matrix": [[float(f"{c:.{COVARIANCE_DIGITS}g}") for c in row] for row in cov]}
 
 
 def _sigma(frame: pd.DataFrame, column: str) -> np.ndarray | None:
@@ -47,7 +67,7 @@ def _fit(
     names: tuple[str, ...],
     what: str,
     bounds: tuple = (-np.inf, np.inf),
-) -> tuple[dict, dict, dict]:
+) -> LawFit:
     if x.size < len(p0) + 1:
         raise ValueError(
             f"{what} fit needs more than {len(p0)} points (angles), got {x.size}"
@@ -72,21 +92,26 @@ def _fit(
         info["chi2_per_dof"] = float(np.sum(resid**2) / dof)
     else:
         info["rms_residual"] = float(np.sqrt(np.mean(resid**2)))
-    return (
+    return LawFit(
         {n: round(float(v), 6) for n, v in zip(names, params, strict=True)},
         {n: round(float(v), 6) for n, v in zip(names, err, strict=True)},
-        info,
+        info, np.asarray(cov, dtype=float),
     )
 
 
 def _n1_law(inertial, ratio, s_n1, i_star):
-    """N1/P = K below I*, quadratic above (Eq. 12): (values, errors, info)."""
+    """N1/P = K below I*, quadratic above (Eq. 12). K is estimated from other points than
+    A, B, C, so its covariance with them is zero (or K is the quadratic at I*: then K is
+    given the quadratic's variance there and the covariances that follow from it)."""
     sel = None if s_n1 is None else s_n1[inertial > i_star]
     high = inertial > i_star
-    quad, quad_err, info = _fit(
+    quad_fit = _fit(
         laws.n1_quadratic, inertial[high], ratio[high], sel, [0.1, 0.4, -0.1],
         ("A", "B", "C"), f"N1/P quadratic (I > {i_star:g})",
     )
+    quad, quad_err, info = quad_fit.value, quad_fit.error, quad_fit.info
+    cov = np.zeros((4, 4))
+    cov[:3, :3] = quad_fit.covariance
     below = ~high
     if below.any():
         w = None if s_n1 is None else 1.0 / s_n1[below] ** 2
@@ -97,12 +122,16 @@ def _n1_law(inertial, ratio, s_n1, i_star):
             k_err = float(np.std(ratio[below], ddof=1) / np.sqrt(below.sum()))
         else:
             k_err = 0.0
+        cov[3, 3] = k_err**2
         info["K_from"] = f"mean of {int(below.sum())} point(s) with I <= {i_star:g}"
     else:
         k = float(laws.n1_quadratic(i_star, *quad.values()))
-        k_err = 0.0
+        grad = np.array([i_star**2, i_star, 1.0])  # dK / d(A, B, C) of A I*^2 + B I* + C
+        cov[3, :3] = cov[:3, 3] = grad @ quad_fit.covariance
+        cov[3, 3] = float(grad @ quad_fit.covariance @ grad)
+        k_err = float(np.sqrt(max(cov[3, 3], 0.0)))
         info["K_from"] = f"no point with I <= {i_star:g}: K set to the quadratic at I*"
-    return {**quad, "K": round(k, 6)}, {**quad_err, "K": round(k_err, 6)}, info
+    return LawFit({**quad, "K": round(k, 6)}, {**quad_err, "K": round(k_err, 6)}, info, cov)
 
 
 def check_admissible(name: str, value: dict, i_star: float = laws.I_STAR) -> None:
@@ -149,7 +178,7 @@ class FitData:
     sigma: dict[str, np.ndarray | None]
 
 
-def _fit_law(law: Law, data: FitData, i_star: float) -> tuple[dict, dict, dict]:
+def _fit_law(law: Law, data: FitData, i_star: float) -> LawFit:
     """Fit one registered law: its start values and bounds from the registry; the N1 law by
     its two pieces (Eq. 13)."""
     y, sigma = data.values[law.kind], data.sigma[law.kind]
@@ -189,7 +218,7 @@ def fit_rheology(
         if not partial:
             raise ValueError("no steady rows to fit")
         reason = "no case to fit (every case was left out, see fit_info.left_out)"
-        return {"rheology": {}, "uncertainty": {},
+        return {"rheology": {}, "uncertainty": {}, "covariance": {},
                 "fit_info": {"e_n": e_n, "angles_deg": [],
                              **{law: {"skipped": reason} for law in LAWS}}}
     frame = frame.sort_values("I_bulk")
@@ -207,21 +236,25 @@ def fit_rheology(
     info: dict = {"e_n": e_n, "angles_deg": sorted(float(t) for t in data.theta)}
     rheology: dict = {}
     uncertainty: dict = {}
+    covariance: dict = {}
     for name, law in LAWS.items():
         try:
-            value, error, info[name] = _fit_law(law, data, i_star)
-            check_admissible(name, value, i_star)
-            check_determined(name, value, error)
+            result = _fit_law(law, data, i_star)
+            info[name] = result.info
+            check_admissible(name, result.value, i_star)
+            check_determined(name, result.value, result.error)
         except (ValueError, RuntimeError) as exc:
             if not partial:
                 raise
             info[name] = {"skipped": str(exc)}
             continue
-        rheology[name] = {e_n: value}
-        uncertainty[name] = {e_n: error}
+        rheology[name] = {e_n: result.value}
+        uncertainty[name] = {e_n: result.error}
+        covariance[name] = {e_n: result.covariance_entry()}
     if not rheology and not partial:
         raise ValueError(f"no law could be fitted: {info}")
     for name in rheology:  # the switch of Eq. 13 is the law's, not one e_n's
         if "I_star" in LAWS[name].optional:
             rheology[name] = {"I_star": i_star, **rheology[name]}
-    return {"rheology": rheology, "uncertainty": uncertainty, "fit_info": info}
+    return {"rheology": rheology, "uncertainty": uncertainty, "covariance": covariance,
+            "fit_info": info}
