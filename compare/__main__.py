@@ -3,7 +3,10 @@
     python -m compare scene --template config/scenes/mk_n1.yaml --dem-case DEM_CASE_DIR
            --analysis ANALYSIS_DIR --fit FIT.yaml --out scene.yaml
            [--fallback error|paper] [--h-min mass|settled] [--slip dem|none] [--dense-times 100]
-    python -m compare figure [compare] --dem ANALYSIS_DIR... --continuum RUN_DIR... --out fig.png
+    python -m compare band SCENE.yaml --fit FIT.yaml|none [--steady STEADY.csv] [--samples 64]
+           [--seed 0] --out band.csv          (writes band.csv and band.json beside it)
+    python -m compare figure [compare] --dem ANALYSIS_DIR... --continuum RUN_DIR...
+           [--band BAND.csv...] --out fig.png
 """
 
 from __future__ import annotations
@@ -27,6 +30,18 @@ def _scene(args: argparse.Namespace) -> int:
                            fallback=args.fallback, h_min=args.h_min, slip=args.slip,
                            n_dense=args.dense_times)
     _say(f"wrote {write_scene(result, args.out)}")
+    return 0
+
+
+def _band(args: argparse.Namespace) -> int:
+    from .bands import make_band, say_stderr, write_band
+
+    table, summary = make_band(args.scene, args.fit, args.steady, args.samples, args.seed,
+                               say_stderr)
+    written = write_band(table, summary, args.out)
+    _say(f"band: {summary['label']}; rejected draws {sum(summary['rejected'].values())}, "
+         f"failed runs {sum(summary['failed'].values())}; wrote "
+         f"{', '.join(map(str, written))}")
     return 0
 
 
@@ -60,6 +75,18 @@ def build_parser(figures: bool = True) -> argparse.ArgumentParser:
     scene.add_argument("--dense-times", type=int, default=100, dest="dense_times",
                        help="evenly spaced report times added to the DEM's")
     scene.set_defaults(func=_scene)
+    band = sub.add_parser("band", help="uncertainty band of a comparison scene: quantiles of "
+                          "v_avg, I, phi, h, v_slip over sampled fit parameters and slip")
+    band.add_argument("scene", type=Path, help="scene.yaml of `compare scene`")
+    band.add_argument("--fit", required=True, help="fit_en<e>.yaml with its covariance: "
+                      "section (sampled around the scene's parameters), or 'none'")
+    band.add_argument("--steady", type=Path, help="the DEM case's steady.csv (slip errors "
+                      "and scatter; needed when the scene has exponential slip)")
+    band.add_argument("--samples", type=int, default=64, help="number of runs (default 64)")
+    band.add_argument("--seed", type=int, default=0, help="random seed (default 0)")
+    band.add_argument("--out", type=Path, required=True,
+                      help="band.csv (band.json is written beside it)")
+    band.set_defaults(func=_band)
     figure = sub.add_parser("figure", help="PNG figures: compare (the default, its name "
                             "may be left out) DEM against continuum v_avg, I, phi, h vs t")
     kinds = figure.add_subparsers(dest="figure", required=True)

@@ -6,6 +6,11 @@ scene, so e.g. MK+N1 solid and JFP dashed). Cases are matched on e_n and theta (
 of the DEM analysis, summary.json of the continuum run); a DEM case without a continuum
 partner is an error naming its theta.
 
+Uncertainty bands (``--band``, band.csv of ``python -m compare band``, matched on e_n, theta
+and scene) are shaded around their continuum line: dark 16-84 %, light 2.5-97.5 % of the
+sampled runs; the legend says what was sampled (band.json's label). Without band files the
+figure says that no band was given.
+
 For h the DEM gives two heights: h_bulk (filled; mass-equivalent height at the bulk solids
 fraction, the counterpart of the continuum's mass-balance h(t) = h_min phi_max / phi_avg when
 h_min is the DEM's mass-equivalent height, see compare.scene) and h_max (open; free surface
@@ -28,6 +33,11 @@ from chuteflow.figures import Tables, figure
 DEM_COLUMNS = ("t", "v_avg", "I_bulk", "phi_bulk", "h_bulk", "h_max")
 CONTINUUM_COLUMNS = ("t", "v_avg", "I_bulk", "phi_bulk", "h")
 LINESTYLES = ("-", "--", "-.", ":")
+#: (quantile columns, alpha, legend text) of the shaded bands, the wide one first
+BAND_SHADES = ((("q025", "q975"), 0.12, "2.5-97.5 %"), (("q16", "q84"), 0.3, "16-84 %"))
+#: panel column -> band.csv quantity
+BAND_COLUMNS = {"v_avg": "v_avg", "I_bulk": "I_bulk", "phi_bulk": "phi_bulk", "h": "h",
+                "v_slip": "v_slip"}
 MATCH_TOL = 1e-6  # degrees and e_n
 NOTES = (
     "symbols: DEM (analysis layer.csv, 60-snapshot windows)",
@@ -60,6 +70,55 @@ class ContinuumRun:
     e_n: float
     scene: str
     timeseries: pd.DataFrame
+
+
+@dataclass
+class Band:
+    """One uncertainty band: its (e_n, angle), scene name, band.csv and band.json's label."""
+
+    source: str
+    theta: float
+    e_n: float
+    scene: str
+    table: pd.DataFrame
+    label: str  # what was sampled (band.json "what")
+    runs: int  # sampled runs the quantiles are over (band.json "samples_used")
+
+
+def match_bands(pairs: list[tuple[DemCase, list[ContinuumRun]]], bands: list[Band]
+                ) -> tuple[dict[int, Band], list[Band]]:
+    """The band of each continuum run (by id) with the same e_n, theta and scene, and the
+    bands left without a run."""
+    runs = [run for _, rs in pairs for run in rs]
+    matched, unmatched = {}, []
+    for band in bands:
+        partner = next((run for run in runs if run.scene == band.scene
+                        and math.isclose(run.theta, band.theta, abs_tol=MATCH_TOL)
+                        and math.isclose(run.e_n, band.e_n, abs_tol=MATCH_TOL)), None)
+        if partner is None or id(partner) in matched:
+            unmatched.append(band)
+        else:
+            matched[id(partner)] = band
+    return matched, unmatched
+
+
+def _draw_band(ax, band: Band, column: str, colour, gid: str) -> None:
+    table = band.table.sort_values("t")
+    quantity = BAND_COLUMNS[column]
+    for (low, high), alpha, _ in BAND_SHADES:
+        patch = ax.fill_between(table["t"], table[f"{quantity}_{low}"],
+                                table[f"{quantity}_{high}"], color=colour, alpha=alpha, lw=0)
+        patch.set_gid(f"band:{low}-{high}:{gid}")
+
+
+def _band_notes(bands: dict[int, Band]) -> list[str]:
+    if not bands:
+        return ["no uncertainty band given (compare.band_samples: 0 or no --band)"]
+    lines = ["shaded: continuum band, quantiles over sampled runs,",
+             "   dark 16-84 %, light 2.5-97.5 %; sampled:"]
+    for band in sorted(bands.values(), key=lambda b: (b.e_n, b.theta, b.scene)):
+        lines.append(f"   {band.theta:g} deg, e_n {band.e_n:g} ({band.runs} runs): {band.label}")
+    return lines
 
 
 def match_cases(
@@ -95,8 +154,13 @@ def _key(theta: float, e_n: float) -> str:
     return f"theta{theta:g}:en{e_n:g}"
 
 
-def plot_compare(pairs: list[tuple[DemCase, list[ContinuumRun]]]) -> Figure:
+def plot_compare(pairs: list[tuple[DemCase, list[ContinuumRun]]],
+                 bands: dict[int, Band] | None = None) -> Figure:
     """Panels v_avg, I_bulk, phi_bulk, h (and v_slip) against t; DEM symbols, continuum lines.
+
+    ``bands``: the band of a continuum run (keyed by ``id(run)``, :func:`match_bands`),
+    shaded around its line with gids ``band:q16-q84:<col>:theta<T>:en<E>:<scene>`` (and
+    ``band:q025-q975:...``) for col in v_avg, I_bulk, phi_bulk, h, v_slip.
 
     gids: ``dem:<col>:theta<T>:en<E>`` for col in v_avg, I_bulk, phi_bulk, h_bulk, h_max and
     ``continuum:<col>:theta<T>:en<E>:<scene>`` for col in v_avg, I_bulk, phi_bulk, h; a fifth
@@ -105,6 +169,7 @@ def plot_compare(pairs: list[tuple[DemCase, list[ContinuumRun]]]) -> Figure:
     """
     if not pairs:
         raise ValueError("compare: nothing to plot")
+    bands = bands or {}
     for case, runs in pairs:
         require_columns(case.layer, DEM_COLUMNS, f"DEM layer of {case.source}")
         for run in runs:
@@ -131,6 +196,11 @@ def plot_compare(pairs: list[tuple[DemCase, list[ContinuumRun]]]) -> Figure:
             line.set_gid(f"dem:v_slip:{key}")
         for run in runs:
             ts = run.timeseries.sort_values("t")
+            band = bands.get(id(run))
+            if band is not None:
+                for ax, column in ((ax_v, "v_avg"), (ax_i, "I_bulk"), (ax_phi, "phi_bulk"),
+                                   (ax_h, "h"), (ax_slip, "v_slip")):
+                    _draw_band(ax, band, column, colour, f"{column}:{key}:{run.scene}")
             for ax, column in ((ax_v, "v_avg"), (ax_i, "I_bulk"), (ax_phi, "phi_bulk"),
                                (ax_h, "h")):
                 (line,) = ax.plot(ts["t"], ts[column], style[run.scene], color=colour, lw=1.3,
@@ -145,14 +215,22 @@ def plot_compare(pairs: list[tuple[DemCase, list[ContinuumRun]]]) -> Figure:
     ax_phi.set(xlabel="t / sqrt(d/g)", ylabel="phi (bulk)")
     ax_h.set(xlabel="t / sqrt(d/g)", ylabel="h / d (filled: DEM h_bulk, open: DEM h_max)")
     ax_slip.set(xlabel="t / sqrt(d/g)", ylabel="v_slip / sqrt(g d)")
-    ax_note.text(0.0, 1.0, "\n".join(NOTES), va="top", fontsize=8)
+    ax_note.text(0.0, 1.0, "\n".join([*NOTES, *_band_notes(bands)]), va="top", fontsize=7.5,
+                 wrap=True)
     ax_v.legend(fontsize=7)
     handles, labels = ax_i.get_legend_handles_labels()
     seen = {}
     for handle, text in zip(handles, labels, strict=True):
         seen.setdefault(text, handle)
+    if bands:
+        from matplotlib.patches import Patch
+
+        for _, alpha, text in BAND_SHADES:
+            seen[f"band: {text} of sampled runs"] = Patch(color="grey", alpha=alpha * 2)
     ax_i.legend(seen.values(), seen.keys(), fontsize=7)
-    fig.suptitle("DEM (symbols) against continuum (lines; style per scene)", fontsize=11)
+    fig.suptitle("DEM (symbols) against continuum (lines; style per scene"
+                 + ("; shaded: uncertainty band)" if bands else "; no uncertainty band)"),
+                 fontsize=11)
     fig.tight_layout()
     return fig
 
@@ -169,17 +247,31 @@ def _read_continuum_runs(paths: list[Path]) -> list[ContinuumRun]:
     return [read_continuum_run(p) for p in paths]
 
 
+def _read_bands(paths: list[Path]) -> list[Band]:
+    from .readers import read_band
+
+    return [read_band(p) for p in paths]
+
+
 @figure("compare",
         Tables("dem", _read_dem_cases, many=True, flag="--dem",
                help="analysis folders (or files in them)"),
         Tables("continuum", _read_continuum_runs, many=True, flag="--continuum",
                help="continuum run folders (or files in them)"),
+        Tables("band", _read_bands, many=True, flag="--band", optional=True,
+               help="band.csv files of `compare band` (band.json beside each)"),
         help="DEM against continuum v_avg, I, phi, h vs t")
-def compare_figure(dem: list[DemCase], continuum: list[ContinuumRun]) -> Figure:
-    """The comparison figure of matched cases; a continuum run without a DEM case is left
-    out with a warning on stderr."""
+def compare_figure(dem: list[DemCase], continuum: list[ContinuumRun],
+                   band: list[Band] | None = None) -> Figure:
+    """The comparison figure of matched cases; a continuum run without a DEM case, or a band
+    without a continuum run, is left out with a warning on stderr."""
     pairs, unmatched = match_cases(dem, continuum)
     for run in unmatched:
         print(f"[compare] WARNING continuum run {run.source} (theta = {run.theta:g}, "
               f"e_n = {run.e_n:g}) has no DEM case; left out", file=sys.stderr)
-    return plot_compare(pairs)
+    bands, lonely = match_bands(pairs, band or [])
+    for item in lonely:
+        print(f"[compare] WARNING band {item.source} (theta = {item.theta:g}, e_n = "
+              f"{item.e_n:g}, scene {item.scene}) has no continuum run; left out",
+              file=sys.stderr)
+    return plot_compare(pairs, bands)

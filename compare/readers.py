@@ -32,3 +32,21 @@ def read_continuum_run(run_dir: str | Path) -> figure.ContinuumRun:
         source=str(folder), theta=float(summary["angle"]), e_n=float(summary["e_n"]),
         scene=str(summary.get("scene", folder.name)), timeseries=ts,
     )
+
+
+def read_band(path: str | Path) -> figure.Band:
+    """band.csv of ``python -m compare band`` (or its folder) and band.json beside it."""
+    from .bands import QUANTILES, QUANTITIES
+
+    path = Path(path)
+    csv_path = path / "band.csv" if path.is_dir() else path
+    summary_path = csv_path.with_suffix(".json")
+    summary = read_json_checked(summary_path)
+    missing = [k for k in ("angle", "e_n", "scene", "what", "samples_used") if k not in summary]
+    if missing:
+        raise ValueError(f"{summary_path}: missing key(s) {', '.join(missing)}")
+    columns = ["t", *[f"{q}_{s}" for q in QUANTITIES for s in QUANTILES]]
+    table = read_csv_checked(csv_path, columns)
+    return figure.Band(source=str(csv_path), theta=float(summary["angle"]),
+                       e_n=float(summary["e_n"]), scene=str(summary["scene"]), table=table,
+                       label=str(summary["what"]), runs=int(summary["samples_used"]))
