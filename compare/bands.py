@@ -11,7 +11,8 @@ What is perturbed, per sample:
   ~ multivariate normal, mean = the scene's own values, covariance = the fit's. With
   ``parameters: paper`` the mean is the paper's values and the covariance that of the
   workflow's own fit of the same law (the paper gives no uncertainties): the paper's law
-  with the scatter our DEM data allow. A law the fit left out (too few angles), or
+  with the scatter our DEM data allow. A law the fit left out (too few angles) or does not
+  determine (``fit_info.<law>.poorly_determined``: a 1-sigma at least the value), or
   ``--fit none``, is held at its value and band.json says so.
 * **Base slip** (exponential scenes only): v_ss ~ N(v_ss, v_ss_err), t_s ~ N(t_s, t_s_err)
   (steady.csv; independent: steady.csv gives no correlation), and the measured scatter
@@ -124,6 +125,9 @@ def _fit_covariance(fit_data: dict, fit: str, law: str, e_n: float
     info = (fit_data.get("fit_info") or {}).get(law)
     if isinstance(info, dict) and "skipped" in info:
         return f"not sampled: the fit left it out ({info['skipped']})"
+    if isinstance(info, dict) and info.get("poorly_determined"):
+        return (f"not sampled: the fit does not determine {', '.join(info['poorly_determined'])}"
+                " (1-sigma at least the value: a normal law of it is mostly outside the domain)")
     table = (fit_data.get("covariance") or {}).get(law)
     entry = None
     if isinstance(table, dict):
@@ -353,7 +357,7 @@ def band_label(plan: BandPlan) -> str:
         centre = "" if plan.scene.parameters == plan.fit else f" on {plan.scene.parameters}"
         parts = [f"fit covariance of {', '.join(sampled)}{centre}"]
     else:
-        parts = ["rheology held (no fit covariance)"]
+        parts = ["rheology held (no usable fit covariance)"]
     if plan.slip is not None:
         parts.append(f"slip errors + scatter {100 * plan.slip.scatter:.2g} %")
     else:

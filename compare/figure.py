@@ -274,4 +274,7 @@ def compare_figure(dem: list[DemCase], continuum: list[ContinuumRun],
         print(f"[compare] WARNING band {item.source} (theta = {item.theta:g}, e_n = "
               f"{item.e_n:g}, scene {item.scene}) has no continuum run; left out",
               file=sys.stderr)
+    n_runs = sum(len(runs) for _, runs in pairs)
+    print(f"[compare] uncertainty bands drawn: {len(bands)} of {n_runs} continuum runs",
+          file=sys.stderr)
     return plot_compare(pairs, bands)

@@ -325,6 +325,16 @@ def test_a_fit_without_the_scenes_law_gives_a_rheology_free_band_and_says_so(tmp
     assert plan.laws == []
     assert plan.notes["linear"] == ("not sampled: the fit left it out (needs more than 2 "
                                     "points (angles))")
+    loose = fit_with(tmp_path / "loose.yaml", [[1.0, 0.0], [0.0, 1.0]])
+    data = yaml.safe_load(loose.read_text())
+    data["fit_info"]["linear"] = {"n_points": 3, "poorly_determined": ["tan_theta_r", "b"]}
+    loose.write_text(yaml.safe_dump(data))
+    plan = plan_band(scene_path, loose, None)
+    assert plan.laws == [] and plan.notes["linear"].startswith(
+        "not sampled: the fit does not determine tan_theta_r, b")
+    table, summary = make_band(scene_path, loose, None, 16, seed=0, say=quiet)
+    assert summary["what"] == "rheology held (no usable fit covariance); slip none, held"
+    assert (table["v_avg_q975"] - table["v_avg_q025"]).abs().max() < 1e-12
 
 
 # --- the figure (compare/figure.py) ----------------------------------------------------------
@@ -416,6 +426,24 @@ def test_figure_command_draws_with_and_without_band_files(tmp_path, capsys):
     assert main([*base, "--band", str(band), "--out", str(tmp_path / "with.png")]) == 0
     assert main([*base, "--out", str(tmp_path / "without.png")]) == 0
     assert is_png(tmp_path / "with.png") and is_png(tmp_path / "without.png")
+    # several bands after one --band (as the rule passes them): each reaches the figure
+    other = _run("jfp_dem_en0.5_theta28")
+    other_dir = tmp_path / "other"
+    other_dir.mkdir()
+    other.timeseries.to_csv(other_dir / "timeseries.csv", index=False)
+    (other_dir / "summary.json").write_text(json.dumps({"angle": 28.0, "e_n": 0.5,
+                                                        "scene": other.scene}))
+    second = write_band_files(tmp_path / "band2", other)
+    from chuteflow.figures import draw_figure
+    from compare.__main__ import build_parser
+
+    args = build_parser().parse_args(["figure", "compare", "--dem", str(dem_dir), "--continuum",
+                                      str(run_dir), str(other_dir), "--band", str(band),
+                                      str(second), "--out", str(tmp_path / "two.png")])
+    fig = draw_figure(args)
+    shaded = {c.get_gid() for ax in fig.axes for c in ax.collections}
+    assert {f"band:q16-q84:v_avg:theta28:en0.5:{r.scene}" for r in (run, other)} <= shaded
+    plt.close(fig)
     (tmp_path / "band" / "band.json").unlink()
     assert main([*base, "--band", str(band), "--out", str(tmp_path / "broken.png")]) == 2
     assert "band.json" in capsys.readouterr().err
@@ -441,3 +469,35 @@ def test_band_frame_counts_only_the_report_times_a_run_reached():
     assert list(table["n_samples"]) == [2, 2, 1]
     assert list(table["v_avg_q50"]) == [2.0, 3.0, 3.0]
     assert not table.isna().any().any()
+
+
+# --- the workflow (workflow/rules/compare.smk) -----------------------------------------------
+
+@pytest.mark.timeout(900)
+def test_workflow_makes_a_band_per_case_and_the_figure_draws_them_all(tmp_path):
+    """The tiny DAG on three angles with compare.band_samples = 16: one band per case from
+    the scene, this workflow's fit and steady.csv; the figure gets every band; the key at 0
+    drops the band jobs and redraws the figure without them."""
+    import copy
+
+    from workflow_helpers import TINY, make_workdir, planned_jobs, snakemake
+
+    config = copy.deepcopy(TINY)
+    config["dem"]["cases"] = [{"e_n": 0.5, "angles": [20, 26, 32]}]
+    config["compare"]["band_samples"] = 16
+    work = make_workdir(tmp_path, config)
+    run = snakemake(work)
+    assert run.returncode == 0, run.stderr[-4000:]
+    root = work / "results" / "compare" / "mk_n1" / "en0.5" / "tiny"
+    for theta in (20, 26, 32):
+        table = pd.read_csv(root / f"theta{theta}" / "band" / "band.csv")
+        summary = json.loads((root / f"theta{theta}" / "band" / "band.json").read_text())
+        assert summary["angle"] == theta and summary["samples_requested"] == 16
+        assert summary["fit"] == "results/analysis/en0.5/tiny/fit.yaml"
+        assert not table.isna().any().any() and (table["n_samples"] > 0).all()
+    log = (work / "results" / "logs" / "figures" / "compare_mk_n1_en0.5_tiny.log").read_text()
+    assert "uncertainty bands drawn: 3 of 3 continuum runs" in log
+    assert run.stderr.count("rule compare_band:") == 3
+    config["compare"]["band_samples"] = 0
+    (work / "config" / "config.yaml").write_text(yaml.safe_dump(config))
+    assert planned_jobs(work) == {"compare_figure": 1, "report_config": 1}
