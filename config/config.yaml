@@ -20,6 +20,7 @@ dem:
 compare:
   scene: mk_n1
   parameters: paper            # paper | dem (this workflow's own fits; noisy on short laptop runs)
+  band_samples: 64             # runs per uncertainty band (fit covariance + slip errors); 0 = none
 
 # Continuum predictions (issue 2). Each run names a scene template in config/scenes/,
 # the restitution coefficient whose parameter table it takes, and the angles in degrees.

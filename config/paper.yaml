@@ -17,6 +17,7 @@ dem:
 compare:
   scene: mk_n1
   parameters: paper            # paper | dem (this workflow's own fits; noisy on short laptop runs)
+  band_samples: 64             # runs per uncertainty band (fit covariance + slip errors); 0 = none
 
 continuum:
   parameters: paper

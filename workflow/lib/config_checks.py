@@ -94,6 +94,25 @@ def check_dem_times(dem: Mapping, knobs: Mapping[str, str]) -> None:
                           f"{err}") from None
 
 
+#: fewest sampled runs of an uncertainty band: the standard error of an estimated 16 %
+#: quantile is sqrt(0.16 * 0.84 / n) / pdf(z_0.16) = 1.5 sigma / sqrt(n), 0.38 sigma at n = 16
+#: (and the 2.5 % quantile is then interpolated between the two lowest runs)
+MIN_BAND_SAMPLES = 16
+
+
+def band_samples(compare: Mapping) -> int:
+    """compare.band_samples (absent: 0, no band): 0, or at least MIN_BAND_SAMPLES runs."""
+    value = compare.get("band_samples", 0)
+    if isinstance(value, bool) or not isinstance(value, int) or value < 0:
+        raise ConfigError(f"config key compare.band_samples = {value!r}: must be an integer "
+                          f">= 0 (0 = no uncertainty band)")
+    if 0 < value < MIN_BAND_SAMPLES:
+        raise ConfigError(f"config key compare.band_samples = {value}: too few runs for a "
+                          f"band's 16-84 % and 2.5-97.5 % quantiles; give 0 (no band) or at "
+                          f"least {MIN_BAND_SAMPLES}")
+    return value
+
+
 def _yaml_text(value: object) -> str:
     return yaml.safe_dump(value, default_flow_style=True, width=1 << 30).strip() \
         .removesuffix("...").strip()

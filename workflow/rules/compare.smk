@@ -4,9 +4,15 @@ The scene and the figure are the compare package (`python -m compare scene|figur
 continuum run of each scene is the continuum package's.
 
 Every file a CLI reads is an input: the scene takes steady.csv and layer.csv of the case;
-its continuum run reads the fit file the scene names; the figure reads layer.csv beside each
-steady.csv and timeseries.csv beside each summary.json.
+its continuum run reads the fit file the scene names; the band (compare.band_samples > 0)
+reads the scene, the fit file it samples the covariance of (always this workflow's own fit:
+with compare.parameters paper its covariance is centred on the paper's values) and the
+case's steady.csv (slip errors and scatter); the figure reads layer.csv beside each
+steady.csv, timeseries.csv beside each summary.json and band.json beside each band.csv.
 """
+
+
+include: "compare_common.smk"
 
 
 rule compare_scene:
@@ -51,12 +57,35 @@ rule compare_continuum:
         "python -m continuum run {input.scene} --out {params.out} 2> {log}"
 
 
+rule compare_band:
+    input:
+        scene="results/compare/{scene}/en{en}/{size}/theta{theta}/scene.yaml",
+        fit=lambda w: fit_file(w.en, w.size),
+        steady="results/analysis/en{en}/{size}/theta{theta}/steady.csv",
+        code=code_inputs("compare"),
+    output:
+        band="results/compare/{scene}/en{en}/{size}/theta{theta}/band/band.csv",
+        summary="results/compare/{scene}/en{en}/{size}/theta{theta}/band/band.json",
+    params:
+        samples=band_samples(),
+        code=code_digest("compare"),
+    conda:
+        "../envs/chuteflow.yaml"
+    log:
+        "results/logs/compare/band_{scene}_en{en}_{size}_theta{theta}.log",
+    shell:
+        "python -m compare band {input.scene} --fit {input.fit} --steady {input.steady}"
+        " --samples {params.samples} --seed 0 --out {output.band} 2> {log}"
+
+
 rule compare_figure:
     input:
         dem=dem_steady_files,
         dem_layers=lambda w: dem_case_files(w, "layer.csv"),
         continuum=lambda w: compare_continuum_files(w, "summary.json"),
         continuum_series=lambda w: compare_continuum_files(w, "timeseries.csv"),
+        bands=compare_band_files,
+        band_summaries=lambda w: compare_band_files(w, "band.json"),
         code=code_inputs("compare"),
     output:
         report(
@@ -66,6 +95,7 @@ rule compare_figure:
             labels={"scene": "{scene}", "e_n": "{en}", "bed": "{size}"},
         ),
     params:
+        bands=compare_band_option,
         code=code_digest("compare"),
     conda:
         "../envs/chuteflow.yaml"
@@ -73,7 +103,7 @@ rule compare_figure:
         "results/logs/figures/compare_{scene}_en{en}_{size}.log",
     shell:
         "python -m compare figure --dem {input.dem} --continuum {input.continuum}"
-        " --out {output} 2> {log}"
+        " {params.bands} --out {output} 2> {log}"
 
 
 FIGURES.append((rules.compare_figure, compare_wildcards))
