@@ -14,8 +14,9 @@ What is perturbed, per sample:
   with the scatter our DEM data allow. A law the fit left out (too few angles) or does not
   determine (``fit_info.<law>.poorly_determined``: a 1-sigma at least the value), or
   ``--fit none``, is held at its value and band.json says so.
-* **Base slip** (exponential scenes only): v_ss ~ N(v_ss, v_ss_err), t_s ~ N(t_s, t_s_err)
-  (steady.csv; independent: steady.csv gives no correlation), and the measured scatter
+* **Base slip** (exponential scenes only): (v_ss, t_s) ~ bivariate normal with steady.csv's
+  v_ss_err, t_s_err and correlation ``v_ss_t_s_corr`` (independent when steady.csv has no
+  such column, which band.json then says), and the measured scatter
   s = ``slip_scatter`` (95th percentile of |v_slip - fit| / v_ss) enters as one relative
   offset per sample, v_ss -> v_ss (1 + u), u ~ N(0, (s / 1.96)^2): a normal deviation
   whose 95th percentile of |u| is s, as measured. It is held over the whole run (not redrawn
@@ -64,6 +65,8 @@ MAX_DRAWS_PER_SAMPLE = 20
 PSD_TOL = 1e-9  # relative to the largest eigenvalue: rounding in fit.yaml, not a real defect
 SYMMETRY_TOL = 1e-8
 TIME_TOL = 1e-9
+#: steady.csv's correlation of the slip fit's (v_ss, t_s), when the analysis writes it
+CORRELATION = "v_ss_t_s_corr"
 
 
 @dataclass(frozen=True)
@@ -86,6 +89,7 @@ class SlipUncertainty:
     v_ss_err: float
     t_s_err: float
     scatter: float
+    corr: float | None = None  # of (v_ss, t_s); None: steady.csv gives none (independent)
 
 
 @dataclass
@@ -190,14 +194,20 @@ def read_slip(steady: str | Path, scene: Scene) -> tuple[SlipUncertainty | None,
     if bad:
         raise ValueError(f"{steady}: {', '.join(bad)} must be finite numbers >= 0 for a scene "
                          "with exponential slip")
+    corr = float(row[CORRELATION]) if CORRELATION in frame.columns else None
+    if corr is not None and not (math.isfinite(corr) and -1 <= corr <= 1):
+        raise ValueError(f"{steady}: {CORRELATION} = {corr:g}: must be a number in [-1, 1]")
     for key, mine in (("v_ss", scene.slip.v_ss), ("t_s", scene.slip.t_s)):
         if not math.isclose(values[key], mine, rel_tol=1e-6):
             raise ValueError(f"{steady}: {key} = {values[key]:g} but the scene has {key} = "
                              f"{mine:g}: steady.csv of another case?")
     slip = SlipUncertainty(scene.slip.v_ss, scene.slip.t_s, values["v_ss_err"],
-                           values["t_s_err"], values["slip_scatter"])
+                           values["t_s_err"], values["slip_scatter"], corr)
+    joint = (f"correlation {corr:.3g}" if corr is not None
+             else f"independently (no {CORRELATION} in steady.csv)")
     return slip, (f"sampled: v_ss = {slip.v_ss:.4g} +- {slip.v_ss_err:.2g}, t_s = "
-                  f"{slip.t_s:.4g} +- {slip.t_s_err:.2g}, scatter {100 * slip.scatter:.3g} %")
+                  f"{slip.t_s:.4g} +- {slip.t_s_err:.2g} ({joint}), scatter "
+                  f"{100 * slip.scatter:.3g} %")
 
 
 def plan_band(scene_path: str | Path, fit: str | Path, steady: str | Path | None) -> BandPlan:
@@ -257,8 +267,9 @@ def _draw_rows(plan: BandPlan, rng: np.random.Generator) -> dict[str, dict[str, 
 
 def _draw_slip(slip: SlipUncertainty, rng: np.random.Generator) -> dict | str:
     z = rng.standard_normal(3)
+    rho = slip.corr or 0.0
     v_ss = (slip.v_ss + slip.v_ss_err * z[0]) * (1.0 + slip.scatter / Z95 * z[2])
-    t_s = slip.t_s + slip.t_s_err * z[1]
+    t_s = slip.t_s + slip.t_s_err * (rho * z[0] + math.sqrt(1.0 - rho**2) * z[1])
     if v_ss < 0:
         return "slip: v_ss < 0"
     if t_s <= 0:

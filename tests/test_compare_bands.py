@@ -152,10 +152,13 @@ def fit_with(path: Path, matrix, law: str = "linear", e_n: str = "0.5",
 
 
 def write_steady(path: Path, v_ss: float, t_s: float, v_ss_err: float, t_s_err: float,
-                 scatter: float) -> Path:
-    pd.DataFrame({"theta_deg": [24.0], "e_n": [0.5], "v_ss": [v_ss], "t_s": [t_s],
-                  "v_ss_err": [v_ss_err], "t_s_err": [t_s_err], "slip_scatter": [scatter],
-                  "slip_fit_ok": [1]}).to_csv(path, index=False)
+                 scatter: float, corr: float | None = None) -> Path:
+    frame = pd.DataFrame({"theta_deg": [24.0], "e_n": [0.5], "v_ss": [v_ss], "t_s": [t_s],
+                          "v_ss_err": [v_ss_err], "t_s_err": [t_s_err],
+                          "slip_scatter": [scatter], "slip_fit_ok": [1]})
+    if corr is not None:
+        frame["v_ss_t_s_corr"] = corr
+    frame.to_csv(path, index=False)
     return path
 
 
@@ -235,6 +238,7 @@ def test_slip_band_follows_the_fit_errors_and_the_measured_scatter(tmp_path):
     steady = write_steady(tmp_path / "steady.csv", v_ss, t_s, v_err, t_err, scatter)
     table, summary = make_band(scene_path, fit, steady, 32, seed=2, say=quiet)
     assert summary["sampled"]["slip"].startswith("sampled: v_ss = 0.5 +- 0.02")
+    assert "independently (no v_ss_t_s_corr in steady.csv)" in summary["sampled"]["slip"]
     plan = plan_band(scene_path, fit, steady)
     drawn = np.array([s.slip.v_ss for s in draw_scenes(plan, 32, np.random.default_rng(2))[0]])
     final = table[table["t"] == 600.0].iloc[0]
@@ -246,6 +250,12 @@ def test_slip_band_follows_the_fit_errors_and_the_measured_scatter(tmp_path):
     sd = math.sqrt((v_err**2 + v_ss**2) * (1 + s_u**2) - v_ss**2)
     assert many.std(ddof=1) == pytest.approx(sd, rel=3 * math.sqrt(1 / (2 * 400)) + 0.02)
     assert many.mean() == pytest.approx(v_ss, abs=3 * sd / math.sqrt(400))
+    # with steady.csv's correlation of (v_ss, t_s), scatter off: t_s follows v_ss
+    joint = write_steady(tmp_path / "joint.csv", v_ss, t_s, v_err, t_err, 0.0, corr=0.9)
+    drawn = draw_scenes(plan_band(scene_path, fit, joint), 400, np.random.default_rng(3))[0]
+    pairs = np.array([[s.slip.v_ss, s.slip.t_s] for s in drawn])
+    assert np.corrcoef(pairs.T)[0, 1] == pytest.approx(0.9, abs=3 * (1 - 0.81) / 20)
+    np.testing.assert_allclose(pairs.std(axis=0, ddof=1), [v_err, t_err], rtol=0.11)
     # the rheology is held: v_avg = the fixed Bagnold part + v_slip, so the same band width
     for low, high in (("q16", "q84"), ("q025", "q975")):
         assert final[f"v_avg_{high}"] - final[f"v_avg_{low}"] == pytest.approx(
@@ -299,12 +309,16 @@ def _bad(tmp_path: Path, problem: str) -> tuple[list[str], str]:
         steady = write_steady(tmp_path / "steady.csv", 0.7, 20.0, 0.01, 1.0, 0.1)
         return ([str(slip_scene), "--fit", str(good_fit), "--steady", str(steady)],
                 "v_ss = 0.7 but the scene has v_ss = 0.5")
+    if problem == "bad correlation":
+        steady = write_steady(tmp_path / "steady.csv", 0.5, 20.0, 0.01, 1.0, 0.1, corr=1.5)
+        return ([str(slip_scene), "--fit", str(good_fit), "--steady", str(steady)],
+                "v_ss_t_s_corr = 1.5: must be a number in [-1, 1]")
     raise AssertionError(problem)
 
 
 @pytest.mark.parametrize("problem", ["no scene", "no fit", "other e_n", "indefinite",
                                      "wrong parameters", "no samples", "slip without steady",
-                                     "steady of another case"])
+                                     "steady of another case", "bad correlation"])
 def test_bad_input_exits_2_naming_the_problem_and_writes_nothing(tmp_path, capsys, problem):
     args, message = _bad(tmp_path, problem)
     out = tmp_path / "out" / "band.csv"
