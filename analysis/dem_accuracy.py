@@ -1,7 +1,9 @@
 """What accuracy costs in the DEM: bulk measures against core-seconds, one knob at a time.
 
-From a base case (``config/accuracy.yaml`` ``dem:``: a tiny bed, e_n, angle, a short run whose
-last dump window is analysed by ``analysis.case``), each family changes one knob: the time step
+From a base case (``config/accuracy.yaml`` ``dem:``: a bed, e_n, angle and a run whose last
+dump window is analysed by ``analysis.case``; the config's base is the default workflow's small
+bed, L = 20 d and 500 disks, to t = 100, and a settings file without ``base`` keys gets the
+tiny test bed, L = 10 d and 100 disks), each family changes one knob: the time step
 dt, the stiffness k_n (with dt scaled to keep the steps per contact), the bed (length L and
 number of flowing disks, so height), the averaging window (snapshots of 0.1) and the seed of
 the bed. Per run: I_bulk, phi_bulk, v_avg of the last window, the dominant frequency of the
@@ -141,6 +143,7 @@ def execute(settings: dict, work: Path, say=None) -> list[dict]:
     for k, r in enumerate(runs, 1):
         if r.bed_key not in beds:
             bed_dir = work / f"bed_{len(beds)}"
+            # the bed is the run's L and n_flow (--var), whatever preset --size names
             info = _run_dem(["settle", "--e-n", str(settings["e_n"]), "--size", "tiny",
                              "--seed", str(r.seed)], _settle_vars(r), bed_dir)
             beds[r.bed_key] = (bed_dir, float(info["run"]["cpu_s"]))

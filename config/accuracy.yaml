@@ -12,16 +12,21 @@ continuum:
   reference: {elements: 800, rtol: 1.0e-8}
   budget_s: 60                        # an ivp run over this is dropped (said in the log)
 # DEM: bulk measures of the last dump window against core-seconds, one knob at a time from the
-# base (a tiny bed at 28 deg, e_n = 0.5, 40 time units; analysis/dem_accuracy.py). Errors are
-# against each family's finest run; the seed-to-seed spread is the noise floor. 11 LAMMPS runs
-# and 6 settled beds: 45 core-s of LAMMPS, about 70 s of wall time in all.
+# base (the default workflow's small bed, L = 20 d and 500 disks, at 28 deg, e_n = 0.5, to
+# t = 100; analysis/dem_accuracy.py). Errors are against each family's finest run; the
+# seed-to-seed spread (four beds) is the noise floor. 11 LAMMPS runs and 7 settled beds:
+# 345 core-s measured (24 min of wall time on this 2-core machine under a load of 6-9).
+# Measured: seed spread 5.0 % in I_bulk, 1.2 % in v_avg (the tiny bed to t = 40: ~25 %);
+# k_n = 2e4 against 2e6 moves I_bulk by 10 % and v_avg by 9 % (resolved), k_n = 2e5 against
+# 2e6 and dt = 1e-4 against 5e-5 move v_avg by 2.7 % (about twice the floor) and I_bulk by
+# 1 % or less (below it).
 dem:
   e_n: 0.5
   angle: 28
-  t_final: 40
-  base: {dt: 1.0e-4, k_n: 2.0e+5, L: 10, n_flow: 100, n_snap: 60, seed: 1}
+  t_final: 100
+  base: {dt: 1.0e-4, k_n: 2.0e+5, L: 20, n_flow: 500, n_snap: 60, seed: 1}
   dt: [5.0e-5, 2.0e-4]                 # halve and double the time step
   k_n: [2.0e+4, 2.0e+6]                # softer and stiffer (dt scaled: same steps per contact)
-  beds: [{L: 20, n_flow: 200}, {L: 10, n_flow: 200}]   # double L, double the height
+  beds: [{L: 40, n_flow: 1000}]        # double L at the same height
   n_snap: [30, 120]                    # averaging windows of 3 and 12 time units
-  seeds: [2, 3]                        # with the base's seed 1: the noise floor
+  seeds: [2, 3, 4]                     # with the base's seed 1: the noise floor
