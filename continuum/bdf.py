@@ -183,3 +183,89 @@ def ill_posed_scan(E, dxi, xi_mid, delta):
             low = min(low, xi_mid[e])
             min_d = min(min_d, d)
     return min_mu, frac, low, min_d
+
+
+@njit(cache=True)
+def max_abs(v):
+    """max_i |v_i| (0 for an empty array)."""
+    big = 0.0
+    for i in range(v.shape[0]):
+        a = abs(v[i])
+        if a > big:
+            big = a
+    return big
+
+
+@njit(cache=True)
+def remaining_change(recent, count, rate, t_mid, index):
+    """``stepping._remaining_change`` on the ring ``recent`` (rows (|dv/dt|, |dh/dt|, t_mid)
+    of the last ``count`` steps, oldest first) for the present ``rate`` at ``t_mid``."""
+    if rate == 0.0:
+        return 0.0
+    if count == 0:
+        return np.inf
+    row = 0
+    for r in range(1, count):  # the first of equal largest, as max(key=...) picks it
+        if recent[r, index] > recent[row, index]:
+            row = r
+    r_before = recent[row, index]
+    if not r_before > rate:
+        return np.inf
+    relax = (t_mid - recent[row, 2]) / np.log(r_before / rate)
+    return rate * relax
+
+
+@njit(cache=True)
+def accept_step(v_old, v_new, t_old, t_new, h_old, h_new, atol, recent, count, E, E_acc,
+                dxi, xi_mid, delta, out):
+    """The bookkeeping of one accepted step in one pass (``Integrator.run``).
+
+    Steady-state test: the remaining changes in v and h (``remaining_change``) from the rates
+    of this step and the last ``count`` in ``recent``, which then takes this step's rates (a
+    ring of ``recent.shape[0]`` rows); returns the new count. Copies the kernel's element state
+    ``E`` into ``E_acc`` and fills ``out`` with (remaining v, remaining h, max|v_new| floored at
+    atol, integral of phi dxi (the layer mass over h), layer average of v, min phi, and
+    ``ill_posed_scan``'s min mu, fraction, lowest xi, smallest d tau/d gdot).
+    """
+    dt = t_new - t_old
+    rate_v = 0.0
+    v_norm = 0.0
+    for i in range(v_new.shape[0]):
+        r = abs((v_new[i] - v_old[i]) / dt)
+        if r > rate_v:
+            rate_v = r
+        a = abs(v_new[i])
+        if a > v_norm:
+            v_norm = a
+    rate_h = abs(h_new - h_old) / dt
+    t_mid = 0.5 * (t_old + t_new)
+    out[0] = remaining_change(recent, count, rate_v, t_mid, 0)
+    out[1] = remaining_change(recent, count, rate_h, t_mid, 1)
+    window = recent.shape[0]
+    if count == window:
+        for r in range(window - 1):
+            for c in range(3):
+                recent[r, c] = recent[r + 1, c]
+        count -= 1
+    recent[count, 0] = rate_v
+    recent[count, 1] = rate_h
+    recent[count, 2] = t_mid
+    count += 1
+    out[2] = max(v_norm, atol)
+    for r in range(E.shape[0]):
+        for e in range(E.shape[1]):
+            E_acc[r, e] = E[r, e]
+    phi_dxi = 0.0
+    min_phi = np.inf
+    v_avg = 0.0
+    for e in range(dxi.shape[0]):
+        phi = E[6, e]
+        phi_dxi += phi * dxi[e]
+        if phi < min_phi:
+            min_phi = phi
+        v_avg += dxi[e] * (0.5 * (v_new[e] + v_new[e + 1]))
+    out[3] = phi_dxi
+    out[4] = v_avg
+    out[5] = min_phi
+    out[6], out[7], out[8], out[9] = ill_posed_scan(E, dxi, xi_mid, delta)
+    return count

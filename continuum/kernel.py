@@ -40,6 +40,7 @@ MU_ORDER = {"linear": ("tan_theta_r", "b"), "jfp": ("mu_s", "mu_m", "I0"),
  P_ALPHA, P_PHIC, P_DELTA, P_ICAP, P_MASS, P_HMIN, P_COS, P_DILATION, P_SIN, P_WITHQ) = range(24)
 N_PARAMS = 24
 (E_I, E_DI, E_MU, E_DMU, E_P, E_DP, E_PHI, E_DPHI, E_S, E_DS, E_TAU, E_GDOT) = range(12)
+N_STATE = E_GDOT  # rows 0..N_STATE-1 are the fields of closure.ElementState, in order
 (J_RES, J_LOW, J_DIAG, J_UP, J_DQ, J_DCON) = range(6)
 
 OK, FAIL_NONFINITE, FAIL_LINESEARCH, FAIL_ITERATIONS = range(4)

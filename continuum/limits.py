@@ -51,6 +51,16 @@ class ModelLimit:
     detail: str
 
 
+def limit_possible(scene: Scene, min_phi: float, dcon_dq: float) -> bool:
+    """Whether a state with smallest element phi ``min_phi`` and mass-constraint slope
+    ``dcon_dq`` is at an edge of the model (the tests of ``reached_limit``, from two scalars:
+    the integrator asks this on every step and builds the message only when it holds)."""
+    if not scene.dilatancy:
+        return False
+    return bool(min_phi <= PHI_STOP * scene.laws["dilatancy"]["phi_max"]
+                or (not scene.dilation and dcon_dq <= FOLD_STOP))
+
+
 def reached_limit(scene: Scene, layer: P1Layer, a: Assembled, t: float) -> ModelLimit | None:
     """The model limit the accepted state ``a`` at time ``t`` has reached, or None."""
     if not scene.dilatancy:

@@ -27,16 +27,16 @@ from __future__ import annotations
 import math
 import sys
 import time
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, fields
 
 import numpy as np
 from scipy.linalg import solve_banded
 
 from chuteflow.definitions import CONTINUUM_BULK_BAND
 
-from .bdf import PastSolutions, ill_posed_scan, local_error, stage_inputs
+from .bdf import PastSolutions, accept_step, local_error, max_abs, stage_inputs
 from .closure import Closure, ElementState
-from .dilation import LayerGeometry, mass_integral
+from .dilation import LayerGeometry
 from .fem import Assembled, P1Layer, assemble
 from .kernel import (
     E_GDOT,
@@ -46,11 +46,12 @@ from .kernel import (
     J_LOW,
     J_RES,
     J_UP,
+    N_STATE,
     OK,
     StageKernel,
     supports,
 )
-from .limits import ModelLimit, reached_limit
+from .limits import ModelLimit, limit_possible, reached_limit
 from .scene import Scene
 from .slip import slip_velocity
 
@@ -180,8 +181,7 @@ class Integrator:
         """An ``Assembled`` holding copies of the kernel's last assembly (state always;
         residual, bands and border only with ``full``)."""
         E = self.kernel.E.copy()
-        self._accepted_E = E
-        state = ElementState(*E[:11])
+        state = ElementState(*E[:N_STATE])
         if not full:
             return Assembled(None, None, None, constraint, None, dcon_dq, state, h, E[E_GDOT])
         J = self.kernel.J
@@ -200,9 +200,11 @@ class Integrator:
         relative to max(|v|, 1), and newton_tol. Not looser with the error tolerance: at
         24 deg near yield, stages converged to 1e-3 of it (1e-7 relative at rtol 1e-4) left
         the next stages without a Newton root, 660 failures before t = 1 at 200 elements."""
-        return self.newton_tol * max(float(np.max(np.abs(v))), 1.0), self.newton_tol
+        return self.newton_tol * max(max_abs(v), 1.0), self.newton_tol
 
     def _stage_kernel(self, c0, known, t_new, v_guess, q_guess, full: bool):
+        """One stage by the compiled Newton: (v, q, the ``Assembled``), or with ``full`` false
+        (v, q, (constraint, dcon_dq, h)) and the state left in ``kernel.E``."""
         v = v_guess.copy()
         v[0] = slip_velocity(self.scene.slip, t_new)
         q = q_guess if self.with_q else self.scene.phi_constant
@@ -215,7 +217,9 @@ class Integrator:
             message = {1: "non-finite Newton update", 2: "line search failed"}.get(
                 status, f"Newton did not converge in {self.max_newton} iterations")
             raise NewtonFailure(message, merit)
-        return v, q, self._kernel_assembled(con, dcq, h, full)
+        if not full:  # the state stays in kernel.E (``run`` copies it once accepted)
+            return v, q, (con, dcq, h)
+        return v, q, self._kernel_assembled(con, dcq, h)
 
     def _assemble_now(self, v, q) -> Assembled:
         """The state at (v, q) with zero rate (for the initial record)."""
@@ -316,7 +320,10 @@ class Integrator:
         past = PastSolutions(self.max_order + 1, n)  # (t, v, q, h) of accepted steps
         past.push(t, v, q, self.geometry.h(q))
         steady_count = 0
-        recent_rates: list[tuple[float, float, float]] = []  # the last RATE_WINDOW steps
+        recent_rates, rate_count = np.zeros((RATE_WINDOW, 3)), 0  # the last steps' rates
+        accepted_E = np.zeros((E_GDOT + 1, layer.elements))  # state of the last accepted step
+        step_out = np.zeros(10)  # what accept_step computes
+        delta = self.closure.delta
         order_cap, accepted_since = self.max_order, 0  # order drops after a rejection
         # When Newton fails again at a step size where it failed before, later steps stay below
         # half of it and grow back slowly: the error estimate alone grows dt straight back to
@@ -331,10 +338,11 @@ class Integrator:
         limit = None
         ill = {"first_t": None, "max_fraction": 0.0, "lowest_xi": None, "min_dtau_dgdot": None,
                "min_mu": math.inf, "mu_negative_first_t": None}
-        a_now = self._assemble_now(v, q)
+        a_now = _Ready(self._assemble_now(v, q))
         known, guess = np.empty(n), np.empty(n)
 
-        def record(state_a: Assembled, time_now: float) -> None:
+        def record(now, time_now: float) -> None:
+            state_a = now.assembled()
             snapshots.append(Snapshot(time_now, v.copy(), q, self.geometry.h(q), state_a.state,
                                       state_a.gdot.copy(), steps, self.newton_iterations))
             if progress:
@@ -370,10 +378,13 @@ class Integrator:
                 q_guess = q
             try:
                 if self.kernel is not None:
-                    v_new, q_new, a_new = self._stage_kernel(c0, known, t_new, guess, q_guess,
-                                                             full=False)
+                    v_new, q_new, (con_new, dcq_new, h_new) = self._stage_kernel(
+                        c0, known, t_new, guess, q_guess, full=False)
+                    E_new = self.kernel.E
                 else:
                     v_new, q_new, a_new = self.solve_stage(c0, known, t_new, guess, q_guess)
+                    con_new, dcq_new, h_new = a_new.constraint, a_new.dcon_dq, a_new.h
+                    E_new = _state_rows(a_new)
             except NewtonFailure as failure:
                 rejected += 1
                 order_cap, accepted_since = 1, 0
@@ -403,38 +414,39 @@ class Integrator:
             if accepted_since >= 3 and order_cap < self.max_order:
                 order_cap, accepted_since = order_cap + 1, 0
             factor = 0.9 * max(err, 1e-9) ** (-1.0 / (k + 1))
-            rate = (v_new - v) / dt_used
-            h_rate = abs(self.geometry.h(q_new) - self.geometry.h(q)) / dt_used
-            v_norm = max(float(np.max(np.abs(v_new))), self.atol)
-            rates = (float(np.max(np.abs(rate))), h_rate, 0.5 * (t + t_new))
-            remaining_v = _remaining_change(recent_rates, rates, 0)
-            remaining_h = _remaining_change(recent_rates, rates, 1)
-            recent_rates = [*recent_rates[1 - RATE_WINDOW:], rates]
+            h_geometry = self.geometry.h(q_new)
+            rate_count = accept_step(v, v_new, t, t_new, self.geometry.h(q), h_geometry,
+                                     self.atol, recent_rates, rate_count, E_new, accepted_E,
+                                     layer.dxi, layer.xi_mid, delta, step_out)
+            (remaining_v, remaining_h, v_norm, phi_dxi, v_avg, min_phi,
+             *scan) = step_out.tolist()
             if (remaining_v <= num["steady_tol"] * v_norm
-                    and remaining_h <= num["steady_tol"] * self.geometry.h(q_new)):
+                    and remaining_h <= num["steady_tol"] * h_geometry):
                 steady_count += 1
             else:
                 steady_count = 0
-            v, q, t, a_now = v_new, q_new, t_new, a_new
-            past.push(t, v, q, self.geometry.h(q))
+            v, q, t = v_new, q_new, t_new
+            a_now = _StateOf(accepted_E, con_new, dcq_new, h_new)
+            past.push(t, v, q, h_geometry)
             steps += 1
             history["t"].append(t)
             history["dt"].append(dt_used)
-            history["h"].append(a_now.h)
-            history["mass"].append(mass_integral(a_now.h, a_now.state.phi, layer.dxi))
-            history["v_avg"].append(layer_average(layer, v))
+            history["h"].append(h_new)
+            history["mass"].append(h_new * phi_dxi)
+            history["v_avg"].append(v_avg)
             history["v_surface"].append(float(v[-1]))
             history["newton"].append(self.newton_iterations)
-            self._track_ill_posed(a_now, t, ill)
+            _track_ill_posed(scan, t, ill)
             if steady_count >= 2 and not steady:
                 steady, t_steady = True, t
             if hit and reports:
                 record(a_now, reports.pop(0))
-            limit = reached_limit(scene, layer, a_now, t)
-            if limit is not None:
-                if not snapshots or snapshots[-1].t != t:
-                    record(a_now, t)  # the last state the model describes
-                break
+            if limit_possible(scene, min_phi, dcq_new):
+                limit = reached_limit(scene, layer, a_now.assembled(), t)
+                if limit is not None:
+                    if not snapshots or snapshots[-1].t != t:
+                        record(a_now, t)  # the last state the model describes
+                    break
             # zero-stability of variable-step BDF: ratios below 1 + sqrt(2) for order 2,
             # kept below 1.5 for order 3 and 1.2 above, for the order used and the next
             growth = GROWTH.get(k, 1.2)
@@ -454,32 +466,49 @@ class Integrator:
             delta=self.closure.delta, limit=limit,
         )
 
-    def _track_ill_posed(self, a: Assembled, t: float, ill: dict) -> None:
-        """Where the 1D diffusion coefficient d tau / d gdot (unregularised) is <= 0."""
-        E = getattr(self, "_accepted_E", None)
-        if self.kernel is not None and E is not None and a.state.I.base is E:
-            min_mu, frac, low, m = ill_posed_scan(E, self.layer.dxi, self.layer.xi_mid,
-                                                  self.closure.delta)
-            any_bad = math.isfinite(low)
-        else:
-            d = a.state.dtau_dgdot_physical
-            min_mu = float(a.state.mu.min())
-            bad = (np.abs(a.gdot) > self.closure.delta) & (d <= 0)
-            any_bad = bool(bad.any())
-            if any_bad:
-                frac = float(np.dot(self.layer.dxi, bad))
-                low = float(self.layer.xi_mid[bad].min())
-                m = float(d[bad].min())
-        ill["min_mu"] = min(ill["min_mu"], min_mu)
-        if min_mu < 0 and ill["mu_negative_first_t"] is None:
-            ill["mu_negative_first_t"] = t
-        if any_bad:
-            if ill["first_t"] is None:
-                ill["first_t"] = t
-            ill["max_fraction"] = max(ill["max_fraction"], frac)
-            ill["lowest_xi"] = low if ill["lowest_xi"] is None else min(ill["lowest_xi"], low)
-            ill["min_dtau_dgdot"] = m if ill["min_dtau_dgdot"] is None else min(
-                ill["min_dtau_dgdot"], m)
+
+class _Ready:
+    """An ``Assembled`` already built (the initial state)."""
+
+    def __init__(self, a: Assembled) -> None:
+        self.a = a
+
+    def assembled(self) -> Assembled:
+        return self.a
+
+
+class _StateOf:
+    """The accepted state held as element rows (``kernel.E`` layout), built into an
+    ``Assembled`` (state and gdot copied, no residual or Jacobian) only when asked."""
+
+    def __init__(self, E: np.ndarray, constraint: float, dcon_dq: float, h: float) -> None:
+        self.E, self.constraint, self.dcon_dq, self.h = E, constraint, dcon_dq, h
+
+    def assembled(self) -> Assembled:
+        E = self.E.copy()
+        return Assembled(None, None, None, self.constraint, None, self.dcon_dq,
+                         ElementState(*E[:N_STATE]), self.h, E[E_GDOT])
+
+
+def _state_rows(a: Assembled) -> np.ndarray:
+    """The state of a numpy assembly in the kernel's element rows (``kernel.E`` layout)."""
+    return np.vstack([*(getattr(a.state, f.name) for f in fields(a.state)), a.gdot])
+
+
+def _track_ill_posed(scan: list[float], t: float, ill: dict) -> None:
+    """Where the 1D diffusion coefficient d tau / d gdot (unregularised) is <= 0, from
+    ``bdf.ill_posed_scan``'s (min mu, fraction, lowest xi, smallest d tau / d gdot)."""
+    min_mu, frac, low, m = scan
+    ill["min_mu"] = min(ill["min_mu"], min_mu)
+    if min_mu < 0 and ill["mu_negative_first_t"] is None:
+        ill["mu_negative_first_t"] = t
+    if math.isfinite(low):
+        if ill["first_t"] is None:
+            ill["first_t"] = t
+        ill["max_fraction"] = max(ill["max_fraction"], frac)
+        ill["lowest_xi"] = low if ill["lowest_xi"] is None else min(ill["lowest_xi"], low)
+        ill["min_dtau_dgdot"] = m if ill["min_dtau_dgdot"] is None else min(
+            ill["min_dtau_dgdot"], m)
 
 
 def _remaining_change(recent, current, index: int) -> float:
