@@ -2,7 +2,8 @@
 
     python -m compare scene --template config/scenes/mk_n1.yaml --dem-case DEM_CASE_DIR
            --analysis ANALYSIS_DIR --fit FIT.yaml --out scene.yaml
-           [--fallback error|paper] [--h-min mass|settled] [--slip dem|none] [--dense-times 100]
+           [--fallback error|paper] [--h-min mass|settled] [--slip dem|series|none]
+           [--dense-times 100]
     python -m compare band SCENE.yaml --fit FIT.yaml|none [--steady STEADY.csv] [--samples 64]
            [--seed 0] --out band.csv          (writes band.csv and band.json beside it)
     python -m compare figure [compare] --dem ANALYSIS_DIR... --continuum RUN_DIR...
@@ -17,6 +18,8 @@ from pathlib import Path
 
 from chuteflow.cli import command_parser, run_command
 from chuteflow.figures import add_figure_commands, draw_figure, with_default_figure
+
+from .scene import SLIP_SOURCES
 
 
 def _say(message: str) -> None:
@@ -70,8 +73,9 @@ def build_parser(figures: bool = True) -> argparse.ArgumentParser:
     scene.add_argument("--h-min", choices=("mass", "settled"), default="mass", dest="h_min",
                        help="bed.h_min: DEM mass / phi_max (default) or the settled bed's "
                        "h_max")
-    scene.add_argument("--slip", choices=("dem", "none"), default="dem",
-                       help="base slip: the DEM's exponential fit (default) or none")
+    scene.add_argument("--slip", choices=SLIP_SOURCES, default="dem",
+                       help="base slip: the DEM's exponential fit (default), its dense series "
+                       "(timeseries.csv v_slip, 1-unit bins) or none")
     scene.add_argument("--dense-times", type=int, default=100, dest="dense_times",
                        help="evenly spaced report times added to the DEM's")
     scene.set_defaults(func=_scene)

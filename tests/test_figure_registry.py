@@ -110,7 +110,8 @@ def test_a_package_keeps_its_figure_command_without_a_name(registry):
 
 
 def test_every_figure_rule_adds_itself_to_the_figure_targets():
-    """A rule writing a PNG under results/figures/ or results/paper/ is a target of `rule all` through its FIGURES line."""
+    """A rule writing a PNG under results/figures/ or results/paper/ is a target of `rule all`
+    through its FIGURES line."""
     rules, added = set(), set()
     for smk in sorted((ROOT / "workflow" / "rules").glob("*.smk")):
         text = smk.read_text()

@@ -43,6 +43,7 @@ localrules:
     analysis_rheology_figure,
     compare_scene,
     compare_continuum,
+    compare_band,
     compare_figure,
     continuum_run,
     continuum_figure,

@@ -3,7 +3,8 @@
 The scene and the figure are the compare package (`python -m compare scene|figure`); the
 continuum run of each scene is the continuum package's.
 
-Every file a CLI reads is an input: the scene takes steady.csv and layer.csv of the case;
+Every file a CLI reads is an input: the scene takes steady.csv and layer.csv of the case (and
+its timeseries.csv with compare.slip: series, which the continuum run then reads too);
 its continuum run reads the fit file the scene names; the band (compare.band_samples > 0)
 reads the scene, the fit file it samples the covariance of (always this workflow's own fit:
 with compare.parameters paper its covariance is centred on the paper's values) and the
@@ -21,12 +22,14 @@ rule compare_scene:
         case="results/dem/en{en}/{size}/theta{theta}",
         steady="results/analysis/en{en}/{size}/theta{theta}/steady.csv",
         layer="results/analysis/en{en}/{size}/theta{theta}/layer.csv",
+        series=compare_slip_series,
         fit=compare_fit_file,
         code=code_inputs("compare"),
     output:
         "results/compare/{scene}/en{en}/{size}/theta{theta}/scene.yaml",
     params:
         fit=compare_fit_source,
+        slip=config_checks.compare_slip(config),
         code=code_digest("compare"),
     conda:
         "../envs/chuteflow.yaml"
@@ -34,12 +37,14 @@ rule compare_scene:
         "results/logs/compare/scene_{scene}_en{en}_{size}_theta{theta}.log",
     shell:
         "python -m compare scene --template {input.template} --dem-case {input.case}"
-        " --analysis {input.steady} --fit {params.fit} --fallback paper --out {output} 2> {log}"
+        " --analysis {input.steady} --fit {params.fit} --fallback paper --slip {params.slip}"
+        " --out {output} 2> {log}"
 
 
 rule compare_continuum:
     input:
         scene="results/compare/{scene}/en{en}/{size}/theta{theta}/scene.yaml",
+        series=compare_slip_series,
         fit=compare_fit_file,
         code=code_inputs("continuum"),
     output:

@@ -19,3 +19,12 @@ def compare_band_files(wildcards, name="band.csv"):
 def compare_band_option(wildcards, input):
     """``--band FILE...`` (one option, its files after it), or nothing when bands are off."""
     return f"--band {' '.join(input.bands)}" if input.bands else ""
+
+
+def compare_slip_series(wildcards):
+    """The case's timeseries.csv when compare.slip is 'series' (the scene names it and the
+    continuum reads it), else nothing."""
+    if config_checks.compare_slip(config) != "series":
+        return []
+    return [f"results/analysis/en{wildcards.en}/{wildcards.size}/theta{wildcards.theta}"
+            "/timeseries.csv"]

@@ -17,6 +17,15 @@ properties:
       parameters:
         description: "'paper' (the paper's tables) or 'dem' (this workflow's own fits, paper where a law could not be fitted)"
         enum: [paper, dem]
+      band_samples:
+        description: sampled continuum runs per uncertainty band of the DEM comparison (python -m compare band); 0 = no band
+        type: integer
+        minimum: 0
+        default: 0
+      slip:
+        description: "base slip of the comparison's scenes: dem (the DEM's exponential fit), series (its dense v_slip series itself), none"
+        enum: [dem, series, none]
+        default: dem
   dem:
     type: object
     required: [size, seed, t_final, report_times, stress, chunks, cases]
