@@ -119,7 +119,13 @@ def test_report_of_the_tiny_workflow_renders_in_chromium(tmp_path):
     figures = {f"results/figures/{name}.png" for name in (
         *(f"dem_en0.5_tiny_theta{a}" for a in (20, 23, 26, 29, 32)),
         "rheology_en0.5_tiny", "compare_mk_n1_en0.5_tiny", "continuum_mk_n1_en0.5")}
-    tables = {"results/report/config.html", "results/report/fit_en0.5_tiny.html"}
+    # every paper figure (issue 10), also where the tiny config lacks its cases (it says so)
+    paper = {p.name for p in (work / "results" / "paper").glob("*.png")}
+    assert sorted(name[:5] for name in paper if name.startswith("fig")) == [
+        f"fig{k:02d}" for k in range(1, 22)]
+    figures |= {f"results/paper/{name}" for name in paper}
+    tables = {"results/report/config.html", "results/report/fit_en0.5_tiny.html",
+              "results/report/comparison.html"}
     captions = {r["path"]: r["caption"] for r in outcome["results"]}
     assert set(captions) == figures | tables
     assert {i["path"] for i in outcome["images"]} == figures
