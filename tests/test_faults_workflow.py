@@ -37,14 +37,24 @@ FAULTS = copy.deepcopy(TINY)
 FAULTS["dem"]["cases"] = [{"e_n": 0.5, "angles": [20, 26, 32]}]
 FAULTS["compare"]["parameters"] = "paper"
 N = 3
-#: Downstream of every DEM case of the e_n.
+#: The paper's figures and tables drawn from the DEM cases (issue 10): not Fig. 4 (the linear
+#: continuum runs), 12 (e_n = 0.1, which FAULTS lacks) and 13-15 (continuum ablations).
+PAPER_DEM = {**{f"paper_fig{k:02d}": 1 for k in (1, 2, 3, *range(5, 12), *range(16, 22))},
+             "paper_comparison_table": 1, "paper_steady_bulk_figure": 1,
+             "report_comparison_table": 1}
+#: Downstream of every DEM case of the e_n: its analysis, its twins (the comparison's scene
+#: and the JFP twin of the paper's Figs. 6, 7, 10 and 11) and the paper's figures.
 ANALYSIS = {"analysis_case": N, "analysis_case_figure": N, "analysis_fit": 1,
-            "analysis_rheology_figure": 1, "compare_scene": N, "compare_continuum": N,
-            "compare_figure": 1, "report_fit_table": 1}
+            "analysis_rheology_figure": 1, "compare_scene": 2 * N, "compare_continuum": 2 * N,
+            "compare_figure": 1, "report_fit_table": 1, **PAPER_DEM}
 CHUTES = {"dem_chute": N, **ANALYSIS}
 BED_AND_CHUTES = {"dem_settle": 1, **CHUTES}
-CONTINUUM = {"continuum_run": 2, "continuum_figure": 1, "compare_continuum": N,
-             "compare_figure": 1}
+#: Every paper figure and table: the reproduce package imports analysis and continuum.
+PAPER_ALL = {**PAPER_DEM, **{f"paper_fig{k:02d}": 1 for k in (4, 12, 13, 14, 15)}}
+#: A continuum code edit: its runs, the twins (the compare package runs the continuum in
+#: process for its bands, so its scenes follow the continuum's code too) and every figure.
+CONTINUUM = {"continuum_run": 2, "continuum_figure": 1, "compare_scene": 2 * N,
+             "compare_continuum": 2 * N, "compare_figure": 1, **PAPER_ALL}
 
 
 @pytest.fixture(scope="module")
@@ -125,7 +135,7 @@ def reword_python(path: Path) -> None:
         pytest.param([("lammps_inputs/params.py", add_statement)],
                      BED_AND_CHUTES, id="lammps_inputs code: the DEM and downstream"),
         pytest.param([("analysis/figures_case.py", add_statement)],
-                     {**ANALYSIS, "report_config": 1},
+                     {**ANALYSIS, **PAPER_ALL, "report_config": 1},
                      id="analysis code: the analysis and downstream"),
         pytest.param([("continuum/stepping.py", add_statement)],
                      CONTINUUM, id="continuum code: the continuum runs and downstream"),
@@ -159,9 +169,14 @@ def test_a_deleted_result_is_made_again_before_a_rule_reads_it(finished, tmp_pat
               "continuum_figure": 1}
     assert planned_jobs(work, *reads) == remade
     # every table is a result of the workflow: a plain run makes each deleted one again
-    # (and theta26's new steady.csv refits)
+    # (and theta26's new steady.csv refits; its JFP twin and the paper's figures and tables
+    # that read theta26 or the 28 deg continuum run are drawn again)
+    paper = {f"paper_fig{k:02d}": 1 for k in (1, 3, 5, 6, 9, 10, 13, 15, 17, 18, 19, 20, 21)}
     assert planned_jobs(work) == {**remade, "analysis_fit": 1, "analysis_rheology_figure": 1,
-                                  "report_fit_table": 1}
+                                  "report_fit_table": 1, "compare_scene": 2,
+                                  "compare_continuum": 3, **paper,
+                                  "paper_comparison_table": 1, "paper_steady_bulk_figure": 1,
+                                  "report_comparison_table": 1}
     # the issue's case, run: the case figure once failed on its missing profiles.csv
     figure, table = next(iter(reads.items()))
     run = snakemake(work, figure)
