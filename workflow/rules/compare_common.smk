@@ -26,5 +26,5 @@ def compare_slip_series(wildcards):
     continuum reads it), else nothing."""
     if config_checks.compare_slip(config) != "series":
         return []
-    return [f"results/analysis/en{wildcards.en}/{wildcards.size}/theta{wildcards.theta}"
-            "/timeseries.csv"]
+    case = f"en{wildcards.en}/{wildcards.size}/theta{wildcards.theta}"
+    return [f"results/analysis/{case}/timeseries.csv"]

@@ -16,33 +16,32 @@ every plan; t_final is rounded up to two significant figures, so it seldom moves
 
 import t_final_auto  # workflow/lib (on sys.path: common.smk)
 
-#: The continuum twin that predicts each case's time to steady state (t_final: auto).
+#: The continuum twin that predicts each case's time to steady state (t_final: auto; the
+#: checkpoint below is always defined, but only a t_final: auto config asks for its plans).
 T_FINAL_SCENE = "config/scenes/mk_n1.yaml"
 
 
-if t_final_auto.is_auto(config["dem"]):
-
-    checkpoint dem_t_final:
-        input:
-            bed="results/dem/en{en}/{size}/bed",
-            scene=T_FINAL_SCENE,
-            code=code_inputs("continuum"),
-        output:
-            plan="results/dem/en{en}/{size}/t_final/theta{theta}.json",
-            args="results/dem/en{en}/{size}/t_final/theta{theta}.args",
-        params:
-            settings=t_final_auto.predict_settings(
-                config["dem"], provenance.deck_defaults(deck_files("chute.in"))),
-            code=code_digest("continuum"),
-        conda:
-            "../envs/chuteflow.yaml"
-        log:
-            "results/logs/dem/t_final_en{en}_{size}_theta{theta}.log",
-        shell:
-            "python -m continuum predict-steady {input.scene} --set angle={wildcards.theta}"
-            " --set e_n={wildcards.en} --set parameters=paper --set effects.slip=none"
-            " --set outputs.progress=false --bed {input.bed} {params.settings}"
-            " --out {output.plan} --args-out {output.args} 2> {log}"
+checkpoint dem_t_final:
+    input:
+        bed="results/dem/en{en}/{size}/bed",
+        scene=T_FINAL_SCENE,
+        code=code_inputs("continuum"),
+    output:
+        plan="results/dem/en{en}/{size}/t_final/theta{theta}.json",
+        args="results/dem/en{en}/{size}/t_final/theta{theta}.args",
+    params:
+        settings=t_final_auto.predict_settings(
+            config["dem"], provenance.deck_defaults(deck_files("chute.in"))),
+        code=code_digest("continuum"),
+    conda:
+        "../envs/chuteflow.yaml"
+    log:
+        "results/logs/dem/t_final_en{en}_{size}_theta{theta}.log",
+    shell:
+        "python -m continuum predict-steady {input.scene} --set angle={wildcards.theta}"
+        " --set e_n={wildcards.en} --set parameters=paper --set effects.slip=none"
+        " --set outputs.progress=false --bed {input.bed} {params.settings}"
+        " --out {output.plan} --args-out {output.args} 2> {log}"
 
 
 rule dem_settle:
