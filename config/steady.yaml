@@ -3,8 +3,10 @@
 # its value where the run determines it; results/paper/comparison.csv says which):
 # `snakemake --cores 2 --configfile config/steady.yaml`. Merged over config/config.yaml (its
 # continuum runs and compare settings stay). Planned 22,080 DEM time units (12 cases, 342 to
-# 4,800 each): 1.5 core-hours at 0.25 s per time unit, about 46 min of LAMMPS on 2 idle cores
-# (README "Configs" gives the wall time measured for this config).
+# 4,800 each): 1.5 core-hours at 0.25 s per time unit, about 46 min of LAMMPS on 2 idle cores.
+# Measured: 1 h 34 min on 2 cores shared with other work, and only one case of twelve steady
+# by the analysis' test (the no-slip twin underestimates the DEM's time to steady; README
+# "Configs").
 #
 # Each case runs as long as it needs: its continuum twin (config/scenes/mk_n1.yaml at the
 # case's angle and e_n, the settled bed's height, the paper's parameters) predicts when v_avg
