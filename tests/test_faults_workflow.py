@@ -360,9 +360,10 @@ def test_the_code_of_a_cli_is_every_module_it_imports():
     assert "continuum/stepping.py" not in files
     files = {p.relative_to(REPO).as_posix()
              for p in provenance.module_closure(roots, "compare")}
-    # the bridge validates scenes with the continuum's code and reads the analysis' tables
-    assert {"compare/scene.py", "continuum/scene.py", "analysis/layer.py"} <= files
-    assert "continuum/stepping.py" not in files
+    # the bridge validates scenes with the continuum's code and reads the analysis' tables;
+    # the uncertainty bands run the continuum in process, so its stepping is compare's code too
+    assert {"compare/scene.py", "continuum/scene.py", "analysis/layer.py",
+            "compare/bands.py", "continuum/stepping.py"} <= files
 
 
 def test_override_values_survive_the_continuums_yaml_reading():
@@ -397,8 +398,13 @@ def test_an_interrupt_needs_rerun_incomplete_which_make_results_sets(finished, t
     assert "--workflow-profile workflow/profiles/default" in (REPO / "Makefile").read_text()
     profile = yaml.safe_load((work / "workflow/profiles/default/config.yaml").read_text())
     assert profile["rerun-incomplete"] is True
+    # that case, its analysis and two twins (MK, JFP), the fit and the paper's figures and
+    # tables that read the 20 deg case
+    paper = {f"paper_fig{k:02d}": 1 for k in (1, 3, 6, 10, 17, 18, 19, 20, 21)}
     assert planned_jobs(work, "--workflow-profile", "workflow/profiles/default") == {
-        "dem_chute": 1, **{rule: 1 for rule in ANALYSIS}}
+        "dem_chute": 1, **{rule: 1 for rule in ANALYSIS if not rule.startswith("paper_")},
+        "compare_scene": 2, "compare_continuum": 2, **paper, "paper_comparison_table": 1,
+        "paper_steady_bulk_figure": 1, "report_comparison_table": 1}
 
 
 def test_with_the_workflows_own_fit_the_scenes_are_checked_without_it():
