@@ -68,16 +68,9 @@ class Run:
 
 def read_settings(path: str | Path) -> dict:
     """The ``dem:`` block of the settings file, checked, with defaults."""
-    import yaml
+    from chuteflow.yaml_text import settings_block
 
-    data = yaml.safe_load(Path(path).read_text()) or {}
-    block = data.get("dem")
-    if not isinstance(block, dict):
-        raise ValueError(f"{path}: no 'dem:' mapping")
-    unknown = sorted(set(block) - SETTINGS_KEYS)
-    if unknown:
-        raise ValueError(f"{path}: dem.{unknown[0]}: unknown key; allowed: "
-                         f"{', '.join(sorted(SETTINGS_KEYS))}")
+    block = settings_block(path, "dem", SETTINGS_KEYS)
     base = {"dt": 1e-4, "k_n": 2e5, "L": 10, "n_flow": 100, "n_snap": 60, "seed": 1}
     base.update(block.get("base", {}))
     out = {"e_n": float(block.get("e_n", 0.5)), "angle": float(block.get("angle", 28)),

@@ -11,3 +11,19 @@ def yaml_problem(err: yaml.YAMLError) -> str:
     where = f" at line {mark.line + 1}, column {mark.column + 1}" if mark else ""
     problem = getattr(err, "problem", None) or str(err).splitlines()[0]
     return f"{where}: {problem}"
+
+
+def settings_block(path, name: str, allowed: set[str]) -> dict:
+    """The ``name:`` mapping of a settings YAML file (e.g. config/accuracy.yaml), its keys
+    checked against ``allowed``; ValueError naming the file and key otherwise."""
+    from pathlib import Path
+
+    data = yaml.safe_load(Path(path).read_text()) or {}
+    block = data.get(name)
+    if not isinstance(block, dict):
+        raise ValueError(f"{path}: no '{name}:' mapping")
+    unknown = sorted(set(block) - allowed)
+    if unknown:
+        raise ValueError(f"{path}: {name}.{unknown[0]}: unknown key; allowed: "
+                         f"{', '.join(sorted(allowed))}")
+    return block

@@ -394,16 +394,9 @@ SETTINGS_KEYS = {"scenes", "grids", "tols", "method_tols", "methods", "be_grids"
 
 def read_settings(path: str | Path) -> dict:
     """The ``continuum:`` block of the study's settings file, checked (config/accuracy.yaml)."""
-    import yaml
+    from chuteflow.yaml_text import settings_block
 
-    data = yaml.safe_load(Path(path).read_text()) or {}
-    block = data.get("continuum")
-    if not isinstance(block, dict):
-        raise ValueError(f"{path}: no 'continuum:' mapping")
-    unknown = sorted(set(block) - SETTINGS_KEYS)
-    if unknown:
-        raise ValueError(f"{path}: continuum.{unknown[0]}: unknown key; allowed: "
-                         f"{', '.join(sorted(SETTINGS_KEYS))}")
+    block = settings_block(path, "continuum", SETTINGS_KEYS)
     for key in ("grids", "be_grids"):
         values = block.get(key, [50])
         if not values or not all(isinstance(n, int) and not isinstance(n, bool) and n >= 1
