@@ -115,3 +115,17 @@ def local() -> JobCost:
 
 
 __all__ = ["RATE", "JobCost", "analysis", "atoms", "chute", "local", "settle", "steps"]
+
+
+def chute_for(dem) -> JobCost:
+    """A chute case of the config's ``dem:`` block; with ``t_final: auto`` at its cap (the
+    longest it may run: what SLURM is asked for)."""
+    t_final = dem["t_final_cap"] if dem["t_final"] == "auto" else dem["t_final"]
+    return chute(dem["size"], t_final)
+
+
+def analysis_for(dem) -> JobCost:
+    """The analysis of a case of the config's ``dem:`` block (one window per report time or,
+    with ``report_times: auto``, per report fraction)."""
+    times = dem["report_fractions"] if dem["report_times"] == "auto" else dem["report_times"]
+    return analysis(dem["size"], len(times))

@@ -14,16 +14,11 @@ def settle_cost(wildcards):
 
 
 def chute_cost(wildcards):
-    """A chute case; with ``t_final: auto`` at its cap (the longest it may run)."""
-    dem = config["dem"]
-    return cost.chute(wildcards.size,
-                      dem["t_final_cap"] if dem["t_final"] == "auto" else dem["t_final"])
+    return cost.chute_for(config["dem"])
 
 
 def analysis_cost(wildcards):
-    dem = config["dem"]
-    times = dem["report_fractions"] if dem["report_times"] == "auto" else dem["report_times"]
-    return cost.analysis(wildcards.size, len(times))
+    return cost.analysis_for(config["dem"])
 
 
 def runtime_of(job_cost):

@@ -33,10 +33,8 @@ CLUSTER_SMK = REPO / "workflow" / "rules" / "cluster.smk"
 #: The rules that run as SLURM jobs, in DAG order, with their cost given the config.
 CLUSTER_RULES = {
     "dem_settle": lambda dem: cost.settle(dem["size"]),
-    "dem_chute": lambda dem: cost.chute(
-        dem["size"], dem["t_final_cap"] if dem["t_final"] == "auto" else dem["t_final"]),
-    "analysis_case": lambda dem: cost.analysis(dem["size"], len(
-        dem["report_fractions"] if dem["report_times"] == "auto" else dem["report_times"])),
+    "dem_chute": cost.chute_for,
+    "analysis_case": cost.analysis_for,
 }
 #: The settled bed's height over the flowing disks' area per length: measured 25.5 / 23.9 on the
 #: small bed (n_flow pi / 4 / L / 0.82), used for ``t_final: auto`` before any bed exists.
