@@ -373,6 +373,21 @@ def solve_bordered(J, constraint, dcon_dq, with_q, W, dv):
 
 
 @njit(cache=True)
+def converged(size: float, last: float) -> bool:
+    """Newton's stop test on the full correction just applied, scaled by its tolerance: within
+    it (``size <= 1``), or, after two undamped corrections contracting at the rate
+    ``rho = size / last``, an estimated remaining error ``rho / (1 - rho) size`` within it
+    (Hairer & Wanner, Solving ODEs II, IV.8: saves the confirming iteration of a quadratically
+    converging stage; the root is as close as the plain test would leave it)."""
+    if size <= 1.0:
+        return True
+    if not math.isfinite(last):
+        return False
+    rho = size / last
+    return rho < 1.0 and rho / (1.0 - rho) * size <= 1.0
+
+
+@njit(cache=True)
 def newton_stage(v, q, c0, known, p, L, E, J, W, v_try, dv, tol_v, tol_q, max_newton):
     """Damped Newton of ``Integrator.solve_stage`` (same line search, same convergence test).
 
@@ -386,6 +401,7 @@ def newton_stage(v, q, c0, known, p, L, E, J, W, v_try, dv, tol_v, tol_q, max_ne
     constraint, dcon_dq, h = assemble_stage(v, q, c0, known, p, L, E, J)
     merit = _merit(J, constraint, scale)
     iterations = 0
+    last = math.inf  # scaled size of the previous full correction (inf: none, or damped)
     for _ in range(max_newton):
         iterations += 1
         ok, dq = solve_bordered(J, constraint, dcon_dq, with_q, W, dv)
@@ -425,8 +441,10 @@ def newton_stage(v, q, c0, known, p, L, E, J, W, v_try, dv, tol_v, tol_q, max_ne
                 full = abs(dv[r])
         q = q_try
         merit = m_try
-        if full <= tol_v and abs(dq) <= tol_q:
+        size = max(full / tol_v, abs(dq) / tol_q)
+        if converged(size, last):
             return OK, q, merit, iterations, assemblies, constraint, dcon_dq, h
         if merit < 1e-14:
             return OK, q, merit, iterations, assemblies, constraint, dcon_dq, h
+        last = size if lam == 1.0 else math.inf
     return FAIL_ITERATIONS, q, merit, iterations, assemblies, constraint, dcon_dq, h

@@ -49,6 +49,7 @@ from .kernel import (
     N_STATE,
     OK,
     StageKernel,
+    converged,
     supports,
 )
 from .limits import ModelLimit, limit_possible, reached_limit
@@ -239,6 +240,7 @@ class Integrator:
         a = self._assemble(v, q, c0, known)
         merit = self._merit(a)
         tol_v, tol_q = self._newton_tolerances(v, q)
+        last = math.inf
         for _ in range(self.max_newton):
             self.newton_iterations += 1
             if self.with_q:
@@ -270,10 +272,12 @@ class Integrator:
             # converged when the full (undamped) Newton correction is small: a step shortened
             # by the line search says nothing about the distance to the root
             full = float(np.max(np.abs(dv), initial=0.0))
-            if full <= tol_v and abs(dq) <= tol_q:
+            size = max(full / tol_v, abs(dq) / tol_q)
+            if converged(size, last):
                 return v, q, a
             if merit < 1e-14:
                 return v, q, a
+            last = size if lam == 1.0 else math.inf
         raise NewtonFailure(f"Newton did not converge in {self.max_newton} iterations", merit)
 
     def project_q(self, v: np.ndarray, q0: float) -> float:

@@ -13,6 +13,7 @@ import numpy as np
 import pytest
 from scipy.linalg import solve_banded
 
+from continuum import stepping
 from continuum.closure import Closure
 from continuum.dilation import LayerGeometry
 from continuum.fem import P1Layer, assemble
@@ -25,9 +26,11 @@ from continuum.kernel import (
     J_RES,
     J_UP,
     StageKernel,
+    converged,
     solve_bordered,
 )
 from continuum.scene import load_scene
+from continuum.stepping import Integrator
 
 EFFECTS = [
     dict(rheology="mk", n1=True, dilatancy=True, dilation=True),
@@ -184,3 +187,40 @@ def test_local_error_is_exact_for_a_polynomial_of_degree_k_plus_1(k):
     factor = np.prod(t_new - nodes[1:]) / alpha[0]
     scale = atol + rtol * max(np.abs(y(t_new)).max(), np.abs(y(times[-2])).max())
     assert err == pytest.approx(abs(factor) * 2.0 / scale, rel=1e-8)
+
+
+@pytest.mark.parametrize("size, last, expected", [
+    (1.0, np.inf, True),        # within the tolerance: the plain test
+    (0.5, 2.0, True),
+    (10.0, np.inf, False),      # one correction only (or after a damped one): no rate yet
+    (10.0, 1e6, True),          # rho = 1e-5: remaining error ~1e-4 of the tolerance
+    (10.0, 20.0, False),        # rho = 0.5: remaining error ~10 tolerances
+    (10.0, 10.0, False),        # not contracting
+    (30.0, 10.0, False),        # diverging
+])
+def test_newton_stop_estimates_the_remaining_error_from_the_contraction(size, last, expected):
+    assert converged(size, last) is expected
+
+
+def test_newton_stop_saves_iterations_without_moving_the_solution(monkeypatch):
+    """The rate test stops a quadratically converging stage one iteration early; the run takes
+    the same steps and ends where the plain test's run ends, to well below the Newton
+    tolerance (numpy path, where the stop test is looked up at run time)."""
+    sc = load_scene({"name": "stop", "angle": 30, "e_n": 0.5,
+                     "effects": {"rheology": "mk", "n1": True, "dilatancy": True},
+                     "numerics": {"elements": 50, "rtol": 1e-4, "t_final": 50,
+                                  "stop_at_steady": False},
+                     "outputs": {"progress": False}})
+
+    def run():
+        integrator = Integrator(sc)
+        integrator.kernel = None
+        return integrator, integrator.run()
+
+    rate, fast = run()
+    monkeypatch.setattr(stepping, "converged", lambda size, last: size <= 1.0)
+    plain, slow = run()
+    assert fast.steps == slow.steps
+    assert rate.newton_iterations < plain.newton_iterations
+    np.testing.assert_allclose(fast.snapshots[-1].v, slow.snapshots[-1].v, rtol=1e-8,
+                               atol=1e-10)
