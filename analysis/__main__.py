@@ -57,6 +57,7 @@ def _fit(args: argparse.Namespace) -> int:
         _say(f"fit: leaving out {src}: {why}")
     data = data[data["left_out"] == ""]
     used = "all cases (--include-unsteady)" if args.include_unsteady else "steady cases"
+    everything = None  # all cases, for the laws the steady ones are too few for
     if "is_steady" in data.columns and not args.include_unsteady:
         steady = data[data["is_steady"] == 1]
         if len(steady) == 0 and not args.steady_only:
@@ -67,10 +68,14 @@ def _fit(args: argparse.Namespace) -> int:
         else:
             for src in data.loc[data["is_steady"] != 1, "source"]:
                 _say(f"fit: skipping not-steady case {src}")
+            if len(steady) < len(data) and not args.steady_only:
+                everything = data
             data = steady
             if len(data) == 0:
                 raise ValueError("no steady case to fit (--steady-only); run longer or drop it")
-    result = fit_rheology(data, f"{e_n:g}", partial=not args.strict)
+    result = fit_rheology(data, f"{e_n:g}", partial=not args.strict or everything is not None)
+    if everything is not None:
+        used = _fill_from_all_cases(result, everything, e_n, len(data), args.strict)
     info = result["fit_info"]
     info["cases_used"] = used
     if left_out:
@@ -85,6 +90,37 @@ def _fit(args: argparse.Namespace) -> int:
     write_text_atomic(args.out, yaml.safe_dump(result, sort_keys=False))
     _say(f"wrote {args.out}" + (f" (not fitted: {', '.join(not_fitted)})" if not_fitted else ""))
     return 0
+
+
+def _fill_from_all_cases(result: dict, everything, e_n: float, n_steady: int,
+                         strict: bool) -> str:
+    """Laws with more parameters than there are steady cases are fitted to all cases (their
+    last windows), with a warning and ``fit_info.<law>.cases_used`` saying so; the others keep
+    the steady fit. ``strict``: a law fitted by neither is an error. Returns ``cases_used``."""
+    info = result["fit_info"]
+    short = [name for name, entry in info.items()
+             if isinstance(entry, dict) and entry.get("too_few_points")]
+    filled = []
+    if short:
+        wider = fit_rheology(everything, f"{e_n:g}", partial=True)
+        for name in short:
+            entry = wider["fit_info"].get(name, {})
+            if "skipped" in entry:
+                continue
+            for block in ("rheology", "uncertainty", "covariance"):
+                result[block][name] = wider[block][name]
+            info[name] = {**entry, "cases_used": (
+                f"all {len(everything)} cases: only {n_steady} steady, too few for this law")}
+            filled.append(name)
+            _say(f"fit: WARNING {name}: only {n_steady} steady case(s), fewer than the law "
+                 f"needs; fitted to the last windows of all {len(everything)} cases")
+    missing = [name for name, entry in info.items()
+               if isinstance(entry, dict) and "skipped" in entry]
+    if strict and missing:
+        raise ValueError(f"laws not fitted (--strict): {', '.join(missing)}")
+    if not filled:
+        return "steady cases"
+    return f"steady cases; {', '.join(filled)} from all cases (too few steady)"
 
 
 def _figure(args: argparse.Namespace) -> int:

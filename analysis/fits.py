@@ -58,6 +58,10 @@ def _sigma(frame: pd.DataFrame, column: str) -> np.ndarray | None:
     return None
 
 
+class TooFewPoints(ValueError):
+    """A law has no more points (angles) than parameters."""
+
+
 def _fit(
     law: Callable[..., np.ndarray],
     x: np.ndarray,
@@ -69,7 +73,7 @@ def _fit(
     bounds: tuple = (-np.inf, np.inf),
 ) -> LawFit:
     if x.size < len(p0) + 1:
-        raise ValueError(
+        raise TooFewPoints(
             f"{what} fit needs more than {len(p0)} points (angles), got {x.size}"
         )
     with warnings.catch_warnings():  # a singular covariance is a skip reason, just below
@@ -247,6 +251,8 @@ def fit_rheology(
             if not partial:
                 raise
             info[name] = {"skipped": str(exc)}
+            if isinstance(exc, TooFewPoints):
+                info[name]["too_few_points"] = True
             continue
         rheology[name] = {e_n: result.value}
         uncertainty[name] = {e_n: result.error}

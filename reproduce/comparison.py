@@ -110,6 +110,10 @@ def law_rows(law: str, e_n: str, fit: FitFile | None) -> list[dict[str, str]]:
                 None)
     info = (fit.data.get("fit_info") or {}).get(law) or {}
     how = f"{fit.path}: rheology.{law}, uncertainty.{law} (python -m analysis fit)"
+    cases = info.get("cases_used") or str(
+        (fit.data.get("fit_info") or {}).get("cases_used", "")).split(";")[0]
+    if cases:
+        how += f"; {cases}"
     if ours is None:
         reason = info.get("skipped", "the fit file has no entry for this law")
         return [row("parameter", title, e_n, f"not fitted: {reason}", how,

@@ -140,6 +140,31 @@ def test_fit_cli_writes_paper_schema(tmp_path):
                            str(out_few), "--steady-only", *few], capture_output=True,
                           text=True, timeout=60)
     assert proc.returncode == 2 and "no steady case" in proc.stderr
+    # four of all the angles steady: the 3-parameter laws are fitted to those four, MK (4
+    # parameters: needs five) to every case, saying which cases it used
+    mixed = []
+    for k, path in enumerate(paths):
+        target = tmp_path / f"mixed_{k}.csv"
+        pd.read_csv(path).assign(is_steady=int(k in (0, 4, 8, 12))).to_csv(target, index=False)
+        mixed.append(str(target))
+    out_mixed = tmp_path / "mixed.yaml"
+    proc = subprocess.run([sys.executable, "-m", "analysis", "fit", "--e-n", "0.5", "--out",
+                           str(out_mixed), *mixed], capture_output=True, text=True, timeout=60)
+    assert proc.returncode == 0, proc.stderr
+    fit_mixed = yaml.safe_load(out_mixed.read_text())
+    info = fit_mixed["fit_info"]
+    assert "mk" in fit_mixed["rheology"] and "mk" in fit_mixed["covariance"]
+    assert info["mk"]["cases_used"].startswith(f"all {len(paths)} cases: only 4 steady")
+    assert info["mk"]["n_points"] == len(paths)
+    for law in ("jfp", "dilatancy"):
+        assert info[law]["n_points"] == 4 and "cases_used" not in info[law], law
+    assert "mk" in info["cases_used"] and "from all cases" in info["cases_used"]
+    assert "WARNING mk: only 4 steady" in proc.stderr
+    proc = subprocess.run([sys.executable, "-m", "analysis", "fit", "--e-n", "0.5", "--out",
+                           str(out_mixed), "--steady-only", *mixed], capture_output=True,
+                          text=True, timeout=60)
+    assert proc.returncode == 0 and "mk skipped" in proc.stderr
+    assert "mk" not in yaml.safe_load(out_mixed.read_text())["rheology"]
 
 
 def test_too_few_angles_is_a_clear_error_or_a_partial_fit():
