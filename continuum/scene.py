@@ -21,7 +21,8 @@ Schema (defaults in brackets)::
                               # [, n_slip]: continuum/slip.py; bin: width of the time bins
                               # averaged, 0 = as is [0]; the path as given, from the cwd)
     numerics: {elements: 50, rtol: 1e-4, atol: 1e-6, t_final: 1000, report_times: [...],
-               regularisation: 1e-6, dt_initial: 1e-3, steady_tol: 1e-5, stop_at_steady: true,
+               regularisation: 1e-6, dt_initial: 1e-3, steady_tol: min(1e-5, rtol),
+               stop_at_steady: true,
                max_steps: 20000, newton_tol: 1e-10, max_newton: 15,
                order: 5}   # largest BDF order 1-5: the order varies up to it (NUMERICS.md)
     outputs: {profiles: true, progress: true}
@@ -60,13 +61,16 @@ NUMERIC_DEFAULTS = {
     "report_times": None,
     "regularisation": 1e-6,
     "dt_initial": 1e-3,
-    "steady_tol": 1e-5,
+    "steady_tol": None,  # min(STEADY_TOL, rtol): a stop never coarser than the steps
     "stop_at_steady": True,
     "max_steps": 20000,
     "newton_tol": 1e-10,
     "max_newton": 15,
     "order": 5,
 }
+#: The steady-state stop's tolerance at rtol >= 1e-5 (below, rtol itself: at 1e-5 the stop
+#: left errors of 2-3.5e-6 in v_avg at 24 deg that no tighter rtol removed, NUMERICS.md).
+STEADY_TOL = 1e-5
 OUTPUT_DEFAULTS = {"profiles": True, "progress": True}
 BED_DEFAULTS = {"h_min": 25.0, "phi": None}
 
@@ -388,6 +392,9 @@ def _numerics(raw: Mapping) -> dict:
     elements = numerics["elements"]
     if isinstance(elements, bool) or not isinstance(elements, int) or elements <= 0:
         raise SceneError(f"numerics.elements = {elements!r}: must be an integer >= 1")
+    if numerics["steady_tol"] is None:
+        rtol = _number(numerics, "rtol", "numerics.")
+        numerics["steady_tol"] = min(STEADY_TOL, rtol) if rtol > 0 else rtol
     for key in ("rtol", "atol", "t_final", "regularisation", "dt_initial", "steady_tol",
                 "newton_tol"):
         value = _number(numerics, key, "numerics.")

@@ -99,6 +99,14 @@ def test_overrides_and_templates():
         load_scene(path)  # every template is valid
 
 
+@pytest.mark.parametrize("rtol, given, expected", [
+    (1e-4, None, 1e-5), (1e-5, None, 1e-5), (1e-7, None, 1e-7), (1e-7, 1e-5, 1e-5)])
+def test_steady_stop_is_never_coarser_than_the_steps_unless_set(rtol, given, expected):
+    overrides = [f"numerics.rtol={rtol}"] + ([f"numerics.steady_tol={given}"] if given else [])
+    sc = load_scene(SCENES / "mk_n1.yaml", overrides)
+    assert sc.numerics["steady_tol"] == pytest.approx(expected, rel=1e-12)
+
+
 @pytest.mark.parametrize("overrides", [["numerics.elemnts=30"], ["angle=95"], ["e_n=1.5"],
                                        ["numerics.t_final=100"], ["effects.slip=sticky"],
                                        ["bed.phi=2"], ["numerics=5"], ["angle=[1"]])
