@@ -384,7 +384,8 @@ def speedup_table(rows: list[dict], method: str = "bdf5") -> str:
                      f"{m['ivp_error']:9.2e} {m['ivp_wall_s']:7.3f} {ours} "
                      f"{(f'{ratio:6.1f}' if ratio else '  none')}")
     lines.append("smallest ratio per scene and grid: " + ", ".join(
-        f"{s} N={n}: {r:.1f}x" for (s, n), r in sorted(worst.items())))
+        f"{s} N={n}: " + (f"{r:.1f}x" if r > 0 else "none (an ivp error ours never reached)")
+        for (s, n), r in sorted(worst.items())))
     return "\n".join(lines)
 
 

@@ -24,6 +24,7 @@ from continuum.accuracy import (
     run_bdf,
     run_fixed_be,
     run_ivp,
+    speedup_table,
     study_scene,
     wall_at_error,
 )
@@ -172,3 +173,16 @@ def test_dem_study_plan_errors_and_settings(tmp_path):
     path.write_text(yaml.safe_dump({"dem": {"n_snap": [500], "t_final": 10}}))
     with pytest.raises(ValueError, match="n_snap"):
         dem_settings(path)
+
+
+def test_speedup_table_says_none_where_ours_never_reaches_the_ivp_error():
+    def row(method, n, rtol, wall, err):
+        return {"scene": "gentle", "method": method, "elements": n, "rtol": rtol,
+                "wall_s": wall, "error_v_avg": err}
+
+    rows = [row("bdf5", 50, 1e-4, 0.01, 1e-5), row("bdf5", 50, 1e-6, 0.02, 1e-7),
+            row("ivp", 50, 1e-5, 0.2, 1e-6),
+            row("bdf5", 400, 1e-4, 0.05, 1e-5), row("ivp", 400, 1e-6, 0.3, 1e-7)]
+    last = speedup_table(rows).splitlines()[-1]
+    assert "gentle N=50: 1" in last  # 0.2 s against ~0.015 s (log-log on our front)
+    assert "gentle N=400: none" in last and "0.0x" not in last
