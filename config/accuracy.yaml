@@ -14,7 +14,7 @@ continuum:
   methods: [bdf3, bdf5, ivp, be0.1]   # ours at order <= 3, ours (default, <= 5), solve_ivp BDF,
                                       # fixed-step backward Euler dt = 0.1
   be_grids: [50]                      # the fixed-step run only on the default grid
-  repeats: 2                          # best wall time of this many runs
+  repeats: 2                          # best wall time of this many runs (ours and solve_ivp)
   reference: {elements: 800, rtol: 1.0e-8}
   budget_s: 60                        # an ivp run over this is dropped (said in the log)
 # DEM: bulk measures of the last dump window against core-seconds, one knob at a time from the

@@ -14,7 +14,8 @@ slip, h_min = 25, from rest to steady state) is solved on a grid x tolerance x m
 
 Error: the largest relative deviation of v_avg(t) over the report times and, separately, of the
 bulk inertial number at the last report time, from a reference run (800 elements, rtol 1e-8).
-Cost: the wall time of the run (best of ``repeats``); ``steps`` counts time steps (right-hand
+Cost: the wall time of the run (best of ``repeats``, for ours and ``ivp`` alike; ``be0.1``
+once); ``steps`` counts time steps (right-hand
 side evaluations for ``ivp``). A row is on the Pareto front when no
 other row of the scene is both cheaper and at least as accurate. Speed-up over ``ivp`` at equal
 error (``matched_speedups``): per grid, our wall time at each ivp run's error, read off our
@@ -251,7 +252,7 @@ def measure(name: str, grids: list[int], tols: list[float], methods: list[str],
     for n, method in plan:
         for tol in (method_tols.get(method, tols) if method != "be0.1" else [0.1]):
             best = None
-            for _ in range(repeats if method != "ivp" else 1):
+            for _ in range(repeats if method != "be0.1" else 1):
                 try:
                     if method == "be0.1":
                         out = run_fixed_be(study_scene(name, n))
