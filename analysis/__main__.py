@@ -106,6 +106,8 @@ def _fill_from_all_cases(result: dict, everything, e_n: float, n_steady: int,
         for name in short:
             entry = wider["fit_info"].get(name, {})
             if "skipped" in entry:
+                info[name]["skipped"] += (f" steady; fitted to all {len(everything)} cases "
+                                          f"instead: {entry['skipped']}")
                 continue
             for block in ("rheology", "uncertainty", "covariance"):
                 result[block][name] = wider[block][name]

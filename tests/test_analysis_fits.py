@@ -160,6 +160,15 @@ def test_fit_cli_writes_paper_schema(tmp_path):
         assert info[law]["n_points"] == 4 and "cases_used" not in info[law], law
     assert "mk" in info["cases_used"] and "from all cases" in info["cases_used"]
     assert "WARNING mk: only 4 steady" in proc.stderr
+    # a law the wider fit cannot give either says both reasons
+    linear_only = tmp_path / "linear_only.yaml"
+    proc = subprocess.run([sys.executable, "-m", "analysis", "fit", "--e-n", "0.5", "--out",
+                           str(linear_only), *mixed[:4]], capture_output=True, text=True,
+                          timeout=60)
+    assert proc.returncode == 0, proc.stderr
+    mk_info = yaml.safe_load(linear_only.read_text())["fit_info"]["mk"]
+    assert "got 1 steady; fitted to all 4 cases instead: MK fit needs more than 4" in mk_info[
+        "skipped"]
     proc = subprocess.run([sys.executable, "-m", "analysis", "fit", "--e-n", "0.5", "--out",
                            str(out_mixed), "--steady-only", *mixed], capture_output=True,
                           text=True, timeout=60)
