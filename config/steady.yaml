@@ -12,11 +12,12 @@
 # 5 % of its length (about ten inside the steady part: the bulk means' standard errors).
 # Why 4: the first version ran 1.5 times the prediction at 20-36 / 20-38 deg and only one case
 # of twelve passed the analysis' steady test. Fitting sqrt(KE) = V (1 - B exp(-t/tau)) to the
-# second half of those runs gave a slow tail (tau 90-900 d^0.5 g^-0.5 at 24-34 deg, mostly the
-# base slip still growing) that the no-slip twin does not see; the last half of a run is flat
-# to the test's 5 % when the run lasts 3.5-5 predictions. 20 and 22 deg creep for longer than
-# that (KE still rising 25 % over the last half at 20 deg), and 36-42 deg need 8,000-13,000
-# time units each on this bed: both are left to config/paper.yaml.
+# second half of those runs gave a slow tail (tau 90-900 at 24-34 deg, mostly the base slip
+# still growing) that the no-slip twin does not see. At 4 times, 24-34 deg (12 cases, 39,200
+# time units, 1 h 20 min on 2 idle cores) gave 6 steady cases; the other six drift 5-10 % over
+# their last half (at 26 deg, e_n = 0.1, 7.6 +- 2.2 %: a real drift, not noise). With I only
+# 0.19-0.75 the mu(I) laws ran outside their domain (mu_s < 0), so 20 deg (I ~ 0.1: pins mu_s)
+# and 36 / 38 deg (I ~ 1, at the 8,000 cap: about 2.5 predictions) are back in.
 dem:
   size: small
   t_final: auto
@@ -27,5 +28,5 @@ dem:
   report_fractions: [0.05, 0.1, 0.15, 0.2, 0.25, 0.3, 0.35, 0.4, 0.45, 0.5,
                      0.55, 0.6, 0.65, 0.7, 0.75, 0.8, 0.85, 0.9, 0.95, 1.0]
   cases:
-    - {e_n: 0.5, angles: [24, 26, 28, 30, 32, 34]}
-    - {e_n: 0.1, angles: [24, 26, 28, 30, 32, 34]}
+    - {e_n: 0.5, angles: [20, 24, 26, 28, 30, 32, 34, 36]}
+    - {e_n: 0.1, angles: [20, 24, 26, 28, 30, 32, 34, 38]}
