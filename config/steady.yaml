@@ -1,4 +1,4 @@
-# Steady states at six angles per e_n on the small bed (L = 20 d, 500 disks, h ~ 25 d), so
+# Steady states at eight angles per e_n on the small bed (L = 20 d, 500 disks, h ~ 25 d), so
 # that the laws of Tables I-IV can be fitted from steady cases (each parameter's 1-sigma below
 # its value where the run determines it; results/paper/comparison.csv says which):
 # `snakemake --cores 2 --configfile config/steady.yaml`. Merged over config/config.yaml (its
