@@ -12,7 +12,7 @@
 # 5 % of its length (about ten inside the steady part: the bulk means' standard errors).
 # Why 4: the first version ran 1.5 times the prediction at 20-36 / 20-38 deg and only one case
 # of twelve passed the analysis' steady test. Fitting sqrt(KE) = V (1 - B exp(-t/tau)) to the
-# second half of those runs gave a slow tail (tau 90-900 at 24-34 deg, mostly the base slip
+# second half of those runs gave a slow tail (tau 50-930 at 24-34 deg, mostly the base slip
 # still growing) that the no-slip twin does not see. At 4 times, 24-34 deg (12 cases, 39,200
 # time units, 1 h 20 min on 2 idle cores) gave 6 steady cases; the other six drift 5-10 % over
 # their last half (at 26 deg, e_n = 0.1, 7.6 +- 2.2 %: a real drift, not noise). With I only
