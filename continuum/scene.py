@@ -392,9 +392,8 @@ def _numerics(raw: Mapping) -> dict:
     elements = numerics["elements"]
     if isinstance(elements, bool) or not isinstance(elements, int) or elements <= 0:
         raise SceneError(f"numerics.elements = {elements!r}: must be an integer >= 1")
-    if numerics["steady_tol"] is None:
-        rtol = _number(numerics, "rtol", "numerics.")
-        numerics["steady_tol"] = min(STEADY_TOL, rtol) if rtol > 0 else rtol
+    if numerics["steady_tol"] is None:  # a bad rtol is refused just below, before it
+        numerics["steady_tol"] = min(STEADY_TOL, _number(numerics, "rtol", "numerics."))
     for key in ("rtol", "atol", "t_final", "regularisation", "dt_initial", "steady_tol",
                 "newton_tol"):
         value = _number(numerics, key, "numerics.")

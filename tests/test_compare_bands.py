@@ -424,17 +424,22 @@ def test_figure_shades_each_band_around_its_run_and_its_legend_says_what_it_is()
     plt.close(fig)
 
 
+def _write_run(folder: Path, run) -> Path:
+    """A continuum run folder at 28 deg, e_n = 0.5 as the figure command reads it."""
+    folder.mkdir()
+    run.timeseries.to_csv(folder / "timeseries.csv", index=False)
+    (folder / "summary.json").write_text(json.dumps({"angle": 28.0, "e_n": 0.5,
+                                                     "scene": run.scene}))
+    return folder
+
+
 def test_figure_command_draws_with_and_without_band_files(tmp_path, capsys):
     dem, run = _dem(), _run()
     dem_dir = tmp_path / "dem"
     dem_dir.mkdir()
     dem.layer.to_csv(dem_dir / "layer.csv", index=False)
     pd.DataFrame({"theta_deg": [28.0], "e_n": [0.5]}).to_csv(dem_dir / "steady.csv", index=False)
-    run_dir = tmp_path / "run"
-    run_dir.mkdir()
-    run.timeseries.to_csv(run_dir / "timeseries.csv", index=False)
-    (run_dir / "summary.json").write_text(json.dumps({"angle": 28.0, "e_n": 0.5,
-                                                      "scene": run.scene}))
+    run_dir = _write_run(tmp_path / "run", run)
     band = write_band_files(tmp_path / "band", run)
     base = ["figure", "--dem", str(dem_dir), "--continuum", str(run_dir)]
     assert main([*base, "--band", str(band), "--out", str(tmp_path / "with.png")]) == 0
@@ -442,11 +447,7 @@ def test_figure_command_draws_with_and_without_band_files(tmp_path, capsys):
     assert is_png(tmp_path / "with.png") and is_png(tmp_path / "without.png")
     # several bands after one --band (as the rule passes them): each reaches the figure
     other = _run("jfp_dem_en0.5_theta28")
-    other_dir = tmp_path / "other"
-    other_dir.mkdir()
-    other.timeseries.to_csv(other_dir / "timeseries.csv", index=False)
-    (other_dir / "summary.json").write_text(json.dumps({"angle": 28.0, "e_n": 0.5,
-                                                        "scene": other.scene}))
+    other_dir = _write_run(tmp_path / "other", other)
     second = write_band_files(tmp_path / "band2", other)
     from chuteflow.figures import draw_figure
     from compare.__main__ import build_parser
