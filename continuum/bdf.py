@@ -78,9 +78,10 @@ def derivative_weights(nodes, size, out):
 
 
 @njit(cache=True)
-def stage_inputs(pt, PV, pq, count, k, t_new, known, guess, nodes, weights):
+def stage_inputs(pt, PV, pq, count, k, t_new, known, guess, nodes, weights, extra):
     """BDF-k constants of the step to t_new: fills ``known`` (the past part of dv/dt) and
-    ``guess`` (the extrapolated start of Newton); returns (c0, q_guess)."""
+    ``guess`` (the start of Newton, extrapolated through the last k + ``extra`` past points,
+    ``extra`` 0 or 1); returns (c0, q_guess)."""
     nodes[0] = t_new
     for j in range(k):
         nodes[1 + j] = pt[count - 1 - j]
@@ -94,23 +95,27 @@ def stage_inputs(pt, PV, pq, count, k, t_new, known, guess, nodes, weights):
         a = weights[1 + j]
         for i in range(n):
             known[i] += a * PV[newest - j, i]
-    # Lagrange weights through nodes[1..k] at t_new (kept in weights[0..k-1])
-    for j in range(k):
+    # the start of Newton: Lagrange extrapolation through the last m = k + extra past points
+    # (with extra = 1 degree k, one more than the formula uses) when the history has them
+    m = k + 1 if (extra > 0 and count > k) else k
+    if m > k:
+        nodes[1 + k] = pt[count - 1 - k]
+    for j in range(m):
         w = 1.0
         tj = nodes[1 + j]
-        for m in range(k):
-            if m != j:
-                tm = nodes[1 + m]
+        for other in range(m):
+            if other != j:
+                tm = nodes[1 + other]
                 w *= (t_new - tm) / (tj - tm)
         weights[j] = w
     for i in range(n):
         guess[i] = weights[0] * PV[newest, i]
-    for j in range(1, k):
+    for j in range(1, m):
         w = weights[j]
         for i in range(n):
             guess[i] += w * PV[newest - j, i]
     q_guess = 0.0
-    for j in range(k):
+    for j in range(m):
         q_guess += weights[j] * pq[newest - j]
     return c0, q_guess
 

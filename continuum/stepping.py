@@ -147,6 +147,12 @@ class Integrator:
         self.max_order = int(num["order"] if order is None else order)
         if scene.n1 and not scene.n1_continuous:  # the literal f(I) switch: a jump in I(gdot)
             self.max_order = min(self.max_order, LITERAL_SWITCH_ORDER)
+        # Newton starts from the extrapolation through k + 1 past points (degree k): through
+        # k points, after an order drop it started from an order-1 guess off by the whole
+        # increment, 7-15 iterations per step at 24 deg near yield (NUMERICS.md). Not across
+        # the literal N1 switch, where the higher degree throws the guess across the jump of
+        # I(gdot) (20000 steps by t = 10 at 30 deg).
+        self.predictor_extra = 0 if scene.n1 and not scene.n1_continuous else 1
         self.newton_iterations = 0
         # the compiled stage (kernel.py) for the laws it implements, else the numpy assembly
         self.kernel = (StageKernel(scene, self.layer, self.closure.delta, self.sin, self.cos,
@@ -377,7 +383,8 @@ class Integrator:
             # so that every step but the first has an error estimate
             k = min(order_cap, max(1, past.count - 1))
             c0, q_guess = stage_inputs(past.t, past.V, past.q, past.count, k, t_new, known,
-                                       guess, past.nodes_buf, past.weights_buf)
+                                       guess, past.nodes_buf, past.weights_buf,
+                                       self.predictor_extra)
             if self.with_q and not 0.0 < q_guess <= 1.0:
                 q_guess = q
             try:

@@ -52,8 +52,9 @@ def test_achieved_error_is_within_a_few_tolerances_and_falls_with_it(angle, e_n)
 def test_local_error_estimate_matches_the_true_local_error():
     """Each accepted step of a run at rtol 1e-5, redone from the exact past (a run at rtol 1e-11
     reporting at the run's step times): the error it makes against the exact solution, in the
-    estimate's units, is what the estimate said (median ratio measured 0.77 at 50 elements) and
-    within the tolerance."""
+    estimate's units, is within the tolerance and not far below what the estimate said (median
+    ratio measured 0.77 at 50 elements; here, 8 elements, 0.32 with Newton started from the
+    degree k - 1 extrapolation and 0.29 from the degree k one, the steps differing)."""
     import continuum.stepping as stepping
 
     sc = _scene(36.0, 0.5, 1e-5, reports=[200])
@@ -86,7 +87,7 @@ def test_local_error_estimate_matches_the_true_local_error():
             past.push(s.t, s.v, s.q, s.h)
         known, guess = np.empty(n), np.empty(n)
         c0, q_guess = stage_inputs(past.t, past.V, past.q, past.count, k, times[i], known,
-                                   guess, past.nodes_buf, past.weights_buf)
+                                   guess, past.nodes_buf, past.weights_buf, 1)
         v, _, _ = Integrator(sc)._stage_kernel(c0, known, times[i], guess, q_guess, full=False)
         want = exact[times[i]].v
         scale = sc.numerics["atol"] + sc.numerics["rtol"] * max(
@@ -95,5 +96,5 @@ def test_local_error_estimate_matches_the_true_local_error():
         ratios.append(true / estimate)
         true_errors.append(true)
     assert len(ratios) > 20
-    assert 0.3 < float(np.median(ratios)) < 2.0
+    assert 0.2 < float(np.median(ratios)) < 2.0
     assert float(np.quantile(true_errors, 0.9)) < 1.5

@@ -144,16 +144,18 @@ def test_compiled_bdf_weights_and_predictor_match_the_python_formulas():
         past.push(float(t), rng.normal(size=4), float(rng.uniform(0.5, 0.9)), 1.0)
     assert past.count == 6 and past.t[0] == times[1]
     t_new = float(times[-1])
-    for k in range(1, 6):
+    for k, extra in [(k, extra) for k in range(1, 6) for extra in (0, 1)]:
         known, guess = np.empty(4), np.empty(4)
         c0, q_guess = stage_inputs(past.t, past.V, past.q, past.count, k, t_new, known, guess,
-                                   past.nodes_buf, past.weights_buf)
+                                   past.nodes_buf, past.weights_buf, extra)
         nodes = [t_new] + [past.t[past.count - 1 - j] for j in range(k)]
         alpha = _derivative_weights(nodes)
-        lagrange = _extrapolation_weights(nodes[1:], t_new)
-        rows = [past.V[past.count - 1 - j] for j in range(k)]
+        # the predictor goes through k + extra past points (degree k - 1 + extra)
+        m = min(k + extra, past.count)
+        lagrange = _extrapolation_weights([past.t[past.count - 1 - j] for j in range(m)], t_new)
+        rows = [past.V[past.count - 1 - j] for j in range(m)]
         assert c0 == alpha[0]
-        want_known = sum(a * r for a, r in zip(alpha[1:], rows, strict=True))
+        want_known = sum(a * r for a, r in zip(alpha[1:], rows[:k], strict=True))
         want_guess = sum(w * r for w, r in zip(lagrange, rows, strict=True))
         np.testing.assert_array_equal(known, want_known)
         np.testing.assert_array_equal(guess, want_guess)
