@@ -134,7 +134,9 @@ def _dd_weights(ts, size, out):
 
 @njit(cache=True)
 def local_error(pt, PV, ph, count, k, t_new, v_new, h_new, c0, atol, rtol, ts, vals):
-    """Scaled local error of the BDF-k step (``Integrator._error``); 0 without enough past."""
+    """Scaled local error of the BDF-k step: the root mean square over the nodes of the
+    estimated error over one scale, atol + rtol max|v| (and the height's error over its own
+    scale, whichever is larger); 0 without enough past."""
     if count < k + 1:
         return 0.0
     first = count - (k + 1)
@@ -160,9 +162,9 @@ def local_error(pt, PV, ph, count, k, t_new, v_new, h_new, c0, atol, rtol, ts, v
         dd = vals[k + 1] * v_new[i]
         for j in range(k + 1):
             dd += vals[j] * PV[first + j, i]
-        e = abs(factor * dd)
-        if e > worst:
-            worst = e
+        e = factor * dd
+        worst += e * e
+    worst = np.sqrt(worst / n)
     dd = vals[k + 1] * h_new
     for j in range(k + 1):
         dd += vals[j] * ph[first + j]

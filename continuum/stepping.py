@@ -350,6 +350,12 @@ class Integrator:
                "min_mu": math.inf, "mu_negative_first_t": None}
         a_now = _Ready(self._assemble_now(v, q))
         known, guess = np.empty(n), np.empty(n)
+        # The last approach to steady state runs at the steady test's tolerance: once the
+        # estimated remaining change is within rtol, steps allowed errors of rtol |v| wobble by
+        # more than the test's steady_tol (it then never passed: 36 deg, 50 elements, rtol
+        # 2e-4), so the test would measure the integrator's noise instead of the flow.
+        err_rtol, err_atol = self.rtol, self.atol
+        settle_rtol = min(self.rtol, num["steady_tol"])
 
         def record(now, time_now: float) -> None:
             state_a = now.assembled()
@@ -410,7 +416,7 @@ class Integrator:
                     ) from None
                 continue
             err = local_error(past.t, past.V, past.h, past.count, k, t_new, v_new,
-                              self.geometry.h(q_new), c0, self.atol, self.rtol,
+                              self.geometry.h(q_new), c0, err_atol, err_rtol,
                               past.nodes_buf, past.dd_buf)
             if err > 1.0:
                 rejected += 1
@@ -431,6 +437,9 @@ class Integrator:
                                      layer.dxi, layer.xi_mid, delta, step_out)
             (remaining_v, remaining_h, v_norm, phi_dxi, v_avg, min_phi,
              *scan) = step_out.tolist()
+            if (err_rtol > settle_rtol and remaining_v <= self.rtol * v_norm
+                    and remaining_h <= self.rtol * h_geometry):
+                err_rtol, err_atol = settle_rtol, self.atol * settle_rtol / self.rtol
             if (remaining_v <= num["steady_tol"] * v_norm
                     and remaining_h <= num["steady_tol"] * h_geometry):
                 steady_count += 1

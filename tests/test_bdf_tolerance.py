@@ -92,7 +92,7 @@ def test_local_error_estimate_matches_the_true_local_error():
         want = exact[times[i]].v
         scale = sc.numerics["atol"] + sc.numerics["rtol"] * max(
             np.abs(want).max(), np.abs(exact[times[i - 1]].v).max())
-        true = float(np.abs(v - want).max() / scale)
+        true = float(np.sqrt(np.mean((v - want) ** 2)) / scale)  # the estimate's norm
         ratios.append(true / estimate)
         true_errors.append(true)
     assert len(ratios) > 20

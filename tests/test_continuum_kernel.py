@@ -166,7 +166,8 @@ def test_compiled_bdf_weights_and_predictor_match_the_python_formulas():
 @pytest.mark.parametrize("k", [1, 2, 3, 5])
 def test_local_error_is_exact_for_a_polynomial_of_degree_k_plus_1(k):
     """For y = c t^(k+1) + lower terms the (k+1)-th divided difference is c exactly, so the
-    estimate is |c prod_j (t_new - t_j) / alpha_0| / (atol + rtol max|y|)."""
+    estimate is rms(c) |prod_j (t_new - t_j) / alpha_0| / (atol + rtol max|y|), the root mean
+    square over the nodes."""
     from continuum.bdf import PastSolutions, derivative_weights, local_error
 
     rng = np.random.default_rng(k)
@@ -188,7 +189,8 @@ def test_local_error_is_exact_for_a_polynomial_of_degree_k_plus_1(k):
                       atol, rtol, past.nodes_buf, past.dd_buf)
     factor = np.prod(t_new - nodes[1:]) / alpha[0]
     scale = atol + rtol * max(np.abs(y(t_new)).max(), np.abs(y(times[-2])).max())
-    assert err == pytest.approx(abs(factor) * 2.0 / scale, rel=1e-8)
+    rms_coeff = np.sqrt(np.mean(coeff**2))  # the root mean square over the nodes
+    assert err == pytest.approx(abs(factor) * rms_coeff / scale, rel=1e-8)
 
 
 @pytest.mark.parametrize("size, last, expected", [
