@@ -126,6 +126,22 @@ def test_long_time_solution_is_the_exact_steady_state(angle, e_n, effects):
         assert got["h"] == sc.h_min
 
 
+@pytest.mark.parametrize("angle, elements, rtol", [
+    (36, 50, 2e-4), (36, 60, 2e-4),  # never steady when the last approach ran at rtol
+    (34, 40, 1e-4), (38, 50, 2e-4),  # ... and these with the RMS error norm
+])
+def test_steady_state_is_detected_above_the_steady_tolerance(angle, elements, rtol):
+    """At rtol above steady_tol (1e-5) the steps near steady state were allowed errors of
+    rtol |v| and v_avg wobbled by more than steady_tol: the steady test never passed and the
+    run went on to t_final. The last approach now runs at steady_tol."""
+    sc = scene(angle, 0.5, elements=elements, rtol=rtol, atol=rtol * 1e-2)
+    result = Integrator(sc).run()
+    assert result.steady and result.t_end < sc.numerics["t_final"]
+    exact, reason = exact_steady(sc)
+    assert exact is not None, reason
+    assert final_bulk(result)["v_avg"] == pytest.approx(exact.v_avg, rel=1e-3)
+
+
 def test_steady_error_falls_with_refinement_at_measured_order():
     """v_avg error vs the exact Bagnold state falls at second order (measured 1.96-1.98 over
     8-64 elements: 2.2e-3, 5.7e-4, 1.5e-4, 3.7e-5); the one-point flux rule makes the discrete
