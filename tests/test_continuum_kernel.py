@@ -228,3 +228,29 @@ def test_newton_stop_saves_iterations_without_moving_the_solution(monkeypatch):
     assert rate.newton_iterations < plain.newton_iterations
     np.testing.assert_allclose(fast.snapshots[-1].v, slow.snapshots[-1].v, rtol=1e-8,
                                atol=1e-10)
+
+
+@pytest.mark.parametrize("alpha", [0.99, 0.85, 1.2])
+@pytest.mark.parametrize("d", [0.0, 1e-9, -3e-7, 5e-4, -9.9e-4, 2e-3, -0.5, 3.0])
+def test_power_from_the_last_assembly_is_the_power(alpha, d):
+    """I^(alpha - 1) from the last assembly's pair (I, dphi) by the series for |d| < 1e-3
+    and by the power beyond: both within 1e-15 of I ** (alpha - 1)."""
+    from continuum.kernel import power_from_last
+
+    a_d, i_last = 0.31, 0.37
+    dphi_last = -a_d * alpha * i_last ** (alpha - 1.0)
+    I = i_last * (1.0 + d)
+    got = power_from_last(I, alpha, a_d, i_last, dphi_last)
+    assert got == pytest.approx(I ** (alpha - 1.0), rel=1e-15)
+
+
+def test_power_from_the_last_assembly_needs_a_usable_last_state():
+    """No usable last state (I below 1e-12, no dilatancy coefficient, or a wrong pair): the
+    plain power; alpha = 1: exactly 1."""
+    from continuum.kernel import power_from_last
+
+    assert power_from_last(0.2, 1.0, 0.31, 0.2, 123.0) == 1.0
+    assert power_from_last(0.2, 0.9, 0.31, 1e-13, -5.0) == 0.2 ** -0.1
+    assert power_from_last(0.2, 0.9, 0.0, 0.2, 0.0) == 0.2 ** -0.1
+    # a pair that is not (I, -a alpha I^(alpha - 1)) gives a wrong value: the pair is the contract
+    assert power_from_last(0.2, 0.9, 0.31, 0.2, -1.0) != pytest.approx(0.2 ** -0.1)
