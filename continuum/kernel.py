@@ -351,14 +351,18 @@ def _gtsv2(dl, d, du, b1, b2):
             b2[i + 1] = temp - fact * b2[i + 1]
     if d[n - 1] == 0.0:
         return False
-    b1[n - 1] /= d[n - 1]
-    b2[n - 1] /= d[n - 1]
+    # back substitution by the reciprocal of each pivot (off the chain of dependent rows)
+    inv = 1.0 / d[n - 1]
+    b1[n - 1] *= inv
+    b2[n - 1] *= inv
     if n > 1:
-        b1[n - 2] = (b1[n - 2] - du[n - 2] * b1[n - 1]) / d[n - 2]
-        b2[n - 2] = (b2[n - 2] - du[n - 2] * b2[n - 1]) / d[n - 2]
+        inv = 1.0 / d[n - 2]
+        b1[n - 2] = (b1[n - 2] - du[n - 2] * b1[n - 1]) * inv
+        b2[n - 2] = (b2[n - 2] - du[n - 2] * b2[n - 1]) * inv
     for i in range(n - 3, -1, -1):
-        b1[i] = (b1[i] - du[i] * b1[i + 1] - dl[i] * b1[i + 2]) / d[i]
-        b2[i] = (b2[i] - du[i] * b2[i + 1] - dl[i] * b2[i + 2]) / d[i]
+        inv = 1.0 / d[i]
+        b1[i] = (b1[i] - du[i] * b1[i + 1] - dl[i] * b1[i + 2]) * inv
+        b2[i] = (b2[i] - du[i] * b2[i + 1] - dl[i] * b2[i + 2]) * inv
     return True
 
 

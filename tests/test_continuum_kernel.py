@@ -118,8 +118,17 @@ def test_bordered_solve_matches_scipy(pivot):
     dv = np.zeros(n)
     ok, dq = solve_bordered(J, constraint, dcon_dq, True, W, dv)
     assert ok
-    assert dq == pytest.approx(dq_ref, rel=1e-10)
-    np.testing.assert_allclose(dv, dv_ref, rtol=1e-9, atol=1e-12)
+    dense = np.diag(J[J_DIAG]) + np.diag(J[J_LOW, :-1], -1) + np.diag(J[J_UP, :-1], 1)
+    # the pivoting case is ill-conditioned (cond ~1.6e10): two correct solvers that round
+    # differently agree only to about cond x eps; the backward error is small in both
+    tol = 1e-9 if not pivot else 1e-14 * np.linalg.cond(dense)
+    assert dq == pytest.approx(dq_ref, rel=max(1e-10, tol))
+    np.testing.assert_allclose(dv, dv_ref, rtol=tol, atol=1e-12)
+    def residual(x, y):  # the bordered system's first rows
+        return np.abs(dense @ x + J[J_DQ] * y - J[J_RES]).max()
+
+    scale = 1e-13 * np.abs(dense).max() * np.abs(dv).max()
+    assert residual(dv, dq) <= 10.0 * residual(dv_ref, dq_ref) + scale
 
 
 def test_singular_system_is_reported_not_solved():
