@@ -85,7 +85,7 @@ class StageKernel:
             layer.dxi, layer.xi_mid, layer.m00, layer.m01, layer.m10, layer.m11,
             layer.load_local[:, 0], layer.load_local[:, 1],
             layer.slope_local[:, 0], layer.slope_local[:, 1],
-            np.sqrt(1.0 - layer.xi_mid), 1.0 / layer.dxi]))
+            np.sqrt(1.0 - layer.xi_mid), 1.0 / layer.dxi]))  # rows 10, 11: per-element constants
         self.E = np.zeros((12, nel))
         self.J = np.zeros((6, nel))
         self.W = np.zeros((6, nel))
@@ -250,8 +250,8 @@ def assemble_stage(v, q, c0, known, p, L, E, J):
         coeff0 = h * dphi_ds * mr0 + dtau_ds * g0 - h * sin_t * dphi_ds * l0
         coeff1 = h * dphi_ds * mr1 + dtau_ds * g1 - h * sin_t * dphi_ds * l1
         hphi = h * phi
-        dsm = -1.0 / dxi
-        dsp = 1.0 / dxi
+        dsp = L[11, e]  # 1 / dxi
+        dsm = -dsp
         j00 = hphi * L[2, e] * c0 + coeff0 * dsm
         j01 = hphi * L[3, e] * c0 + coeff0 * dsp
         j10 = hphi * L[4, e] * c0 + coeff1 * dsm
