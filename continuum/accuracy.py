@@ -195,8 +195,8 @@ def reference_run(name: str, elements: int = 800, rtol: float = 1e-8):
     """The fine reference of a study scene: (v_avg curve, bulk I, wall s, which).
 
     Our BDF (default order) at ``elements`` and ``rtol``; where it cannot finish, solve_ivp on
-    the same grid and tolerance (``which`` says so; the two references differ by 7e-6 at 36
-    deg).
+    the same grid and tolerance (``which`` says so). They differed by 7e-6 at 36 deg while
+    our first step from rest went unchecked, which alone moved our reference by 8e-6 at t = 1.
     """
     scene = study_scene(name, elements, rtol, atol=rtol * 1e-2, stop=False)
     try:

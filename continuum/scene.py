@@ -21,7 +21,7 @@ Schema (defaults in brackets)::
                               # [, n_slip]: continuum/slip.py; bin: width of the time bins
                               # averaged, 0 = as is [0]; the path as given, from the cwd)
     numerics: {elements: 50, rtol: 1e-4, atol: 1e-6, t_final: 1000, report_times: [...],
-               regularisation: 1e-6, dt_initial: 1e-3, steady_tol: min(1e-5, rtol),
+               regularisation: 1e-6, dt_initial: 1e-4, steady_tol: min(1e-5, rtol),
                stop_at_steady: true,
                max_steps: 20000, newton_tol: 1e-10, max_newton: 15,
                order: 5}   # largest BDF order 1-5: the order varies up to it (NUMERICS.md)
@@ -60,7 +60,7 @@ NUMERIC_DEFAULTS = {
     "t_final": 1000.0,
     "report_times": None,
     "regularisation": 1e-6,
-    "dt_initial": 1e-3,
+    "dt_initial": 1e-4,
     "steady_tol": None,  # min(STEADY_TOL, rtol): a stop never coarser than the steps
     "stop_at_steady": True,
     "max_steps": 20000,

@@ -9,7 +9,9 @@ constraint q = average phi is one of the Newton equations, so h phi_avg = h_min 
 round-off after every step. The local error (from the (k+1)-th divided difference, see
 ``bdf.local_error``) is kept within atol + rtol max|v| and rtol h; dt grows by up to 2x
 (order <= 2) or 1.5x (order 3) per step for zero-stability, as the flow approaches steady.
-Report times are hit exactly. Newton failure halves dt; if dt collapses a ``SolverError``
+The first step, which has no past to estimate its error from, is checked by the second
+step's estimate, and the run restarts from rest with a smaller one when it was over the
+tolerance. Report times are hit exactly. Newton failure halves dt; if dt collapses a ``SolverError``
 names t, dt and the residual (no NaN ever leaves).
 Model domain: with dilatancy every Newton iterate keeps phi > 0 in every element (the line
 search backtracks otherwise), so no accepted state has a negative solids fraction, and Newton
@@ -62,6 +64,7 @@ RATE_WINDOW = 4  # steps whose largest rate the steady-state test compares the p
 LITERAL_SWITCH_ORDER = 3  # order cap across the literal N1 switch: at 5 the steps stall at
 # the jump (30 deg: 20000 steps by t = 10, dt = 1e-7; at 3 it crosses in a few)
 NEWTON_REPEAT = 0.9  # a Newton failure at >= 0.9 x the last failed dt is a repeated one ...
+MAX_RESTARTS = 20  # restarts from rest with a smaller first step (``Integrator.run``)
 NEWTON_REGROWTH = 1.25  # ... after which dt stays below half of it, a cap relaxed by 1.25x
 # per accepted step
 
@@ -311,16 +314,41 @@ class Integrator:
 
     # ------------------------------------------------------------------ the run
     def run(self, progress: bool | None = None) -> RunResult:
-        """Integrate from rest; variable-step BDF2 (backward Euler for the first step)."""
+        """Integrate from rest by variable-step, variable-order BDF (backward Euler first).
+
+        The first step has no past to estimate its error from; the second step's estimate
+        (the same second divided difference) measures it afterwards, and when it was over the
+        tolerance the run starts again from rest with the first step that estimate allows. An
+        unchecked first step from rest at the default dt_initial put an error of 8e-6 into
+        v_avg at t = 1 (36 deg, 800 elements) that no rtol removed.
+        """
+        progress = self.scene.outputs["progress"] if progress is None else progress
+        start = time.perf_counter()
+        dt_first = self.scene.numerics["dt_initial"]
+        discarded = 0
+        for _ in range(MAX_RESTARTS):
+            try:
+                result = self._run_from_rest(progress, dt_first)
+            except _FirstStepTooLarge as restart:
+                dt_first = restart.dt_next
+                discarded += restart.attempts
+                continue
+            result.rejected += discarded
+            result.wall_time = time.perf_counter() - start
+            return result
+        raise SolverError(f"the first step stayed over the tolerance after {MAX_RESTARTS} "
+                          f"restarts from rest (last dt {dt_first:.3g})")
+
+    def _run_from_rest(self, progress: bool, dt_first: float) -> RunResult:
+        """One integration from rest whose first step is ``dt_first`` (see ``run``)."""
         scene, num, layer = self.scene, self.scene.numerics, self.layer
-        progress = scene.outputs["progress"] if progress is None else progress
         start = time.perf_counter()
         n = layer.elements + 1
         t = 0.0
         v = np.zeros(n)
         v[0] = slip_velocity(scene.slip, 0.0)
         q = self.project_q(v, scene.phi_max) if self.with_q else scene.phi_constant
-        dt = num["dt_initial"]
+        dt = dt_first
         t_final = num["t_final"]
         reports = list(num["report_times"])
         snapshots: list[Snapshot] = []
@@ -418,6 +446,12 @@ class Integrator:
             err = local_error(past.t, past.V, past.h, past.count, k, t_new, v_new,
                               self.geometry.h(q_new), c0, err_atol, err_rtol,
                               past.nodes_buf, past.dd_buf)
+            if steps == 1 and k == 1:  # the first step's error, from the same difference
+                dt_one = past.t[1] - past.t[0]
+                err_first = err * (dt_one / (t_new - t)) ** 2
+                if err_first > 1.0:
+                    raise _FirstStepTooLarge(dt_one * max(1e-3, 0.9 / math.sqrt(err_first)),
+                                             steps + rejected + 1)
             if err > 1.0:
                 rejected += 1
                 order_cap, accepted_since = max(1, k - 1), 0
@@ -485,6 +519,14 @@ class Integrator:
             history=history, calls=dict(self.closure.calls), ill_posed=ill,
             delta=self.closure.delta, limit=limit,
         )
+
+
+class _FirstStepTooLarge(Exception):
+    """The second step's error estimate shows the first step was over the tolerance."""
+
+    def __init__(self, dt_next: float, attempts: int) -> None:
+        super().__init__(f"first step too large; restart with dt {dt_next:.3g}")
+        self.dt_next, self.attempts = dt_next, attempts
 
 
 class _Ready:

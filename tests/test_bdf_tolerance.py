@@ -98,3 +98,20 @@ def test_local_error_estimate_matches_the_true_local_error():
     assert len(ratios) > 20
     assert 0.2 < float(np.median(ratios)) < 2.0
     assert float(np.quantile(true_errors, 0.9)) < 1.5
+
+
+@pytest.mark.parametrize(("angle", "e_n"), SCENES[1:])
+def test_first_step_is_held_to_the_tolerance_whatever_dt_initial(angle, e_n):
+    """The first step from rest has no past for an error estimate; the second step's estimate
+    checks it afterwards and the run restarts with a smaller one. Unchecked, a first step of
+    1e-2 left v_avg at t = 1 off by 1.7e-5 / 1.2e-5 at rtol 1e-7 (25 elements, 36 / 42 deg;
+    0.8e-5 at 800 elements), which no tolerance removed; checked, 2e-8 / 3e-9."""
+    values, rejected = [], []
+    for dt_initial in (1e-2, 1e-8):
+        scene = _scene(angle, e_n, 1e-7, elements=25, reports=[1.0])
+        scene.numerics["dt_initial"] = dt_initial
+        result = Integrator(scene).run()
+        values.append(layer_average(result.layer, result.snapshots[-1].v))
+        rejected.append(result.rejected)
+    assert values[0] == pytest.approx(values[1], rel=1e-6)
+    assert rejected[0] > rejected[1]  # the discarded starts count as rejected attempts
