@@ -9,8 +9,8 @@ continuum:
   # ours reaches solve_ivp's error at about a tenth of its rtol (continuum/NUMERICS.md): a
   # finer ladder down to 1e-7 so that every ivp run's error lies on our measured front (the
   # ratio is read off measured runs only: a gap in the ladder understates it)
-  method_tols: {bdf5: [1.0e-3, 3.0e-4, 1.0e-4, 3.0e-5, 1.0e-5, 3.0e-6, 1.0e-6, 5.0e-7, 3.0e-7,
-                       2.0e-7, 1.0e-7]}
+  method_tols: {bdf5: [1.0e-3, 3.0e-4, 1.0e-4, 3.0e-5, 1.0e-5, 3.0e-6, 1.5e-6, 1.0e-6, 7.0e-7,
+                       5.0e-7, 3.0e-7, 2.0e-7, 1.0e-7]}
   methods: [bdf3, bdf5, ivp, be0.1]   # ours at order <= 3, ours (default, <= 5), solve_ivp BDF,
                                       # fixed-step backward Euler dt = 0.1
   be_grids: [50]                      # the fixed-step run only on the default grid

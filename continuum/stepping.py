@@ -449,8 +449,10 @@ class Integrator:
             if steps == 1 and k == 1:  # the first step's error, from the same difference
                 dt_one = past.t[1] - past.t[0]
                 err_first = err * (dt_one / (t_new - t)) ** 2
-                if err_first > 1.0:
-                    raise _FirstStepTooLarge(dt_one * max(1e-3, 0.9 / math.sqrt(err_first)),
+                if err_first > 1.0:  # shrunk as if the error were ~dt, not dt^2: from rest
+                    # the regularised friction switches on within ~delta h / (g sin theta) ~ 4e-5; a
+                    # dt^2 rule took five restarts to get below it (42 deg, rtol 7e-7)
+                    raise _FirstStepTooLarge(dt_one * max(1e-3, 0.9 / err_first),
                                              steps + rejected + 1)
             if err > 1.0:
                 rejected += 1

@@ -106,12 +106,15 @@ def test_first_step_is_held_to_the_tolerance_whatever_dt_initial(angle, e_n):
     checks it afterwards and the run restarts with a smaller one. Unchecked, a first step of
     1e-2 left v_avg at t = 1 off by 1.7e-5 / 1.2e-5 at rtol 1e-7 (25 elements, 36 / 42 deg;
     0.8e-5 at 800 elements), which no tolerance removed; checked, 2e-8 / 3e-9."""
-    values, rejected = [], []
+    values, results = [], []
     for dt_initial in (1e-2, 1e-8):
         scene = _scene(angle, e_n, 1e-7, elements=25, reports=[1.0])
         scene.numerics["dt_initial"] = dt_initial
         result = Integrator(scene).run()
         values.append(layer_average(result.layer, result.snapshots[-1].v))
-        rejected.append(result.rejected)
+        results.append(result)
     assert values[0] == pytest.approx(values[1], rel=1e-6)
-    assert rejected[0] > rejected[1]  # the discarded starts count as rejected attempts
+    restarted = results[0]
+    assert restarted.history["dt"][0] < 1e-4  # the run kept is the one that started smaller
+    assert len(restarted.history["t"]) == restarted.steps  # and only its steps are recorded
+    assert restarted.rejected >= 2  # the discarded start's two attempts count as rejected
