@@ -64,9 +64,12 @@ RATE_WINDOW = 4  # steps whose largest rate the steady-state test compares the p
 LITERAL_SWITCH_ORDER = 3  # order cap across the literal N1 switch: at 5 the steps stall at
 # the jump (30 deg: 20000 steps by t = 10, dt = 1e-7; at 3 it crosses in a few)
 NEWTON_REPEAT = 0.9  # a Newton failure at >= 0.9 x the last failed dt is a repeated one ...
-MAX_RESTARTS = 20  # restarts from rest with a smaller first step (``Integrator.run``)
 NEWTON_REGROWTH = 1.25  # ... after which dt stays below half of it, a cap relaxed by 1.25x
 # per accepted step
+ESCAPE = 0.1  # across the literal N1 switch: a Newton failure below this x the recent
+# largest step tries that step once more (``Integrator.run``)
+ESCAPE_WINDOW = 20  # accepted steps the recent largest step is taken over
+MAX_RESTARTS = 20  # restarts from rest with a smaller first step (``Integrator.run``)
 
 
 class SolverError(RuntimeError):
@@ -371,6 +374,8 @@ class Integrator:
         # step crosses it.
         cap_newton = not (scene.n1 and not scene.n1_continuous)
         dt_newton = dt_failed = math.inf
+        recent_dt: list[float] = []
+        escaping = False
         steady = False
         t_steady = None
         limit = None
@@ -437,6 +442,12 @@ class Integrator:
                     dt_newton = 0.5 * dt
                 dt_failed = dt
                 dt *= 0.5
+                # Across the literal switch halving reaches steps that have no root inside the
+                # jump, and the fail-halve-double cycle then crept on at dt ~ 1e-6 until
+                # max_steps (30 deg from 3 of 5 dt_initial): one step as large as the largest
+                # of the last 20 jumps over it instead (30-32 deg from all 5, 28 deg too).
+                if not cap_newton and not escaping and recent_dt and dt < ESCAPE * max(recent_dt):
+                    dt, escaping = max(recent_dt), True
                 if dt < 1e-12 * max(1.0, t):
                     raise SolverError(
                         f"time step collapsed at t = {t:.6g}: dt = {dt:.3g}, Newton merit "
@@ -463,6 +474,10 @@ class Integrator:
                                       f"error estimate {err:.3g}")
                 continue
             dt_used = t_new - t
+            escaping = False
+            recent_dt.append(dt_used)
+            if len(recent_dt) > ESCAPE_WINDOW:
+                recent_dt.pop(0)
             accepted_since += 1
             if accepted_since >= 3 and order_cap < self.max_order:
                 order_cap, accepted_since = order_cap + 1, 0

@@ -153,12 +153,17 @@ def test_dilation_off_keeps_h_exactly_with_dilatancy_on():
     assert result.snapshots[-1].state.phi.max() < 0.8  # phi did change, h did not
 
 
-def test_literal_n1_switch_runs_where_the_bulk_avoids_the_jump():
+@pytest.mark.parametrize("dt_initial", [1e-3, 1e-4, 3e-5])
+def test_literal_n1_switch_runs_where_the_bulk_avoids_the_jump(dt_initial):
     """The paper's discontinuous f(I) switch (n1_continuous: false) at 30 deg: the start-up
-    crosses I* quickly and the steady state (bulk I = 0.43 > I*) is the exact one."""
+    crosses I* and the steady state (bulk I = 0.43 > I*) is the exact one, whatever the first
+    step. Without the large step that jumps the switch after Newton fails below it, whether a
+    run got across depended on the step sequence: before the first step was checked, 3e-5
+    stalled at t ~ 10; after, 1e-3, 1e-4 and 3e-5 did."""
     sc = load_scene({"angle": 30, "e_n": 0.5, "bed": {"h_min": 10.0},
                      "effects": {"rheology": "mk", "n1": True, "n1_continuous": False},
-                     "numerics": {"t_final": 10000, "report_times": [10000]},
+                     "numerics": {"t_final": 10000, "report_times": [10000],
+                                  "dt_initial": dt_initial},
                      "outputs": {"progress": False}})
     result = Integrator(sc).run()
     exact, _ = exact_steady(sc)
