@@ -94,15 +94,16 @@ class StageKernel:
 
     def assemble(self, v: np.ndarray, q: float, c0: float, known: np.ndarray):
         """Fill E and J at (v, q) with rate c0 v + known; returns (constraint, dcon_dq, h)."""
-        return assemble_stage(v, q, c0, known, self.p, self.L, self.E, self.J)
+        return assemble_stage(v, q, c0, known, self.p, self.L, self.E, self.J, True)
 
     def newton(self, v: np.ndarray, q: float, c0: float, known: np.ndarray, tol_v: float,
-               tol_q: float, max_newton: int):
+               tol_q: float, max_newton: int, final_jac: bool = True):
         """Damped Newton on one stage, v updated in place: (status, q, merit, iterations,
         assemblies, constraint, dcon_dq, h). Converged when the full correction is at most
-        tol_v in every velocity and tol_q in q."""
+        tol_v in every velocity and tol_q in q. J holds the converged state's Jacobian only
+        with ``final_jac`` (E, the residual and the constraint always)."""
         return newton_stage(v, q, c0, known, self.p, self.L, self.E, self.J, self.W,
-                            self.v_try, self.dv, tol_v, tol_q, max_newton)
+                            self.v_try, self.dv, tol_v, tol_q, max_newton, final_jac)
 
 
 SQRT2 = math.sqrt(2.0)
@@ -112,8 +113,12 @@ FAST = {"contract", "arcp", "reassoc", "nsz"}
 
 
 @njit(cache=True, fastmath=FAST)
-def assemble_stage(v, q, c0, known, p, L, E, J):
-    """Residual h M(phi) rate + F(tau) - h sin b(phi) and its exact Jacobian (fem.assemble)."""
+def assemble_stage(v, q, c0, known, p, L, E, J, jac):
+    """Residual h M(phi) rate + F(tau) - h sin b(phi) and its exact Jacobian (fem.assemble).
+
+    Without ``jac`` only the residual, the state rows, the constraint and dcon_dq: the last
+    assembly of a stage Newton already knows to be converged needs no Jacobian.
+    """
     law = int(p[P_LAW])
     n1 = p[P_N1] != 0.0
     dil = p[P_DIL] != 0.0
@@ -140,9 +145,10 @@ def assemble_stage(v, q, c0, known, p, L, E, J):
     dcon_dq = 1.0
     for r in range(nel):
         J[J_RES, r] = 0.0
-        J[J_DIAG, r] = 0.0
-        J[J_DQ, r] = 0.0
-        J[J_DCON, r] = 0.0
+        if jac:
+            J[J_DIAG, r] = 0.0
+            J[J_DQ, r] = 0.0
+            J[J_DCON, r] = 0.0
     for e in range(nel):
         dxi = L[0, e]
         s = (v[e + 1] - v[e]) * L[11, e]
@@ -243,26 +249,28 @@ def assemble_stage(v, q, c0, known, p, L, E, J):
         l0, l1, g0, g1 = L[6, e], L[7, e], L[8, e], L[9, e]
         res0 = h * phi * mr0 + tau * g0 - h * sin_t * phi * l0
         res1 = h * phi * mr1 + tau * g1 - h * sin_t * phi * l1
+        if e >= 1:
+            J[J_RES, e - 1] += res0
+        J[J_RES, e] += res1
         sign = 1.0 if gd > 0 else (-1.0 if gd < 0 else 0.0)
         dI_ds = dI * sign / h
         dphi_ds = dphi * dI_ds
-        dtau_ds = ((dmu * P + mu * dP) * dI * abs(S) + mu * P * dS) / h
-        coeff0 = h * dphi_ds * mr0 + dtau_ds * g0 - h * sin_t * dphi_ds * l0
-        coeff1 = h * dphi_ds * mr1 + dtau_ds * g1 - h * sin_t * dphi_ds * l1
-        hphi = h * phi
         dsp = L[11, e]  # 1 / dxi
         dsm = -dsp
-        j00 = hphi * L[2, e] * c0 + coeff0 * dsm
-        j01 = hphi * L[3, e] * c0 + coeff0 * dsp
-        j10 = hphi * L[4, e] * c0 + coeff1 * dsm
-        j11 = hphi * L[5, e] * c0 + coeff1 * dsp
-        if e >= 1:
-            J[J_RES, e - 1] += res0
-            J[J_DIAG, e - 1] += j00
-            J[J_UP, e - 1] = j01
-            J[J_LOW, e - 1] = j10
-        J[J_RES, e] += res1
-        J[J_DIAG, e] += j11
+        if jac:
+            dtau_ds = ((dmu * P + mu * dP) * dI * abs(S) + mu * P * dS) / h
+            coeff0 = h * dphi_ds * mr0 + dtau_ds * g0 - h * sin_t * dphi_ds * l0
+            coeff1 = h * dphi_ds * mr1 + dtau_ds * g1 - h * sin_t * dphi_ds * l1
+            hphi = h * phi
+            j00 = hphi * L[2, e] * c0 + coeff0 * dsm
+            j01 = hphi * L[3, e] * c0 + coeff0 * dsp
+            j10 = hphi * L[4, e] * c0 + coeff1 * dsm
+            j11 = hphi * L[5, e] * c0 + coeff1 * dsp
+            if e >= 1:
+                J[J_DIAG, e - 1] += j00
+                J[J_UP, e - 1] = j01
+                J[J_LOW, e - 1] = j10
+            J[J_DIAG, e] += j11
         if with_q:
             dgdot_dq = -gd * dh / h
             dhyd_dq = 0.0 if dilation else cos_t * h_min * (1.0 - L[1, e])
@@ -273,18 +281,19 @@ def assemble_stage(v, q, c0, known, p, L, E, J):
                 dI_dhyd = 0.0
                 p_hyd = 0.0
             dI_dq = dI * sign * dgdot_dq + dI_dhyd * dhyd_dq
-            dP_dq = dP * dI_dq + p_hyd * dhyd_dq
-            dtau_dq = (dmu * P * dI_dq + mu * dP_dq) * S + mu * P * dS * dgdot_dq
             dphi_dq = dphi * dI_dq
-            m_q = dh * phi + h * dphi_dq
-            d0 = m_q * mr0 + dtau_dq * g0 - sin_t * m_q * l0
-            d1 = m_q * mr1 + dtau_dq * g1 - sin_t * m_q * l1
-            g_s = -dxi * dphi_ds
-            if e >= 1:
-                J[J_DQ, e - 1] += d0
-                J[J_DCON, e - 1] += g_s * dsm
-            J[J_DQ, e] += d1
-            J[J_DCON, e] += g_s * dsp
+            if jac:
+                dP_dq = dP * dI_dq + p_hyd * dhyd_dq
+                dtau_dq = (dmu * P * dI_dq + mu * dP_dq) * S + mu * P * dS * dgdot_dq
+                m_q = dh * phi + h * dphi_dq
+                d0 = m_q * mr0 + dtau_dq * g0 - sin_t * m_q * l0
+                d1 = m_q * mr1 + dtau_dq * g1 - sin_t * m_q * l1
+                g_s = -dxi * dphi_ds
+                if e >= 1:
+                    J[J_DQ, e - 1] += d0
+                    J[J_DCON, e - 1] += g_s * dsm
+                J[J_DQ, e] += d1
+                J[J_DCON, e] += g_s * dsp
             constraint -= phi * dxi
             dcon_dq -= dxi * dphi_dq
     if not with_q:
@@ -424,17 +433,20 @@ def converged(size: float, last: float) -> bool:
 
 
 @njit(cache=True)
-def newton_stage(v, q, c0, known, p, L, E, J, W, v_try, dv, tol_v, tol_q, max_newton):
+def newton_stage(v, q, c0, known, p, L, E, J, W, v_try, dv, tol_v, tol_q, max_newton,
+                 final_jac):
     """Damped Newton of ``Integrator.solve_stage`` (same line search, same convergence test).
 
-    On return E and J hold the last accepted iterate. Status OK or a FAIL_* code.
+    On return E and J[J_RES] hold the last accepted iterate, and so does the Jacobian in J
+    with ``final_jac``; without it the last assembly, which the correction's size already
+    shows to be the converged one, skips the Jacobian. Status OK or a FAIL_* code.
     """
     with_q = p[P_WITHQ] != 0.0
     dil = p[P_DIL] != 0.0
     scale = p[P_SIN] * p[P_MASS]
     nel = L.shape[1]
     assemblies = 1
-    constraint, dcon_dq, h = assemble_stage(v, q, c0, known, p, L, E, J)
+    constraint, dcon_dq, h = assemble_stage(v, q, c0, known, p, L, E, J, True)
     merit = _merit(J, constraint, scale)
     iterations = 0
     last = math.inf  # scaled size of the previous full correction (inf: none, or damped)
@@ -443,6 +455,13 @@ def newton_stage(v, q, c0, known, p, L, E, J, W, v_try, dv, tol_v, tol_q, max_ne
         ok, dq = solve_bordered(J, constraint, dcon_dq, with_q, W, dv)
         if not ok:
             return FAIL_NONFINITE, q, merit, iterations, assemblies, constraint, dcon_dq, h
+        full = 0.0
+        for r in range(nel):
+            if abs(dv[r]) > full:
+                full = abs(dv[r])
+        size = max(full / tol_v, abs(dq) / tol_q)
+        last_one = converged(size, last)  # this iteration ends the stage once accepted
+        need_jac = final_jac or not last_one
         lam = 1.0
         accepted = False
         q_try = q
@@ -454,7 +473,8 @@ def newton_stage(v, q, c0, known, p, L, E, J, W, v_try, dv, tol_v, tol_q, max_ne
             q_try = q - lam * dq
             if not with_q or (0.0 < q_try <= 1.0):
                 assemblies += 1
-                con_t, dcq_t, h_t = assemble_stage(v_try, q_try, c0, known, p, L, E, J)
+                con_t, dcq_t, h_t = assemble_stage(v_try, q_try, c0, known, p, L, E, J,
+                                                   need_jac)
                 m_try = _merit(J, con_t, scale)
                 admissible = True
                 if dil:
@@ -470,15 +490,11 @@ def newton_stage(v, q, c0, known, p, L, E, J, W, v_try, dv, tol_v, tol_q, max_ne
             lam *= 0.5
         if not accepted:
             return FAIL_LINESEARCH, q, merit, iterations, assemblies, constraint, dcon_dq, h
-        full = 0.0
         for r in range(nel):
             v[r + 1] = v_try[r + 1]
-            if abs(dv[r]) > full:
-                full = abs(dv[r])
         q = q_try
         merit = m_try
-        size = max(full / tol_v, abs(dq) / tol_q)
-        if converged(size, last):
+        if last_one:
             return OK, q, merit, iterations, assemblies, constraint, dcon_dq, h
         if merit < 1e-14:
             return OK, q, merit, iterations, assemblies, constraint, dcon_dq, h

@@ -223,7 +223,7 @@ class Integrator:
         q = q_guess if self.with_q else self.scene.phi_constant
         tol_v, tol_q = self._newton_tolerances(v, q)
         status, q, merit, iters, assemblies, con, dcq, h = self.kernel.newton(
-            v, float(q), float(c0), known, tol_v, tol_q, self.max_newton)
+            v, float(q), float(c0), known, tol_v, tol_q, self.max_newton, full)
         self.newton_iterations += iters
         self._count(assemblies)
         if status != OK:

@@ -93,6 +93,36 @@ def test_kernel_assembly_matches_numpy(effects, scale):
         assert dcon_dq == pytest.approx(ref.dcon_dq, rel=1e-12)
 
 
+@pytest.mark.parametrize("effects", EFFECTS)
+@pytest.mark.parametrize("scale", [0.05, 3.0, 300.0])
+def test_assembly_without_jacobian_gives_the_same_residual_state_and_constraint(effects, scale):
+    """The last assembly of a converged Newton stage skips the Jacobian (kernel.newton_stage);
+    everything else it leaves must be the full assembly's, bit for bit."""
+    from continuum.kernel import assemble_stage
+
+    sc = _scene(effects)
+    n = 16
+    layer = P1Layer(n)
+    theta = np.radians(sc.angle)
+    geo = LayerGeometry(sc.h_min, sc.phi_max, np.cos(theta), sc.dilation)
+    kernel = StageKernel(sc, layer, Closure(sc).delta, np.sin(theta), np.cos(theta), geo.mass)
+    rng = np.random.default_rng(11)
+    v = _state(n, rng, scale)
+    known = rng.normal(size=n + 1)
+    q = 0.62 if sc.dilatancy else sc.phi_constant
+    out = []
+    for jac in (True, False):
+        J = np.full_like(kernel.J, np.nan)  # what a skipped row would leave behind
+        E = np.zeros_like(kernel.E)
+        scalars = assemble_stage(v, q, 4.0, known, kernel.p, kernel.L, E, J, jac)
+        out.append((scalars, E, J))
+    (full, E_full, J_full), (part, E_part, J_part) = out
+    assert part == full
+    np.testing.assert_array_equal(E_part, E_full)
+    np.testing.assert_array_equal(J_part[J_RES], J_full[J_RES])
+    assert np.isfinite(J_full[J_DIAG]).all() and np.isnan(J_part[J_DIAG]).all()  # skipped
+
+
 @pytest.mark.parametrize("pivot", [False, True])
 def test_bordered_solve_matches_scipy(pivot):
     """The pivoting tridiagonal solve + Schur complement against solve_banded + the same border;
