@@ -36,6 +36,7 @@ from scipy.linalg import solve_banded
 
 from chuteflow.definitions import CONTINUUM_BULK_BAND
 
+from .attempt import OUT_ERR, attempt_step
 from .bdf import PastSolutions, accept_step, local_error, max_abs, stage_inputs
 from .closure import Closure, ElementState
 from .dilation import LayerGeometry
@@ -227,12 +228,14 @@ class Integrator:
         self.newton_iterations += iters
         self._count(assemblies)
         if status != OK:
-            message = {1: "non-finite Newton update", 2: "line search failed"}.get(
-                status, f"Newton did not converge in {self.max_newton} iterations")
-            raise NewtonFailure(message, merit)
+            raise NewtonFailure(self._newton_message(status), merit)
         if not full:  # the state stays in kernel.E (``run`` copies it once accepted)
             return v, q, (con, dcq, h)
         return v, q, self._kernel_assembled(con, dcq, h)
+
+    def _newton_message(self, status: int) -> str:
+        return {1: "non-finite Newton update", 2: "line search failed"}.get(
+            status, f"Newton did not converge in {self.max_newton} iterations")
 
     def _assemble_now(self, v, q) -> Assembled:
         """The state at (v, q) with zero rate (for the initial record)."""
@@ -383,6 +386,9 @@ class Integrator:
                "min_mu": math.inf, "mu_negative_first_t": None}
         a_now = _Ready(self._assemble_now(v, q))
         known, guess = np.empty(n), np.empty(n)
+        kernel, mass = self.kernel, self.geometry.mass
+        v_pair = (np.empty(n), np.empty(n))  # the compiled attempt solves into the one not v
+        attempt_out = np.zeros(OUT_ERR + 1)
         # The last approach to steady state runs at the steady test's tolerance: once the
         # estimated remaining change is within rtol, steps allowed errors of rtol |v| wobble by
         # more than the test's steady_tol (it then never passed: 36 deg, 50 elements, rtol
@@ -421,20 +427,35 @@ class Integrator:
             # variable-step BDF of order k: one point more is kept than the formula needs,
             # so that every step but the first has an error estimate
             k = min(order_cap, max(1, past.count - 1))
-            c0, q_guess = stage_inputs(past.t, past.V, past.q, past.count, k, t_new, known,
-                                       guess, past.nodes_buf, past.weights_buf,
-                                       self.predictor_extra)
-            if self.with_q and not 0.0 < q_guess <= 1.0:
-                q_guess = q
             try:
-                if self.kernel is not None:
-                    v_new, q_new, (con_new, dcq_new, h_new) = self._stage_kernel(
-                        c0, known, t_new, guess, q_guess, full=False)
-                    E_new = self.kernel.E
+                if kernel is not None:  # predictor, Newton and error estimate compiled
+                    v_new = v_pair[1] if v is v_pair[0] else v_pair[0]
+                    status = attempt_step(
+                        past.t, past.V, past.q, past.h, past.count, k, t_new,
+                        slip_velocity(scene.slip, t_new), q, self.with_q, scene.phi_constant,
+                        self.geometry.dilation, mass, self.geometry.h_min, self.newton_tol,
+                        self.max_newton, self.predictor_extra, known, v_new, past.nodes_buf,
+                        past.weights_buf, past.dd_buf, kernel.p, kernel.L, kernel.E, kernel.J,
+                        kernel.W, kernel.v_try, kernel.dv, err_atol, err_rtol, attempt_out)
+                    (q_new, merit, iterations, assemblies, con_new, dcq_new, h_new,
+                     err) = attempt_out.tolist()
+                    self.newton_iterations += int(iterations)
+                    self._count(int(assemblies))
+                    if status != OK:
+                        raise NewtonFailure(self._newton_message(status), merit)
+                    E_new = kernel.E
                 else:
+                    c0, q_guess = stage_inputs(past.t, past.V, past.q, past.count, k, t_new,
+                                               known, guess, past.nodes_buf, past.weights_buf,
+                                               self.predictor_extra)
+                    if self.with_q and not 0.0 < q_guess <= 1.0:
+                        q_guess = q
                     v_new, q_new, a_new = self.solve_stage(c0, known, t_new, guess, q_guess)
                     con_new, dcq_new, h_new = a_new.constraint, a_new.dcon_dq, a_new.h
                     E_new = _state_rows(a_new)
+                    err = local_error(past.t, past.V, past.h, past.count, k, t_new, v_new,
+                                      self.geometry.h(q_new), c0, err_atol, err_rtol,
+                                      past.nodes_buf, past.dd_buf)
             except NewtonFailure as failure:
                 rejected += 1
                 order_cap, accepted_since = 1, 0
@@ -454,9 +475,6 @@ class Integrator:
                         f"(scaled residual) = {failure.residual:.3g} ({failure})"
                     ) from None
                 continue
-            err = local_error(past.t, past.V, past.h, past.count, k, t_new, v_new,
-                              self.geometry.h(q_new), c0, err_atol, err_rtol,
-                              past.nodes_buf, past.dd_buf)
             if steps == 1 and k == 1:  # the first step's error, from the same difference
                 dt_one = past.t[1] - past.t[0]
                 err_first = err * (dt_one / (t_new - t)) ** 2
