@@ -51,14 +51,22 @@ class ModelLimit:
     detail: str
 
 
+def limit_thresholds(scene: Scene) -> tuple[float, float]:
+    """(smallest element phi, mass-constraint slope dC/dq) at or below which a state of the
+    scene is at an edge of the model; -inf for an edge the scene cannot reach."""
+    if not scene.dilatancy:
+        return -np.inf, -np.inf
+    fold = FOLD_STOP if not scene.dilation else -np.inf
+    return PHI_STOP * scene.laws["dilatancy"]["phi_max"], fold
+
+
 def limit_possible(scene: Scene, min_phi: float, dcon_dq: float) -> bool:
     """Whether a state with smallest element phi ``min_phi`` and mass-constraint slope
     ``dcon_dq`` is at an edge of the model (the tests of ``reached_limit``, from two scalars:
-    the integrator asks this on every step and builds the message only when it holds)."""
-    if not scene.dilatancy:
-        return False
-    return bool(min_phi <= PHI_STOP * scene.laws["dilatancy"]["phi_max"]
-                or (not scene.dilation and dcon_dq <= FOLD_STOP))
+    the integrator asks this on every step, from ``limit_thresholds`` once per run, and builds
+    the message only when it holds)."""
+    phi_stop, fold_stop = limit_thresholds(scene)
+    return bool(min_phi <= phi_stop or dcon_dq <= fold_stop)
 
 
 def reached_limit(scene: Scene, layer: P1Layer, a: Assembled, t: float) -> ModelLimit | None:

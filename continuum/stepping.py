@@ -37,7 +37,7 @@ from scipy.linalg import solve_banded
 from chuteflow.definitions import CONTINUUM_BULK_BAND
 
 from .attempt import OUT_ERR, attempt_step
-from .bdf import PastSolutions, accept_step, local_error, max_abs, stage_inputs
+from .bdf import PastSolutions, accept_step, local_error, max_abs, push, stage_inputs
 from .closure import Closure, ElementState
 from .dilation import LayerGeometry
 from .fem import Assembled, P1Layer, assemble
@@ -55,7 +55,7 @@ from .kernel import (
     converged,
     supports,
 )
-from .limits import ModelLimit, limit_possible, reached_limit
+from .limits import ModelLimit, limit_thresholds, reached_limit
 from .scene import Scene
 from .slip import slip_velocity
 
@@ -161,6 +161,7 @@ class Integrator:
         # I(gdot) (20000 steps by t = 10 at 30 deg).
         self.predictor_extra = 0 if scene.n1 and not scene.n1_continuous else 1
         self.newton_iterations = 0
+        self._loop_assemblies = 0  # the run loop's, added to closure.calls when it ends
         # the compiled stage (kernel.py) for the laws it implements, else the numpy assembly
         self.kernel = (StageKernel(scene, self.layer, self.closure.delta, self.sin, self.cos,
                                    self.geometry.mass) if supports(scene) else None)
@@ -339,6 +340,10 @@ class Integrator:
                 dt_first = restart.dt_next
                 discarded += restart.attempts
                 continue
+            finally:
+                self._count(self._loop_assemblies)
+                self._loop_assemblies = 0
+            result.calls = dict(self.closure.calls)
             result.rejected += discarded
             result.wall_time = time.perf_counter() - start
             return result
@@ -389,6 +394,17 @@ class Integrator:
         kernel, mass = self.kernel, self.geometry.mass
         v_pair = (np.empty(n), np.empty(n))  # the compiled attempt solves into the one not v
         attempt_out = np.zeros(OUT_ERR + 1)
+        # what the loop reads on every attempt, looked up once
+        pt, PV, pq, ph = past.t, past.V, past.q, past.h
+        nodes_buf, weights_buf, dd_buf = past.nodes_buf, past.weights_buf, past.dd_buf
+        capacity = pt.shape[0]
+        with_q, phi_constant = self.with_q, scene.phi_constant
+        dilation, h_min = self.geometry.dilation, self.geometry.h_min
+        newton_tol, max_newton, extra = self.newton_tol, self.max_newton, self.predictor_extra
+        slip, moving_base = scene.slip, scene.slip.kind != "none"
+        phi_stop, fold_stop = limit_thresholds(scene)
+        steady_tol, stop_at_steady = num["steady_tol"], num["stop_at_steady"]
+        h_now = self.geometry.h(q)
         # The last approach to steady state runs at the steady test's tolerance: once the
         # estimated remaining change is within rtol, steps allowed errors of rtol |v| wobble by
         # more than the test's steady_tol (it then never passed: 36 deg, 50 elements, rtol
@@ -407,7 +423,7 @@ class Integrator:
 
         while reports and reports[0] <= 0.0:
             record(a_now, reports.pop(0))
-        while t < t_final * (1 - 1e-14) and not (steady and num["stop_at_steady"]):
+        while t < t_final * (1 - 1e-14) and not (steady and stop_at_steady):
             if steps + rejected >= num["max_steps"]:
                 hint = ""
                 if scene.n1 and not scene.n1_continuous:
@@ -431,16 +447,16 @@ class Integrator:
                 if kernel is not None:  # predictor, Newton and error estimate compiled
                     v_new = v_pair[1] if v is v_pair[0] else v_pair[0]
                     status = attempt_step(
-                        past.t, past.V, past.q, past.h, past.count, k, t_new,
-                        slip_velocity(scene.slip, t_new), q, self.with_q, scene.phi_constant,
-                        self.geometry.dilation, mass, self.geometry.h_min, self.newton_tol,
-                        self.max_newton, self.predictor_extra, known, v_new, past.nodes_buf,
-                        past.weights_buf, past.dd_buf, kernel.p, kernel.L, kernel.E, kernel.J,
-                        kernel.W, kernel.v_try, kernel.dv, err_atol, err_rtol, attempt_out)
+                        pt, PV, pq, ph, past.count, k, t_new,
+                        slip_velocity(slip, t_new) if moving_base else 0.0, q, with_q,
+                        phi_constant, dilation, mass, h_min, newton_tol, max_newton, extra,
+                        known, v_new, nodes_buf, weights_buf, dd_buf, kernel.p, kernel.L,
+                        kernel.E, kernel.J, kernel.W, kernel.v_try, kernel.dv, err_atol,
+                        err_rtol, attempt_out)
                     (q_new, merit, iterations, assemblies, con_new, dcq_new, h_new,
                      err) = attempt_out.tolist()
                     self.newton_iterations += int(iterations)
-                    self._count(int(assemblies))
+                    self._loop_assemblies += int(assemblies)
                     if status != OK:
                         raise NewtonFailure(self._newton_message(status), merit)
                     E_new = kernel.E
@@ -501,7 +517,7 @@ class Integrator:
                 order_cap, accepted_since = order_cap + 1, 0
             factor = 0.9 * max(err, 1e-9) ** (-1.0 / (k + 1))
             h_geometry = self.geometry.h(q_new)
-            rate_count = accept_step(v, v_new, t, t_new, self.geometry.h(q), h_geometry,
+            rate_count = accept_step(v, v_new, t, t_new, h_now, h_geometry,
                                      self.atol, recent_rates, rate_count, E_new, accepted_E,
                                      layer.dxi, layer.xi_mid, delta, step_out)
             (remaining_v, remaining_h, v_norm, phi_dxi, v_avg, min_phi,
@@ -509,14 +525,15 @@ class Integrator:
             if (err_rtol > settle_rtol and remaining_v <= self.rtol * v_norm
                     and remaining_h <= self.rtol * h_geometry):
                 err_rtol, err_atol = settle_rtol, self.atol * settle_rtol / self.rtol
-            if (remaining_v <= num["steady_tol"] * v_norm
-                    and remaining_h <= num["steady_tol"] * h_geometry):
+            if (remaining_v <= steady_tol * v_norm
+                    and remaining_h <= steady_tol * h_geometry):
                 steady_count += 1
             else:
                 steady_count = 0
-            v, q, t = v_new, q_new, t_new
-            a_now = _StateOf(accepted_E, con_new, dcq_new, h_new)
-            past.push(t, v, q, h_geometry)
+            v, q, t, h_now = v_new, q_new, t_new, h_geometry
+            a_now = None  # the accepted state is accepted_E and (con_new, dcq_new, h_new)
+            push(pt, PV, pq, ph, past.count, t, v, q, h_geometry)
+            past.count = min(past.count + 1, capacity)
             steps += 1
             history["t"].append(t)
             history["dt"].append(dt_used)
@@ -525,12 +542,15 @@ class Integrator:
             history["v_avg"].append(v_avg)
             history["v_surface"].append(float(v[-1]))
             history["newton"].append(self.newton_iterations)
-            _track_ill_posed(scan, t, ill)
+            if scan[0] < ill["min_mu"] or math.isfinite(scan[2]):
+                _track_ill_posed(scan, t, ill)
             if steady_count >= 2 and not steady:
                 steady, t_steady = True, t
             if hit and reports:
+                a_now = _StateOf(accepted_E, con_new, dcq_new, h_new)
                 record(a_now, reports.pop(0))
-            if limit_possible(scene, min_phi, dcq_new):
+            if min_phi <= phi_stop or dcq_new <= fold_stop:  # limits.limit_possible
+                a_now = a_now or _StateOf(accepted_E, con_new, dcq_new, h_new)
                 limit = reached_limit(scene, layer, a_now.assembled(), t)
                 if limit is not None:
                     if not snapshots or snapshots[-1].t != t:
@@ -544,7 +564,8 @@ class Integrator:
                 dt = dt_newton
             dt_newton *= NEWTON_REGROWTH
         t_end = t
-        if steady and num["stop_at_steady"] and limit is None:
+        if steady and stop_at_steady and limit is None:
+            a_now = a_now or _StateOf(accepted_E, con_new, dcq_new, h_new)
             for t_report in reports:  # the state no longer changes: report it at each time
                 record(a_now, t_report)
         return RunResult(

@@ -6,7 +6,9 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
+from continuum.attempt import OUT_ERR
 from continuum.bdf import PastSolutions, stage_inputs
+from continuum.kernel import OK
 from continuum.scene import load_scene
 from continuum.stepping import Integrator, layer_average
 
@@ -59,19 +61,20 @@ def test_local_error_estimate_matches_the_true_local_error():
 
     sc = _scene(36.0, 0.5, 1e-5, reports=[200])
     estimates = {}
-    original = stepping.local_error
+    original = stepping.attempt_step
 
-    def recording(pt, PV, ph, count, k, t_new, *rest):
-        err = original(pt, PV, ph, count, k, t_new, *rest)
-        if err <= 1.0:
+    def recording(pt, PV, pq, ph, count, k, t_new, *rest):
+        status = original(pt, PV, pq, ph, count, k, t_new, *rest)
+        err = rest[-1][OUT_ERR]
+        if status == OK and err <= 1.0:
             estimates[t_new] = (k, err)
-        return err
+        return status
 
-    stepping.local_error = recording
+    stepping.attempt_step = recording
     try:
         run = Integrator(sc).run()
     finally:
-        stepping.local_error = original
+        stepping.attempt_step = original
     times = [0.0, *run.history["t"]]
     exact_scene = _scene(36.0, 0.5, 1e-11, order=5, reports=times)
     exact = {s.t: s for s in Integrator(exact_scene).run().snapshots}
