@@ -11,7 +11,8 @@ Then the cost of one Newton iteration at 50 elements: the run's wall time per it
 ``Integrator.solve_stage`` (the same public call in both checkouts) on a fixed stage.
 
     python benchmarks/continuum_speed.py --old ../wt-old [--new .] [--rounds 3]
-    (without --old the checkout is timed against itself)
+    (without --old the checkout is timed against itself; runs are paired by label, and a run
+    only one checkout's config lists is named and left out)
 """
 
 from __future__ import annotations
@@ -54,6 +55,8 @@ def _stage_cost(scene, repeats: int) -> float:
     snap = result.snapshots[min(3, len(result.snapshots) - 1)]
     dt = 0.5
     integ = Integrator(scene)
+    integ.solve_stage(1.0 / dt, -snap.v / dt, snap.t + dt, snap.v, snap.q)  # its first call
+    # loads the compiled stage (a run may not have called it: attempt.py), kept out of the time
     before = integ.newton_iterations
     start = time.perf_counter()
     for _ in range(repeats):
@@ -130,10 +133,19 @@ def main() -> None:
             for key in ("stage_us_full", "stage_us_linear", "first_run"):
                 kept[key] = min(kept[key], info[key])
     old, new = best["old"], best["new"]
+    # the checkouts' configs may list different runs: compare the ones both have, by label
+    old_runs = {r["label"]: r for r in old["runs"]}
+    new_runs = {r["label"]: r for r in new["runs"]}
+    for side, mine, other in (("old", old_runs, new_runs), ("new", new_runs, old_runs)):
+        alone = [label for label in mine if label not in other]
+        if alone:
+            print(f"only in {side} (not compared): {', '.join(alone)}")
+    pairs = [(old_runs[label], new_runs[label]) for label in new_runs if label in old_runs]
+    old["runs"], new["runs"] = [a for a, _ in pairs], [b for _, b in pairs]
     print(f"\n{'run':28s} {'old s':>8s} {'new s':>8s} {'ratio':>6s} {'steps':>11s} "
           f"{'newton':>11s} {'dv_avg/v':>9s} {'dI/I':>9s}")
     worst_v = worst_i = 0.0
-    for a, b in zip(old["runs"], new["runs"], strict=True):
+    for a, b in pairs:
         dv = abs(b["v_avg"] - a["v_avg"]) / max(abs(a["v_avg"]), 1e-300)
         di = abs(b["I_bulk"] - a["I_bulk"]) / max(abs(a["I_bulk"]), 1e-300)
         worst_v, worst_i = max(worst_v, dv), max(worst_i, di)
