@@ -332,28 +332,43 @@ class Integrator:
         progress = self.scene.outputs["progress"] if progress is None else progress
         start = time.perf_counter()
         dt_first = self.scene.numerics["dt_initial"]
-        discarded = 0
-        for _ in range(MAX_RESTARTS):
+        discarded_attempts = discarded_newton = 0  # of the starts thrown away
+        restarts = 0
+        while True:
             try:
-                result = self._run_from_rest(progress, dt_first)
-            except _FirstStepTooLarge as restart:
-                dt_first = restart.dt_next
-                discarded += restart.attempts
+                result = self._run_from_rest(progress, dt_first, discarded_attempts)
+            except _FirstStepTooLarge as over:
+                discarded_attempts += over.attempts
+                discarded_newton += self.newton_iterations
+                if restarts == MAX_RESTARTS:
+                    raise SolverError(
+                        f"the first step stayed over the tolerance after {MAX_RESTARTS} "
+                        f"restarts from rest (the last one with dt {dt_first:.3g})") from None
+                if progress:
+                    print(f"[continuum {self.scene.name}] first step {dt_first:.3g} over the "
+                          f"tolerance: from rest again with {over.dt_next:.3g}",
+                          file=sys.stderr, flush=True)
+                restarts += 1
+                dt_first = over.dt_next
                 continue
             finally:
                 self._count(self._loop_assemblies)
                 self._loop_assemblies = 0
+            # the kept run's snapshots and history count its own Newton iterations; the
+            # result's totals also hold the work of the discarded starts
             result.calls = dict(self.closure.calls)
-            result.rejected += discarded
+            result.rejected += discarded_attempts
+            result.newton_iterations += discarded_newton
+            self.newton_iterations = result.newton_iterations
             result.wall_time = time.perf_counter() - start
             return result
-        raise SolverError(f"the first step stayed over the tolerance after {MAX_RESTARTS} "
-                          f"restarts from rest (last dt {dt_first:.3g})")
 
-    def _run_from_rest(self, progress: bool, dt_first: float) -> RunResult:
-        """One integration from rest whose first step is ``dt_first`` (see ``run``)."""
+    def _run_from_rest(self, progress: bool, dt_first: float, attempts_before: int) -> RunResult:
+        """One integration from rest whose first step is ``dt_first`` (see ``run``), after
+        ``attempts_before`` step attempts of discarded starts (they count towards max_steps)."""
         scene, num, layer = self.scene, self.scene.numerics, self.layer
         start = time.perf_counter()
+        self.newton_iterations = 0
         n = layer.elements + 1
         t = 0.0
         v = np.zeros(n)
@@ -424,7 +439,7 @@ class Integrator:
         while reports and reports[0] <= 0.0:
             record(a_now, reports.pop(0))
         while t < t_final * (1 - 1e-14) and not (steady and stop_at_steady):
-            if steps + rejected >= num["max_steps"]:
+            if steps + rejected + attempts_before >= num["max_steps"]:
                 hint = ""
                 if scene.n1 and not scene.n1_continuous:
                     hint = (" (effects.n1_continuous = false is the paper's literal f(I) switch:"
@@ -435,6 +450,8 @@ class Integrator:
             target = reports[0] if reports else t_final
             remaining = target - t
             hit = False
+            if steps == 0:  # a second step must follow: its estimate is the first one's check
+                dt = min(dt, 0.5 * remaining)
             if dt >= remaining * (1 - 1e-12):
                 dt, hit = remaining, True
             elif 2.0 * dt > remaining:

@@ -121,3 +121,49 @@ def test_first_step_is_held_to_the_tolerance_whatever_dt_initial(angle, e_n):
     assert restarted.history["dt"][0] < 1e-4  # the run kept is the one that started smaller
     assert len(restarted.history["t"]) == restarted.steps  # and only its steps are recorded
     assert restarted.rejected >= 2  # the discarded start's two attempts count as rejected
+
+
+def test_a_run_that_one_step_would_finish_still_checks_its_first_step():
+    """The first step leaves room for a second, whose estimate checks it: with t_final =
+    dt_initial the first step used to be the whole run, unchecked (1.4 % off in v_avg at rtol
+    1e-6 against a run started at 1e-10; now 2e-6)."""
+    values = []
+    for dt_initial in (1e-4, 1e-10):
+        scene = _scene(36.0, 0.5, 1e-6, elements=25, reports=[1e-4])
+        scene.numerics["dt_initial"] = dt_initial
+        scene.numerics["atol"] = 1e-10
+        result = Integrator(scene).run()
+        assert result.steps >= 2
+        values.append(layer_average(result.layer, result.snapshots[-1].v))
+    assert values[0] == pytest.approx(values[1], rel=1e-4)
+
+
+def test_discarded_starts_count_in_the_totals_not_in_the_kept_run():
+    """After a restart the snapshots and history count the kept run's own Newton iterations
+    (the t = 0 report: none), the result's total also the discarded starts'; and the
+    discarded attempts count towards max_steps."""
+    import continuum.stepping as stepping
+    from continuum.stepping import SolverError
+
+    scene = _scene(36.0, 0.5, 1e-6, elements=20, reports=[0.0, 1e-3, 1.0])
+    scene.numerics["dt_initial"] = 1e-2
+    result = Integrator(scene).run()
+    assert result.snapshots[0].steps == 0 and result.snapshots[0].newton_iterations == 0
+    assert result.history["newton"][-1] == result.snapshots[-1].newton_iterations
+    assert result.newton_iterations > result.snapshots[-1].newton_iterations  # + discarded
+
+    attempts = []
+    original = stepping.attempt_step
+
+    def counting(*args):
+        attempts.append(1)
+        return original(*args)
+
+    scene.numerics["max_steps"] = 30
+    stepping.attempt_step = counting
+    try:
+        with pytest.raises(SolverError, match="max_steps = 30"):
+            Integrator(scene).run()
+    finally:
+        stepping.attempt_step = original
+    assert len(attempts) <= 30

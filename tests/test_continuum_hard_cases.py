@@ -159,7 +159,9 @@ def test_literal_n1_switch_runs_where_the_bulk_avoids_the_jump(dt_initial):
     crosses I* and the steady state (bulk I = 0.43 > I*) is the exact one, whatever the first
     step. Without the large step that jumps the switch after Newton fails below it, whether a
     run got across depended on the step sequence: before the first step was checked, 3e-5
-    stalled at t ~ 10; after, 1e-3, 1e-4 and 3e-5 did."""
+    stalled at t ~ 10; after, 1e-3, 1e-4 and 3e-5 did. (Reporting only at t_final: a report
+    time just past the crossing, e.g. t = 10, cuts the jumping step short and the run stalls
+    there as it did before; NUMERICS.md.)"""
     sc = load_scene({"angle": 30, "e_n": 0.5, "bed": {"h_min": 10.0},
                      "effects": {"rheology": "mk", "n1": True, "n1_continuous": False},
                      "numerics": {"t_final": 10000, "report_times": [10000],
