@@ -24,7 +24,9 @@ Schema (defaults in brackets)::
                regularisation: 1e-6, dt_initial: 1e-4, steady_tol: min(1e-5, rtol),
                stop_at_steady: true,
                max_steps: 20000, newton_tol: 1e-10, max_newton: 15,
-               order: 5}   # largest BDF order 1-5: the order varies up to it (NUMERICS.md)
+               order: 5}   # largest BDF order 1-5: the order varies up to it (NUMERICS.md);
+                           # dt_initial is the first step tried: the run starts again with a
+                           # smaller one when the second step shows it over the tolerance
     outputs: {profiles: true, progress: true}
 """
 
