@@ -55,6 +55,7 @@ EFFECT_DEFAULTS = {
     "dilation": True,
     "slip": "none",
 }
+MIN_DT = 1e-12  # the smallest step at t <= 1: below it the integrator reports a collapse
 NUMERIC_DEFAULTS = {
     "elements": 50,
     "rtol": 1e-4,
@@ -404,6 +405,9 @@ def _numerics(raw: Mapping) -> dict:
         numerics[key] = value
     if numerics["rtol"] >= 1:
         raise SceneError(f"numerics.rtol = {numerics['rtol']:g}: must be in (0, 1)")
+    if numerics["dt_initial"] < MIN_DT:
+        raise SceneError(f"numerics.dt_initial = {numerics['dt_initial']:g}: must be >= "
+                         f"{MIN_DT:g} (a step below it counts as collapsed)")
     if numerics["order"] not in (1, 2, 3, 4, 5) or isinstance(numerics["order"], bool):
         raise SceneError(f"numerics.order = {numerics['order']!r}: allowed 1 to 5 (BDF order)")
     for key in ("max_steps", "max_newton"):

@@ -56,7 +56,7 @@ from .kernel import (
     supports,
 )
 from .limits import ModelLimit, limit_thresholds, reached_limit
-from .scene import Scene
+from .scene import MIN_DT, Scene
 from .slip import slip_velocity
 
 BULK_REGION = CONTINUUM_BULK_BAND  # paper_values.yaml continuum.bulk_region
@@ -348,6 +348,9 @@ class Integrator:
                     print(f"[continuum {self.scene.name}] first step {dt_first:.3g} over the "
                           f"tolerance: from rest again with {over.dt_next:.3g}",
                           file=sys.stderr, flush=True)
+                if over.dt_next < MIN_DT:
+                    raise SolverError(f"time step collapsed at t = 0: the first step's error "
+                                      f"asks for dt = {over.dt_next:.3g}") from None
                 restarts += 1
                 dt_first = over.dt_next
                 continue
@@ -502,7 +505,7 @@ class Integrator:
                 # of the last 20 jumps over it instead (30-32 deg from all 5, 28 deg too).
                 if not cap_newton and not escaping and recent_dt and dt < ESCAPE * max(recent_dt):
                     dt, escaping = max(recent_dt), True
-                if dt < 1e-12 * max(1.0, t):
+                if dt < MIN_DT * max(1.0, t):
                     raise SolverError(
                         f"time step collapsed at t = {t:.6g}: dt = {dt:.3g}, Newton merit "
                         f"(scaled residual) = {failure.residual:.3g} ({failure})"
@@ -520,7 +523,7 @@ class Integrator:
                 rejected += 1
                 order_cap, accepted_since = max(1, k - 1), 0
                 dt *= max(0.2, 0.9 * err ** (-1.0 / (k + 1)))
-                if dt < 1e-12 * max(1.0, t):
+                if dt < MIN_DT * max(1.0, t):
                     raise SolverError(f"time step collapsed at t = {t:.6g}: dt = {dt:.3g}, "
                                       f"error estimate {err:.3g}")
                 continue

@@ -53,6 +53,7 @@ def with_(**changes):
         (dict(numerics__elements=2.5), ["numerics.elements", "integer"]),
         (dict(numerics__rtol=0), ["numerics.rtol", "> 0"]),
         (dict(numerics__atol=-1e-6), ["numerics.atol", "> 0"]),
+        (dict(numerics__dt_initial=1e-150), ["numerics.dt_initial", ">= 1e-12"]),
         (dict(numerics__report_times=[10, 200]), ["report_times", "200", "t_final = 100"]),
         (dict(numerics__cfl=0.5), ["numerics.cfl", "unknown numerics key"]),
         (dict(bed__h_min=-3), ["bed.h_min", "> 0"]),
