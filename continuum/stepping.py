@@ -234,6 +234,17 @@ class Integrator:
             return v, q, (con, dcq, h)
         return v, q, self._kernel_assembled(con, dcq, h)
 
+    def _interpolated(self, past: PastSolutions, k: int, t_report: float):
+        """(v, q) at t_report inside the last step, from the interpolant through the last
+        k + 1 accepted solutions (the degree of the step's own formula)."""
+        rows = range(past.count - 1, past.count - 2 - k, -1)
+        weights = _extrapolation_weights([past.t[r] for r in rows], t_report)
+        v = sum(w * past.V[r] for w, r in zip(weights, rows, strict=True))
+        v[0] = slip_velocity(self.scene.slip, t_report)
+        if not self.with_q:
+            return v, self.scene.phi_constant
+        return v, float(sum(w * past.q[r] for w, r in zip(weights, rows, strict=True)))
+
     def _newton_message(self, status: int) -> str:
         return {1: "non-finite Newton update", 2: "line search failed"}.get(
             status, f"Newton did not converge in {self.max_newton} iterations")
@@ -401,7 +412,7 @@ class Integrator:
         cap_newton = not (scene.n1 and not scene.n1_continuous)
         dt_newton = dt_failed = math.inf
         recent_dt: list[float] = []
-        escaping = False
+        escaping = jump = False
         steady = False
         t_steady = None
         limit = None
@@ -430,14 +441,18 @@ class Integrator:
         err_rtol, err_atol = self.rtol, self.atol
         settle_rtol = min(self.rtol, num["steady_tol"])
 
-        def record(now, time_now: float) -> None:
+        def record(now, time_now: float, at: tuple | None = None) -> None:
+            """Snapshot of the state ``now`` (of v and q, or of the interpolated ``at``)."""
+            v_at, q_at = (v, q) if at is None else at
             state_a = now.assembled()
-            snapshots.append(Snapshot(time_now, v.copy(), q, self.geometry.h(q), state_a.state,
-                                      state_a.gdot.copy(), steps, self.newton_iterations))
+            snapshots.append(Snapshot(time_now, v_at.copy(), q_at, self.geometry.h(q_at),
+                                      state_a.state, state_a.gdot.copy(), steps,
+                                      self.newton_iterations))
             if progress:
-                print(f"[continuum {scene.name}] t = {time_now:.6g}  h = {self.geometry.h(q):.5g}"
-                      f"  v_avg = {layer_average(layer, v):.6g}  steps = {steps}"
-                      f"  newton = {self.newton_iterations}", file=sys.stderr, flush=True)
+                print(f"[continuum {scene.name}] t = {time_now:.6g}  h = "
+                      f"{self.geometry.h(q_at):.5g}  v_avg = {layer_average(layer, v_at):.6g}"
+                      f"  steps = {steps}  newton = {self.newton_iterations}",
+                      file=sys.stderr, flush=True)
 
         while reports and reports[0] <= 0.0:
             record(a_now, reports.pop(0))
@@ -450,7 +465,10 @@ class Integrator:
                             " default continuous switch does not)")
                 raise SolverError(f"numerics.max_steps = {num['max_steps']} reached at "
                                   f"t = {t:g}, dt = {dt:.3g}{hint}")
-            target = reports[0] if reports else t_final
+            # a jump over the literal switch is not cut short by a report time (it then stalls
+            # there); the reports it passes come from the interpolant through the steps
+            jumping, jump = jump, False
+            target = reports[0] if reports and not jumping else t_final
             remaining = target - t
             hit = False
             if steps == 0:  # a second step must follow: its estimate is the first one's check
@@ -504,7 +522,7 @@ class Integrator:
                 # max_steps (30 deg from 3 of 5 dt_initial): one step as large as the largest
                 # of the last 20 jumps over it instead (30-32 deg from all 5, 28 deg too).
                 if not cap_newton and not escaping and recent_dt and dt < ESCAPE * max(recent_dt):
-                    dt, escaping = max(recent_dt), True
+                    dt, escaping, jump = max(recent_dt), True, True
                 if dt < MIN_DT * max(1.0, t):
                     raise SolverError(
                         f"time step collapsed at t = {t:.6g}: dt = {dt:.3g}, Newton merit "
@@ -523,6 +541,7 @@ class Integrator:
                 rejected += 1
                 order_cap, accepted_since = max(1, k - 1), 0
                 dt *= max(0.2, 0.9 * err ** (-1.0 / (k + 1)))
+                jump = jumping  # a jump too large for the tolerance: its retry is one too
                 if dt < MIN_DT * max(1.0, t):
                     raise SolverError(f"time step collapsed at t = {t:.6g}: dt = {dt:.3g}, "
                                       f"error estimate {err:.3g}")
@@ -566,6 +585,9 @@ class Integrator:
                 _track_ill_posed(scan, t, ill)
             if steady_count >= 2 and not steady:
                 steady, t_steady = True, t
+            while jumping and reports and reports[0] < t:  # passed by a jump: interpolated
+                v_at, q_at = self._interpolated(past, k, reports[0])
+                record(_Ready(self._assemble_now(v_at, q_at)), reports.pop(0), (v_at, q_at))
             if hit and reports:
                 a_now = _StateOf(accepted_E, con_new, dcq_new, h_new)
                 record(a_now, reports.pop(0))

@@ -159,9 +159,7 @@ def test_literal_n1_switch_runs_where_the_bulk_avoids_the_jump(dt_initial):
     crosses I* and the steady state (bulk I = 0.43 > I*) is the exact one, whatever the first
     step. Without the large step that jumps the switch after Newton fails below it, whether a
     run got across depended on the step sequence: before the first step was checked, 3e-5
-    stalled at t ~ 10; after, 1e-3, 1e-4 and 3e-5 did. (Reporting only at t_final: a report
-    time just past the crossing, e.g. t = 10, cuts the jumping step short and the run stalls
-    there as it did before; NUMERICS.md.)"""
+    stalled at t ~ 10; after, 1e-3, 1e-4 and 3e-5 did."""
     sc = load_scene({"angle": 30, "e_n": 0.5, "bed": {"h_min": 10.0},
                      "effects": {"rheology": "mk", "n1": True, "n1_continuous": False},
                      "numerics": {"t_final": 10000, "report_times": [10000],
@@ -171,3 +169,26 @@ def test_literal_n1_switch_runs_where_the_bulk_avoids_the_jump(dt_initial):
     exact, _ = exact_steady(sc)
     assert result.steady
     assert final_bulk(result)["I"] == pytest.approx(exact.I, rel=1e-3)
+
+
+@pytest.mark.parametrize("dt_initial", [1e-3, 1e-4])
+def test_a_report_time_just_past_the_literal_switch_does_not_stall_the_jump(dt_initial):
+    """The crossing at 30 deg is at t ~ 9.96: a report at t = 10 used to cut the jumping step
+    down to the 0.04 left before it, which has no Newton root, and the run stalled there until
+    max_steps (from every dt_initial). Now the jump passes the report, which comes from the
+    interpolant through the steps: between the accepted states around it."""
+    sc = load_scene({"angle": 30, "e_n": 0.5, "bed": {"h_min": 10.0},
+                     "effects": {"rheology": "mk", "n1": True, "n1_continuous": False},
+                     "numerics": {"t_final": 10000, "report_times": [10, 10000],
+                                  "dt_initial": dt_initial},
+                     "outputs": {"progress": False}})
+    result = Integrator(sc).run()
+    exact, _ = exact_steady(sc)
+    assert result.steady
+    assert final_bulk(result)["I"] == pytest.approx(exact.I, rel=1e-3)
+    at_10 = result.snapshots[0]
+    assert at_10.t == 10
+    t = np.array(result.history["t"])
+    v_avg = np.array(result.history["v_avg"])
+    after = int(np.searchsorted(t, 10.0))
+    assert v_avg[after - 1] < layer_average(result.layer, at_10.v) < v_avg[after]
