@@ -253,11 +253,11 @@ def assemble_stage(v, q, c0, known, p, L, E, J, jac):
             J[J_RES, e - 1] += res0
         J[J_RES, e] += res1
         sign = 1.0 if gd > 0 else (-1.0 if gd < 0 else 0.0)
-        dI_ds = dI * sign / h
-        dphi_ds = dphi * dI_ds
-        dsp = L[11, e]  # 1 / dxi
-        dsm = -dsp
         if jac:
+            dI_ds = dI * sign / h
+            dphi_ds = dphi * dI_ds
+            dsp = L[11, e]  # 1 / dxi
+            dsm = -dsp
             dtau_ds = ((dmu * P + mu * dP) * dI * abs(S) + mu * P * dS) / h
             coeff0 = h * dphi_ds * mr0 + dtau_ds * g0 - h * sin_t * dphi_ds * l0
             coeff1 = h * dphi_ds * mr1 + dtau_ds * g1 - h * sin_t * dphi_ds * l1

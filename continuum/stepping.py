@@ -11,8 +11,9 @@ round-off after every step. The local error (from the (k+1)-th divided differenc
 (order <= 2) or 1.5x (order 3) per step for zero-stability, as the flow approaches steady.
 The first step, which has no past to estimate its error from, is checked by the second
 step's estimate, and the run restarts from rest with a smaller one when it was over the
-tolerance. Report times are hit exactly. Newton failure halves dt; if dt collapses a ``SolverError``
-names t, dt and the residual (no NaN ever leaves).
+tolerance. Steps land on report times (only a jump across the literal N1 switch passes
+them, reporting from the interpolant). Newton failure halves dt; if dt collapses a
+``SolverError`` names t, dt and the residual (no NaN ever leaves).
 Model domain: with dilatancy every Newton iterate keeps phi > 0 in every element (the line
 search backtracks otherwise), so no accepted state has a negative solids fraction, and Newton
 converges on the full, undamped correction (a step the line search shortened is no proof of

@@ -153,6 +153,15 @@ def test_dilation_off_keeps_h_exactly_with_dilatancy_on():
     assert result.snapshots[-1].state.phi.max() < 0.8  # phi did change, h did not
 
 
+def _literal_switch_30deg(dt_initial, report_times):
+    """MK + N1 with the paper's discontinuous f(I) switch at 30 deg, to t = 10000."""
+    return load_scene({"angle": 30, "e_n": 0.5, "bed": {"h_min": 10.0},
+                       "effects": {"rheology": "mk", "n1": True, "n1_continuous": False},
+                       "numerics": {"t_final": 10000, "report_times": report_times,
+                                    "dt_initial": dt_initial},
+                       "outputs": {"progress": False}})
+
+
 @pytest.mark.parametrize("dt_initial", [1e-3, 1e-4, 3e-5])
 def test_literal_n1_switch_runs_where_the_bulk_avoids_the_jump(dt_initial):
     """The paper's discontinuous f(I) switch (n1_continuous: false) at 30 deg: the start-up
@@ -160,11 +169,7 @@ def test_literal_n1_switch_runs_where_the_bulk_avoids_the_jump(dt_initial):
     step. Without the large step that jumps the switch after Newton fails below it, whether a
     run got across depended on the step sequence: before the first step was checked, 3e-5
     stalled at t ~ 10; after, 1e-3, 1e-4 and 3e-5 did."""
-    sc = load_scene({"angle": 30, "e_n": 0.5, "bed": {"h_min": 10.0},
-                     "effects": {"rheology": "mk", "n1": True, "n1_continuous": False},
-                     "numerics": {"t_final": 10000, "report_times": [10000],
-                                  "dt_initial": dt_initial},
-                     "outputs": {"progress": False}})
+    sc = _literal_switch_30deg(dt_initial, [10000])
     result = Integrator(sc).run()
     exact, _ = exact_steady(sc)
     assert result.steady
@@ -177,11 +182,7 @@ def test_a_report_time_just_past_the_literal_switch_does_not_stall_the_jump(dt_i
     down to the 0.04 left before it, which has no Newton root, and the run stalled there until
     max_steps (from every dt_initial). Now the jump passes the report, which comes from the
     interpolant through the steps: between the accepted states around it."""
-    sc = load_scene({"angle": 30, "e_n": 0.5, "bed": {"h_min": 10.0},
-                     "effects": {"rheology": "mk", "n1": True, "n1_continuous": False},
-                     "numerics": {"t_final": 10000, "report_times": [10, 10000],
-                                  "dt_initial": dt_initial},
-                     "outputs": {"progress": False}})
+    sc = _literal_switch_30deg(dt_initial, [10, 10000])
     result = Integrator(sc).run()
     exact, _ = exact_steady(sc)
     assert result.steady
