@@ -443,7 +443,8 @@ def _steady_row(s: CaseSettings, steady, layer_table: pd.DataFrame) -> dict:
     row: dict = {"theta_deg": s.theta_deg, "e_n": s.e_n, "is_steady": int(steady.is_steady),
                  "at_rest": int(steady.at_rest), "t_steady": steady.t_start,
                  "steady_reason": steady.reason, "n_windows": len(in_steady),
-                 "ke_steady": steady.mean, "bulk_defined": int(len(defined) > 0)}
+                 "ke_steady": steady.mean, "ke_drift": steady.drift,
+                 "ke_drift_err": steady.drift_err, "bulk_defined": int(len(defined) > 0)}
     for col in ("I_bulk", "mu_bulk", "N1_over_P_bulk"):
         row[col], row[f"{col}_err"] = _mean_err(defined[col])
     row["phi_bulk"], row["phi_bulk_err"] = _mean_err(in_steady["phi_bulk"])

@@ -5,7 +5,10 @@
   last quarter of the series. If the last half still drifts (linear trend over it larger
   than ``tol`` of the mean) the series is declared not steady. A flow that stopped (KE per
   disk below ``rest_ke`` over the whole last quarter) is *at rest*: not a steady flow, and
-  not a drift either.
+  not a drift either. The drift comes with its 1-sigma error: the least-squares slope error
+  times the square root of the residuals' integrated autocorrelation time
+  (:func:`analysis.layer.correlation_inflation`), so a verdict within noise of ``tol`` shows
+  as one (the verdict itself is the drift against ``tol``).
 * Amplitude spectrum: single-sided ``A(f) = 2 |FFT(x - trend)| / n``, the least-squares
   straight line removed (a sinusoid of
   amplitude a at a bin frequency shows A = a).
@@ -26,6 +29,8 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 from scipy.optimize import minimize_scalar
+
+from analysis.layer import correlation_inflation
 
 NO_PEAK = "no dominant peak"
 PEAK = "dominant peak"
@@ -82,6 +87,8 @@ class Steady:
     mean: float  # mean KE over the steady window (or last quarter)
     reason: str
     at_rest: bool = False  # the flow stopped (then is_steady is False)
+    drift: float = 0.0  # signed change of KE over the last half (its straight line) / mean
+    drift_err: float = 0.0  # 1-sigma error of ``drift`` (correlated residuals)
 
 
 def check_steady_knobs(block: float, tol: float, rest_ke: float = REST_KE) -> None:
@@ -92,6 +99,27 @@ def check_steady_knobs(block: float, tol: float, rest_ke: float = REST_KE) -> No
         raise ValueError(f"steady tolerance must be in (0, 1), got {tol!r}")
     if not (math.isfinite(rest_ke) and rest_ke >= 0):
         raise ValueError(f"rest KE threshold must be >= 0 and finite, got {rest_ke!r}")
+
+
+def last_half_drift(t: np.ndarray, ke: np.ndarray, scale: float) -> tuple[float, float]:
+    """Change of ``ke`` over the last half of the series by its least-squares straight
+    line, relative to ``scale``, and that change's 1-sigma error.
+
+    The slope's least-squares variance ``s^2 / sum (t - mean t)^2`` treats the samples as
+    independent; it is multiplied by the residuals' integrated autocorrelation time in
+    samples (dense samples 0.1 apart are correlated over hundreds of them).
+    """
+    half = t >= t[-1] - 0.5 * (t[-1] - t[0])
+    th, kh = t[half], ke[half]
+    if th.size < 3:
+        raise ValueError(f"drift needs at least 3 samples in the last half, got {th.size}")
+    slope, intercept = np.polyfit(th, kh, 1)
+    residuals = kh - (slope * th + intercept)
+    spread = float(np.sum((th - th.mean()) ** 2))
+    variance = float(np.dot(residuals, residuals)) / (th.size - 2) / spread
+    slope_err = math.sqrt(variance * correlation_inflation(residuals))
+    length = 0.5 * (t[-1] - t[0])
+    return float(slope) * length / scale, slope_err * length / scale
 
 
 def detect_steady(
@@ -107,18 +135,18 @@ def detect_steady(
     span = t[-1] - t[0]
     ref_mask = t >= t[-1] - 0.25 * span
     ref = float(np.mean(ke[ref_mask]))
+    scale = max(abs(ref), 1e-300)
+    drift, drift_err = last_half_drift(t, ke, scale)
     if float(np.max(ke[ref_mask])) < rest_ke:
         moving = np.nonzero(ke >= rest_ke)[0]
         t_rest = float(t[moving[-1] + 1]) if moving.size else float(t[0])
         return Steady(False, float(t[-1]), ref,
                       f"at rest: KE per disk < {rest_ke:g} m g d from t = {t_rest:g} "
-                      "(the flow stopped)", at_rest=True)
-    scale = max(abs(ref), 1e-300)
-    half = t >= t[-1] - 0.5 * span
-    slope = np.polyfit(t[half], ke[half], 1)[0]
-    drift = abs(slope) * 0.5 * span / scale
-    if drift > tol:
-        return Steady(False, float(t[-1]), ref, f"KE still drifts: {drift:.1%} over last half")
+                      "(the flow stopped)", at_rest=True, drift=drift, drift_err=drift_err)
+    if abs(drift) > tol:
+        return Steady(False, float(t[-1]), ref,
+                      f"KE still drifts: {drift:+.1%} +- {drift_err:.1%} over last half",
+                      drift=drift, drift_err=drift_err)
     edges = np.arange(t[0], t[-1] + 1e-9 * span, block)
     n_blocks = max(len(edges) - 1, 1)
     ids = np.clip(((t - t[0]) // block).astype(int), 0, n_blocks - 1)
@@ -130,9 +158,12 @@ def detect_steady(
     bad_after = np.nonzero(~good)[0]
     first = int(bad_after[-1] + 1) if bad_after.size else 0
     if first >= n_blocks:
-        return Steady(False, float(t[-1]), ref, "last KE block differs from the late mean")
+        return Steady(False, float(t[-1]), ref, "last KE block differs from the late mean",
+                      drift=drift, drift_err=drift_err)
     t_start = float(t[0] + first * block)
-    return Steady(True, t_start, float(np.mean(ke[t >= t_start])), "KE block means within tol")
+    return Steady(True, t_start, float(np.mean(ke[t >= t_start])),
+                  f"KE block means within tol (drift {drift:+.1%} +- {drift_err:.1%} over "
+                  "last half)", drift=drift, drift_err=drift_err)
 
 
 def detrended(x: np.ndarray) -> np.ndarray:
