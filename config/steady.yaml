@@ -1,32 +1,47 @@
-# Steady states at eight angles per e_n on the small bed (L = 20 d, 500 disks, h ~ 25 d), so
-# that the laws of Tables I-IV can be fitted from steady cases (each parameter's 1-sigma below
-# its value where the run determines it; results/paper/comparison.csv says which):
+# Steady states at five (e_n 0.5) and six (e_n 0.1) angles on the small bed (L = 20 d, 500
+# disks, h ~ 25 d), so that the laws of Tables I-IV can be fitted from steady cases
+# (results/paper/comparison.csv says which parameters the runs determine):
 # `snakemake --cores 2 --configfile config/steady.yaml`. Merged over config/config.yaml (its
 # continuum runs and compare settings stay). Planned time units and core-hours:
-# `python workflow/scripts/grid_cost.py --configfile config/steady.yaml`.
+# `python workflow/scripts/grid_cost.py --configfile config/steady.yaml` (54,400 time units:
+# 5.3 core-hours at its conservative 15 M atom-steps/s; measured here 17-27 M, so 1.5-2.3 h
+# on 2 cores, the README's configs section has the run).
 #
 # Each case runs as long as it needs: its continuum twin (config/scenes/mk_n1.yaml at the
 # case's angle and e_n, the settled bed's height, the paper's parameters) predicts when v_avg
-# stays within 2 % of steady (python -m continuum predict-steady); the DEM runs 4 times that
+# stays within 2 % of steady (python -m continuum predict-steady); the DEM runs 7 times that
 # (t_final_factor), at least t_final_min and at most t_final_cap, with a dump window at every
 # 5 % of its length (about ten inside the steady part: the bulk means' standard errors).
-# Why 4: the first version ran 1.5 times the prediction at 20-36 / 20-38 deg and only one case
-# of twelve passed the analysis' steady test. Fitting sqrt(KE) = V (1 - B exp(-t/tau)) to the
-# second half of those runs gave a slow tail (tau 50-930 at 24-34 deg, mostly the base slip
-# still growing) that the no-slip twin does not see. At 4 times, 24-34 deg (12 cases, 39,200
-# time units, 1 h 20 min on 2 idle cores) gave 6 steady cases; the other six drift 5-10 % over
-# their last half (at 26 deg, e_n = 0.1, 7.6 +- 2.2 %: a real drift, not noise). With I only
-# 0.19-0.75 the mu(I) laws ran outside their domain (mu_s < 0), so 20 deg (I ~ 0.1: pins mu_s)
-# and 36 / 38 deg (I ~ 1, at the 8,000 cap: about 2.5 predictions) are back in.
+# Why 7 and 3000. At 1.5 times the prediction one case of twelve passed the analysis' steady
+# test; at 4 times (min 1000, 20-36 / 20-38 deg) seven of sixteen. Two kinds of failure, read
+# from those runs (the steady test on the first 30-100 % of each series, and steady.csv's
+# ke_drift +- ke_drift_err):
+# * 24-28 deg ran 1400-2300 time units, and their verdicts flipped with the truncation point:
+#   the KE drift over the last half had a 1-sigma of 1.6-2.5 % against the 5 % tolerance
+#   (the 500-disk bed's slow fluctuations). At t_final_min 3000 all six pass, but three
+#   within about one sigma of the tolerance (26 deg: +4.5 +- 2.1 % at e_n 0.5, -4.6 +- 2.2 %
+#   at e_n 0.1; 24 deg, e_n 0.1: -3.8 +- 3.9 %): the noise fell less than 1 / sqrt(length).
+# * 30-34 deg approach more slowly than the twin (the base slip keeps growing; the twin has
+#   none): an exponential fit to the second half of the factor-4 runs needed 5.5-6.5 twin
+#   predictions. Factor 7 gives 4900-5700 at 30 deg and the 8000 cap at 34 deg.
+# Left out: 20 deg never passes (KE drift +8.6 +- 10.3 % at e_n 0.1 and +12.6 +- 7.4 % at
+# e_n 0.5 over 3000 time units: an intermittent flow near arrest); 32 deg stays unsteady at
+# 6600-8000 (+10 +- 4.5 % at e_n 0.1, -6 +- 5.5 % at e_n 0.5: two to three times the
+# neighbouring angles' noise); 36 deg at e_n 0.5 needs about 13,000 (exponential fit at the
+# 8000 cap). A case that is not steady enters no steady fit, so each costs time for nothing.
+# What this does not give: with steady I only 0.18-0.74 at e_n 0.5 (0.19-1.08 at e_n 0.1), JFP
+# and N1 at e_n 0.5 fit outside their domains, MK's c1, c2, I0 at e_n 0.5, mu_s at e_n 0.1 and
+# N1's A at e_n 0.1 are not determined (1-sigma above the value). That needs steady flows at
+# I >= 1 at e_n 0.5 (36-40 deg, 13,000 time units or more each from rest on this bed).
 dem:
   size: small
   t_final: auto
   report_times: auto
-  t_final_factor: 4.0
-  t_final_min: 1000
+  t_final_factor: 7.0
+  t_final_min: 3000
   t_final_cap: 8000
   report_fractions: [0.05, 0.1, 0.15, 0.2, 0.25, 0.3, 0.35, 0.4, 0.45, 0.5,
                      0.55, 0.6, 0.65, 0.7, 0.75, 0.8, 0.85, 0.9, 0.95, 1.0]
   cases:
-    - {e_n: 0.5, angles: [20, 24, 26, 28, 30, 32, 34, 36]}
-    - {e_n: 0.1, angles: [20, 24, 26, 28, 30, 32, 34, 38]}
+    - {e_n: 0.5, angles: [24, 26, 28, 30, 34]}
+    - {e_n: 0.1, angles: [24, 26, 28, 30, 34, 38]}
