@@ -13,6 +13,7 @@ import signal
 import subprocess
 import sys
 import time
+from collections.abc import Callable
 from pathlib import Path
 
 import pytest
@@ -80,12 +81,28 @@ def _alive(pid: int) -> bool:
     return state != "Z"  # a zombie has ended; only its exit status waits to be collected
 
 
-def _start_long_run(bed: Path, out: Path, ranks: int = 1) -> tuple[subprocess.Popen, list[int]]:
+def _stop_signals_default_but(ignored: tuple[int, ...]) -> Callable[[], None]:
+    """For ``preexec_fn``: the runner's SIGINT, SIGTERM and SIGHUP start at their defaults,
+    but ``ignored``, which start ignored.
+
+    A child inherits an ignored signal, and the runner keeps ignoring what it was started
+    ignoring (``nohup``; a ``&`` job of a shell without job control has SIGINT ignored).
+    Without this the SIGINT test would depend on how pytest itself was started."""
+    def preexec() -> None:
+        for sig in (signal.SIGINT, signal.SIGTERM, signal.SIGHUP):
+            signal.signal(sig, signal.SIG_IGN if sig in ignored else signal.SIG_DFL)
+    return preexec
+
+
+def _start_long_run(bed: Path, out: Path, ranks: int = 1, ignored: tuple[int, ...] = ()
+                    ) -> tuple[subprocess.Popen, list[int]]:
     """A chute run of the runner CLI, once LAMMPS is running: the runner and the pids below it
-    (guard, launcher, mpirun, ranks), of which ``ranks`` are the LAMMPS binary itself."""
+    (guard, launcher, mpirun, ranks), of which ``ranks`` are the LAMMPS binary itself. The
+    runner starts with the stop signals ``ignored`` ignored, the others at their defaults."""
     proc = subprocess.Popen([sys.executable, "-m", "lammps_inputs",
                              *_chute(bed, out, *LONG, "--np", str(ranks))],
-                            stderr=subprocess.PIPE, text=True)
+                            stderr=subprocess.PIPE, text=True,
+                            preexec_fn=_stop_signals_default_but(ignored))
     line = proc.stderr.readline()
     assert f"[chute {out.name}] t = 0" in line, line + proc.stderr.read()
     pids = _descendants(proc.pid)
@@ -131,6 +148,28 @@ def test_interrupt_ends_lammps_and_keeps_the_previous_result(bed, tmp_path, sig)
     assert "Traceback" not in stderr
     assert _wait_until_gone(pids) == []
     assert _tree(tmp_path) == before  # the previous result as it was, no partial, no log
+
+
+@pytest.mark.timeout(120)
+def test_a_runner_started_with_sigint_ignored_keeps_ignoring_it(bed, tmp_path):
+    """The ``nohup`` / background-job convention: Ctrl-C at the terminal does not cancel a run
+    started in the background; SIGTERM (Snakemake, SLURM) still ends it cleanly."""
+    out = tmp_path / "theta28"
+    before = _tree(tmp_path)
+    proc, pids = _start_long_run(bed, out, ignored=(signal.SIGINT,))
+    try:
+        proc.send_signal(signal.SIGINT)
+        with pytest.raises(subprocess.TimeoutExpired):
+            proc.wait(timeout=3)
+        assert any(_is_lammps_binary(p) and _alive(p) for p in pids)
+        proc.send_signal(signal.SIGTERM)
+        assert proc.wait(timeout=30) == 128 + signal.SIGTERM
+    finally:
+        if proc.poll() is None:  # a failed assertion above: do not leave the run behind
+            proc.kill()
+        proc.stderr.close()
+    assert _wait_until_gone(pids) == []
+    assert _tree(tmp_path) == before
 
 
 def _corrupt_restart(bed: Path, tmp_path: Path) -> tuple[Path, list[str]]:
