@@ -1,0 +1,148 @@
+"""Which steady angles can determine each law's fit: the linearised 1-sigma of every parameter
+before any DEM runs (the planning side of analysis.fits, Tables I-IV).
+
+A weighted least-squares fit of y_i = f(I_i; p) with absolute sigmas s_i (what
+:func:`analysis.fits.fit_rheology` does with steady.csv's standard errors) has, near its
+optimum, the parameter covariance
+
+    C = (J^T W J)^-1,   J_ik = d f(I_i; p) / d p_k,   W = diag(1 / s_i^2),
+
+the inverse Fisher information of Gaussian errors, and what ``curve_fit`` reports for data on
+the curve. Evaluated at the paper's parameters and at the I the paper's model reaches at each
+planned angle, its diagonal says whether a set of steady angles can determine each parameter
+by the fits' own test (1-sigma below the value's magnitude). It assumes the DEM follows the
+law's shape; a fitted law far from the paper's has another Jacobian (compare the real fit).
+
+The N1 law is fitted in two pieces as :func:`analysis.fits._n1_law` does: the quadratic
+(A, B, C) to the points above I*, K the weighted mean of those at or below it (or, with none
+there, the quadratic at I*). The linear law sees only angles up to its ``fit_max_theta``.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Mapping, Sequence
+from dataclasses import dataclass
+
+import numpy as np
+
+from continuum.laws import LAWS, Law, get_law
+
+from . import laws as n1_laws
+
+#: relative step of the central differences of the Jacobian (absolute for a zero parameter)
+JACOBIAN_STEP = 1e-6
+
+
+def jacobian(law: Law, params: Mapping[str, float], inertial: np.ndarray,
+             names: Sequence[str] | None = None) -> np.ndarray:
+    """d law(I_i) / d p_k by central differences, rows over ``inertial``, columns over
+    ``names`` (default: the law's parameters)."""
+    names = tuple(names or law.parameters)
+    inertial = np.asarray(inertial, dtype=float)
+    columns = []
+    for name in names:
+        step = JACOBIAN_STEP * max(abs(float(params[name])), 1.0)
+        up, down = dict(params), dict(params)
+        up[name] = float(params[name]) + step
+        down[name] = float(params[name]) - step
+        columns.append((law.curve(inertial, up) - law.curve(inertial, down)) / (2.0 * step))
+    return np.column_stack(columns) if columns else np.empty((inertial.size, 0))
+
+
+def _inverse_information(j: np.ndarray, sigma: np.ndarray) -> np.ndarray:
+    """(J^T W J)^-1; infinite where the data do not fix a parameter combination."""
+    information = (j / sigma[:, None] ** 2).T @ j
+    k = information.shape[0]
+    if j.shape[0] < k or np.linalg.matrix_rank(information) < k:
+        return np.full((k, k), np.inf)
+    return np.linalg.inv(information)
+
+
+def _check_points(inertial: np.ndarray, sigma: np.ndarray) -> None:
+    if inertial.shape != sigma.shape or inertial.ndim != 1:
+        raise ValueError(f"one sigma per point needed: {inertial.shape} I against "
+                         f"{sigma.shape} sigmas")
+    if not (np.isfinite(inertial).all() and (inertial > 0).all()):
+        raise ValueError(f"I must be finite and > 0, got {inertial.tolist()}")
+    if not (np.isfinite(sigma).all() and (sigma > 0).all()):
+        raise ValueError(f"sigmas must be finite and > 0, got {sigma.tolist()}")
+
+
+def linearised_covariance(name: str, params: Mapping[str, float], inertial: Sequence[float],
+                          sigma: Sequence[float], i_star: float = n1_laws.I_STAR
+                          ) -> np.ndarray:
+    """The covariance of the fitted parameters of law ``name`` (order: the law's parameters)
+    for points at ``inertial`` with 1-sigma ``sigma``; see the module docstring."""
+    law = get_law(name)
+    inertial, sigma = np.asarray(inertial, dtype=float), np.asarray(sigma, dtype=float)
+    _check_points(inertial, sigma)
+    missing = [p for p in law.parameters if p not in params]
+    if missing:
+        raise ValueError(f"{name}: parameters {', '.join(missing)} missing from {dict(params)}")
+    if law.kind != "n1":
+        return _inverse_information(jacobian(law, params, inertial), sigma)
+    high = inertial > i_star
+    quadratic = {"A": params["A"], "B": params["B"], "C": params["C"]}
+
+    def quad_law(i, p):
+        return n1_laws.n1_quadratic(i, p["A"], p["B"], p["C"])
+
+    j = np.column_stack([
+        (quad_law(inertial[high], {**quadratic, k: quadratic[k] + JACOBIAN_STEP})
+         - quad_law(inertial[high], {**quadratic, k: quadratic[k] - JACOBIAN_STEP}))
+        / (2.0 * JACOBIAN_STEP) for k in ("A", "B", "C")])
+    cov = np.zeros((4, 4))
+    cov[:3, :3] = _inverse_information(j, sigma[high])
+    if (~high).any():
+        cov[3, 3] = 1.0 / np.sum(1.0 / sigma[~high] ** 2)
+    else:
+        grad = np.array([i_star**2, i_star, 1.0])
+        cov[3, :3] = cov[:3, 3] = grad @ cov[:3, :3]
+        cov[3, 3] = float(grad @ cov[:3, :3] @ grad)
+    return cov
+
+
+@dataclass(frozen=True)
+class ParameterForecast:
+    """One parameter of one law: the value assumed, its predicted 1-sigma, and the fits'
+    test (1-sigma below |value|)."""
+
+    law: str
+    parameter: str
+    value: float
+    sigma: float
+    n_points: int
+
+    @property
+    def relative(self) -> float:
+        return self.sigma / abs(self.value) if self.value else np.inf
+
+    @property
+    def determined(self) -> bool:
+        return bool(np.isfinite(self.sigma) and self.sigma < abs(self.value))
+
+
+def forecast(laws_params: Mapping[str, Mapping[str, float]], theta_deg: Sequence[float],
+             inertial: Sequence[float], sigma: Mapping[str, Sequence[float]],
+             i_star: float = n1_laws.I_STAR) -> list[ParameterForecast]:
+    """Predicted 1-sigma of every parameter of every law in ``laws_params`` (name ->
+    parameters) for steady points at angles ``theta_deg`` with inertial numbers ``inertial``;
+    ``sigma[kind]`` (kind: mu, phi, n1) the 1-sigma of each point's value of that kind."""
+    theta = np.asarray(theta_deg, dtype=float)
+    inertial = np.asarray(inertial, dtype=float)
+    rows = []
+    for name, params in laws_params.items():
+        law = LAWS[name]
+        if law.kind not in sigma:
+            raise ValueError(f"no sigmas of kind {law.kind!r} for law {name}")
+        s = np.asarray(sigma[law.kind], dtype=float)
+        keep = np.ones(theta.size, bool) if law.fit_max_theta is None \
+            else theta <= law.fit_max_theta + 1e-9
+        if keep.sum() == 0:
+            cov = np.full((len(law.parameters),) * 2, np.inf)
+        else:
+            cov = linearised_covariance(name, params, inertial[keep], s[keep], i_star)
+        err = np.sqrt(np.clip(np.diag(cov), 0.0, None))
+        rows += [ParameterForecast(name, p, float(params[p]), float(e), int(keep.sum()))
+                 for p, e in zip(law.parameters, err, strict=True)]
+    return rows
