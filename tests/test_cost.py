@@ -144,3 +144,26 @@ def test_grid_cost_command_on_the_paper_grid():
         [sys.executable, str(REPO / "workflow" / "scripts" / "grid_cost.py"), "--cores", "0"],
         capture_output=True, text=True, timeout=60)
     assert bad.returncode != 0 and "--cores 0" in bad.stderr
+
+
+def test_a_case_cap_sets_that_case_s_request_and_the_grid_s_requested_hours():
+    grid = _grid_cost()
+    dem = {"size": "small", "t_final": "auto", "report_times": "auto", "t_final_cap": 8000,
+           "t_final_min": 3000, "t_final_factor": 7.0, "report_fractions": [0.5, 1.0],
+           "cases": [{"e_n": 0.5, "angles": [24, 34]},
+                     {"e_n": 0.5, "angles": [36], "t_final_cap": 14000}]}
+
+    class Case:
+        en, size = "0.5", "small"
+
+        def __init__(self, theta):
+            self.theta = theta
+
+    assert cost.chute_for(dem, Case("36")) == cost.chute("small", 14000)
+    assert cost.chute_for(dem, Case("34")) == cost.chute("small", 8000)
+    assert cost.chute_for(dem) == cost.chute("small", 14000)  # no case: the largest cap
+    result = grid.estimate({"dem_chute": 3, "total": 3}, {"dem": dem}, cores=2,
+                           groups={})
+    request_min = 2 * cost.chute("small", 8000).runtime_min + \
+        cost.chute("small", 14000).runtime_min
+    assert result["requested_core_hours"] == pytest.approx(request_min / 60)

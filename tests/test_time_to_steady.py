@@ -171,3 +171,40 @@ def test_planned_runs_are_the_plans_of_the_cli_and_fixed_runs_their_t_final(tmp_
     fixed = {"t_final": 300, "cases": dem["cases"]}
     assert t_final_auto.planned_runs(fixed, 8.0, KNOBS) == {(0.5, 22.0): 300.0,
                                                             (0.5, 40.0): 300.0}
+
+
+def test_a_case_entry_may_set_its_own_cap_and_only_its_cases_take_it(tmp_path):
+    dem = {**_auto(t_final_cap=400.0, t_final_factor=1000.0), "cases": [  # all at their caps
+        {"e_n": 0.5, "angles": [22, 40]}, {"e_n": 0.5, "angles": [44], "t_final_cap": 900.0}]}
+    config_checks.check_dem_times(dem, KNOBS)
+    assert t_final_auto.case_cap(dem, "0.5", "44") == 900.0
+    assert t_final_auto.case_cap(dem, "0.5", "40") == 400.0
+    assert t_final_auto.case_cap(dem, "0.1", "44") == 400.0  # another e_n: the global cap
+    assert t_final_auto.largest_cap(dem) == 900.0
+    runs = t_final_auto.planned_runs(dem, 8.0, KNOBS, str(LINEAR))
+    assert runs == {(0.5, 22.0): 400.0, (0.5, 40.0): 400.0, (0.5, 44.0): 900.0}
+
+    class Case:
+        en, theta = "0.5", "44"
+
+    assert "--cap 900.0" in t_final_auto.predict_settings(dem, KNOBS, Case)
+    assert "--cap 400.0" in t_final_auto.predict_settings(dem, KNOBS)
+
+
+@pytest.mark.parametrize(("cases", "message"), [
+    ([{"e_n": 0.5, "angles": [30], "t_final_cap": 50.0}], r"cases\[0\].t_final_cap = 50: below"),
+    ([{"e_n": 0.5, "angles": [30], "t_final_cap": 500.05}], "multiple of the series"),
+    ([{"e_n": 0.5, "angles": [30], "t_final_cap": True}], "must be a number > 0"),
+    ([{"e_n": 0.5, "angles": [30, 32]}, {"e_n": 0.5, "angles": [32], "t_final_cap": 900.0}],
+     r"cases\[1\]: e_n 0.5 at 32 deg is also in dem.cases\[0\], with another t_final_cap"),
+])
+def test_config_check_refuses_bad_case_caps(cases, message):
+    with pytest.raises(config_checks.ConfigError, match=message):
+        config_checks.check_dem_times({**_auto(), "cases": cases}, KNOBS)
+
+
+def test_a_case_cap_needs_t_final_auto():
+    fixed = {"t_final": 300, "report_times": [100, 200, 300],
+             "cases": [{"e_n": 0.5, "angles": [30], "t_final_cap": 900.0}]}
+    with pytest.raises(config_checks.ConfigError, match=r"cases\[0\].t_final_cap: only with"):
+        config_checks.check_dem_times(fixed, KNOBS)

@@ -133,19 +133,55 @@ def _check_auto_times(dem: Mapping, n_snap: int, snap_dt: float, series_dt: floa
     if t_min > cap:
         raise ConfigError(f"config key dem.t_final_min = {t_min:g}: exceeds dem.t_final_cap = "
                           f"{cap:g}")
+    caps = _case_caps(dem, t_min, series_dt)
     fractions = dem["report_fractions"]
     if (not isinstance(fractions, list | tuple) or not fractions
             or any(isinstance(f, bool) or not isinstance(f, int | float) for f in fractions)
             or any(b <= a for a, b in zip(fractions, fractions[1:], strict=False))):
         raise ConfigError(f"config key dem.report_fractions = {fractions!r}: must be a "
                           "non-empty increasing list of numbers in (0, 1]")
-    for t_final in (t_min, cap):
+    for t_final in (t_min, cap, *caps):
         try:
             plan = plan_run(t_final, 1.0, t_min, cap, fractions, n_snap, snap_dt, series_dt)
             check_report_times(plan.report_times, plan.t_final, n_snap, snap_dt, dt)
         except (ValueError, DeckInputError) as err:
             raise ConfigError(f"config key dem.report_fractions = {list(fractions)} with "
                               f"t_final = {t_final:g}: {err}") from None
+
+
+def _case_caps(dem: Mapping, t_min: float, series_dt: float) -> list[float]:
+    """The caps of the dem.cases entries that set their own ``t_final_cap`` (a steep case
+    that needs longer than the rest): each a number >= dem.t_final_min on the series grid,
+    and no case given two caps by two entries."""
+    from lammps_inputs.params import is_multiple
+
+    caps, seen = [], {}
+    for k, case in enumerate(dem.get("cases", [])):
+        if "t_final_cap" not in case:
+            continue
+        key = f"dem.cases[{k}].t_final_cap"
+        value = case["t_final_cap"]
+        if isinstance(value, bool) or not isinstance(value, int | float) or not value > 0:
+            raise ConfigError(f"config key {key} = {value!r}: must be a number > 0 (this "
+                              "entry's longest run, sqrt(d/g))")
+        if not is_multiple(float(value), series_dt):
+            raise ConfigError(f"config key {key} = {value:g}: must be a multiple of the series "
+                              f"spacing series_dt = {series_dt:g} (chute.in)")
+        if float(value) < t_min:
+            raise ConfigError(f"config key {key} = {value:g}: below dem.t_final_min = "
+                              f"{t_min:g}")
+        caps.append(float(value))
+    for k, case in enumerate(dem.get("cases", [])):
+        for angle in case["angles"]:
+            cap = float(case.get("t_final_cap", dem["t_final_cap"]))
+            where = (float(case["e_n"]), float(angle))
+            if where in seen and seen[where][1] != cap:
+                raise ConfigError(
+                    f"config key dem.cases[{k}]: e_n {where[0]:g} at {where[1]:g} deg is also "
+                    f"in dem.cases[{seen[where][0]}], with another t_final_cap ("
+                    f"{cap:g} against {seen[where][1]:g})")
+            seen.setdefault(where, (k, cap))
+    return caps
 
 
 def check_dem_times(dem: Mapping, knobs: Mapping[str, str]) -> None:
@@ -160,6 +196,10 @@ def check_dem_times(dem: Mapping, knobs: Mapping[str, str]) -> None:
     if dem["t_final"] == "auto":
         _check_auto_times(dem, n_snap, snap_dt, series_dt, dt)
     else:
+        capped = [k for k, c in enumerate(dem.get("cases", [])) if "t_final_cap" in c]
+        if capped:
+            raise ConfigError(f"config key dem.cases[{capped[0]}].t_final_cap: only with "
+                              "dem.t_final: auto (a fixed t_final is every case's length)")
         _check_fixed_times(dem, n_snap, snap_dt, series_dt, dt)
 
 

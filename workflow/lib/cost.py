@@ -23,6 +23,8 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass
 
+from t_final_auto import case_cap, largest_cap  # workflow/lib, beside this module
+
 from lammps_inputs.params import check_size, check_value, deck_knobs
 
 #: Atom-steps per second of one LAMMPS rank (slowest measured paper-bed rate, see above).
@@ -117,11 +119,15 @@ def local() -> JobCost:
 __all__ = ["RATE", "JobCost", "analysis", "atoms", "chute", "local", "settle", "steps"]
 
 
-def chute_for(dem) -> JobCost:
+def chute_for(dem, wildcards=None) -> JobCost:
     """A chute case of the config's ``dem:`` block; with ``t_final: auto`` at its cap (the
-    longest it may run: what SLURM is asked for)."""
-    t_final = dem["t_final_cap"] if dem["t_final"] == "auto" else dem["t_final"]
-    return chute(dem["size"], t_final)
+    longest it may run: what SLURM is asked for): the cap of the case of ``wildcards``, or
+    without them the largest of the grid."""
+    if dem["t_final"] != "auto":
+        return chute(dem["size"], dem["t_final"])
+    cap = largest_cap(dem) if wildcards is None else \
+        case_cap(dem, wildcards.en, wildcards.theta)
+    return chute(dem["size"], cap)
 
 
 def analysis_for(dem) -> JobCost:

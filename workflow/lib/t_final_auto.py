@@ -50,14 +50,39 @@ def chute_time_flags(dem: Mapping) -> str:
     return "--t-final {params.t_final} --report-times {params.report_times}"
 
 
-def predict_settings(dem: Mapping, knobs: Mapping[str, str]) -> str:
+def _same(a: object, b: object) -> bool:
+    return abs(float(a) - float(b)) < 1e-9
+
+
+def case_cap(dem: Mapping, e_n: object, theta: object) -> object:
+    """The longest run of case (e_n, theta): its entry's ``t_final_cap`` where the entry of
+    ``dem.cases`` that holds it sets one (a steep case that needs longer than the rest),
+    else ``dem.t_final_cap``. Two entries giving one case two caps are refused beforehand
+    (config_checks.check_case_caps)."""
+    for case in dem["cases"]:
+        if "t_final_cap" in case and _same(case["e_n"], e_n) \
+                and any(_same(a, theta) for a in case["angles"]):
+            return case["t_final_cap"]
+    return dem["t_final_cap"]
+
+
+def largest_cap(dem: Mapping) -> object:
+    """The longest any case of the grid may run (what one SLURM request must cover)."""
+    caps = [dem["t_final_cap"], *(c["t_final_cap"] for c in dem["cases"] if "t_final_cap" in c)]
+    return max(caps, key=float)
+
+
+def predict_settings(dem: Mapping, knobs: Mapping[str, str], wildcards=None) -> str:
     """dem.t_final_* and dem.report_fractions, with the chute deck's grids, as the options
-    of ``python -m continuum predict-steady``."""
+    of ``python -m continuum predict-steady`` for the case of ``wildcards`` (its cap:
+    :func:`case_cap`; without wildcards, dem.t_final_cap)."""
     if not is_auto(dem):
         return ""
+    cap = dem["t_final_cap"] if wildcards is None else \
+        case_cap(dem, wildcards.en, wildcards.theta)
     fractions = ",".join(f"{float(f):g}" for f in dem["report_fractions"])
     return (f"--factor {dem['t_final_factor']} --t-min {dem['t_final_min']}"
-            f" --cap {dem['t_final_cap']} --fractions {fractions} --n-snap {knobs['n_snap']}"
+            f" --cap {cap} --fractions {fractions} --n-snap {knobs['n_snap']}"
             f" --snap-dt {knobs['snap_dt']} --series-dt {knobs['series_dt']}")
 
 
@@ -78,7 +103,7 @@ def planned_runs(dem: Mapping, h_min: float, knobs: Mapping[str, str],
                                   ("effects.slip", "none"), ("bed.h_min", h_min),
                                   ("outputs.progress", False)])
         plan = plan_run(predict_time_to_steady(twin).t_steady, float(dem["t_final_factor"]),
-                        float(dem["t_final_min"]), float(dem["t_final_cap"]),
+                        float(dem["t_final_min"]), float(case_cap(dem, e_n, angle)),
                         dem["report_fractions"], int(float(knobs["n_snap"])),
                         float(knobs["snap_dt"]), float(knobs["series_dt"]))
         runs[(e_n, angle)] = plan.t_final

@@ -14,7 +14,7 @@ def settle_cost(wildcards):
 
 
 def chute_cost(wildcards):
-    return cost.chute_for(config["dem"])
+    return cost.chute_for(config["dem"], wildcards)
 
 
 def analysis_cost(wildcards):

@@ -30,8 +30,8 @@ checkpoint dem_t_final:
         plan="results/dem/en{en}/{size}/t_final/theta{theta}.json",
         args="results/dem/en{en}/{size}/t_final/theta{theta}.args",
     params:
-        settings=t_final_auto.predict_settings(
-            config["dem"], provenance.deck_defaults(deck_files("chute.in"))),
+        settings=lambda w: t_final_auto.predict_settings(
+            config["dem"], provenance.deck_defaults(deck_files("chute.in")), w),
         code=code_digest("continuum"),
     conda:
         "../envs/chuteflow.yaml"

@@ -86,6 +86,10 @@ properties:
               type: array
               minItems: 1
               items: {type: number, exclusiveMinimum: 0, exclusiveMaximum: 90}
+            t_final_cap:
+              description: "t_final: auto only: this entry's longest run in sqrt(d/g), instead of dem.t_final_cap (a steep case that needs longer than the rest)"
+              type: number
+              exclusiveMinimum: 0
   continuum:
     type: object
     required: [parameters, runs]
@@ -120,3 +124,7 @@ properties:
               type: array
               minItems: 1
               items: {type: number, exclusiveMinimum: 0, exclusiveMaximum: 90}
+            t_final_cap:
+              description: "t_final: auto only: this entry's longest run in sqrt(d/g), instead of dem.t_final_cap (a steep case that needs longer than the rest)"
+              type: number
+              exclusiveMinimum: 0

@@ -103,6 +103,15 @@ def auto_chute_seconds(dem: dict) -> list[float]:
     return [cost.chute(dem["size"], t).seconds for t in runs.values()]
 
 
+def auto_chute_requests_s(dem: dict) -> list[float]:
+    """``t_final: auto``: each case's SLURM runtime request, at its own cap (a case entry's
+    ``t_final_cap`` or dem.t_final_cap)."""
+    from t_final_auto import case_cap
+
+    cases = sorted({(float(c["e_n"]), float(a)) for c in dem["cases"] for a in c["angles"]})
+    return [cost.chute(dem["size"], case_cap(dem, e, a)).runtime_min * 60.0 for e, a in cases]
+
+
 def estimate(counts: dict[str, int], config: dict, cores: int,
              groups: dict[str, str] | None = None) -> dict:
     """Per rule: jobs, cost; totals: core-hours, requested core-hours, wall time on ``cores``."""
@@ -133,7 +142,10 @@ def estimate(counts: dict[str, int], config: dict, cores: int,
         chute = cluster["dem_chute"]
         chute["cost"] = dataclasses.replace(chute["cost"], seconds=mean)
     core_s = sum(r["jobs"] * r["cost"].seconds for r in rows)
-    requested_s = sum(r["jobs"] * r["cost"].runtime_min * 60.0 for r in cluster.values())
+    requested_s = sum(r["jobs"] * r["cost"].runtime_min * 60.0 for rule, r in cluster.items()
+                      if not (rule == "dem_chute" and dem["t_final"] == "auto"))
+    if dem["t_final"] == "auto" and "dem_chute" in cluster:
+        requested_s += sum(auto_chute_requests_s(dem))
     n_cases = len(stage.get("dem_chute", []))
     cases = [c + a for c, a in zip(stage.get("dem_chute", []),
                                    stage.get("analysis_case", [0.0] * n_cases), strict=True)]
