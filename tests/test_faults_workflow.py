@@ -244,6 +244,8 @@ BAD_CONFIGS = [
      "windows (5.9 long) must not overlap"),
     ("report time before its window", [(("dem", "report_times"), [5])],
      "config key dem.report_times[0]: 5 is less than the minimum of 5.9"),
+    ("case cap with a fixed t_final", [(("dem", "cases", 0, "t_final_cap"), 900)],
+     "config key dem.cases[0].t_final_cap: only with dem.t_final: auto"),
     ("t_final shorter than a window", [(("dem", "t_final"), 5), (("dem", "report_times"), [6])],
      "config key dem.t_final = 5: shorter than one dump window"),
     ("override: unknown scene key", [(("continuum", "overrides"), {"bed.hmin": 3})],
