@@ -58,7 +58,7 @@ def case_cap(dem: Mapping, e_n: object, theta: object) -> object:
     """The longest run of case (e_n, theta): its entry's ``t_final_cap`` where the entry of
     ``dem.cases`` that holds it sets one (a steep case that needs longer than the rest),
     else ``dem.t_final_cap``. Two entries giving one case two caps are refused beforehand
-    (config_checks.check_case_caps)."""
+    (config_checks.check_dem_times)."""
     for case in dem["cases"]:
         if "t_final_cap" in case and _same(case["e_n"], e_n) \
                 and any(_same(a, theta) for a in case["angles"]):
