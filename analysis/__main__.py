@@ -5,8 +5,6 @@
     python -m analysis figure rheology --e-n 0.5 [--fit FIT.yaml] [--no-paper] --out fig.png
            STEADY_CSV [STEADY_CSV ...]
     python -m analysis figure case ANALYSIS_DIR --out fig.png
-    python -m analysis fit-design --e-n 0.5 --angles 24 26 28 30 34 36 38
-           [--measured STEADY_CSV ...] [--sigma mu=0.004 ...] --out forecast.csv
 
 The DEM-vs-continuum step (scene of a DEM case, comparison figure) is ``python -m compare``.
 """
@@ -17,8 +15,6 @@ import argparse
 import sys
 from pathlib import Path
 
-import numpy as np
-import pandas as pd
 import yaml
 
 from chuteflow.atomic_io import write_text_atomic
@@ -129,47 +125,6 @@ def _fill_from_all_cases(result: dict, everything, e_n: float, n_steady: int,
     return f"steady cases; {', '.join(filled)} from all cases (too few steady)"
 
 
-def _fit_design(args: argparse.Namespace) -> int:
-    from chuteflow.atomic_io import write_csv_atomic
-
-    from .fit_design import forecast
-    from .fit_design_inputs import (
-        measured_sigmas,
-        paper_laws,
-        paper_steady_inertial,
-        parse_sigmas,
-        sigmas_at,
-    )
-
-    e_n = parse_e_n(args.e_n)
-    given = parse_sigmas(args.sigma)
-    if not args.angles or any(not 0 < a < 90 for a in args.angles):
-        raise ValueError(f"--angles must be inclinations in (0, 90) deg, got {args.angles}")
-    measured = measured_sigmas(args.measured, e_n) if args.measured else None
-    sigma = sigmas_at(args.angles, measured, given)
-    params, absent = paper_laws(e_n)
-    inertial = paper_steady_inertial(args.angles, e_n)
-    rows = forecast(params, args.angles, inertial, sigma)
-    table = pd.DataFrame([{
-        "e_n": e_n, "law": r.law, "parameter": r.parameter, "paper_value": r.value,
-        "sigma": r.sigma if np.isfinite(r.sigma) else "", "relative": r.relative
-        if np.isfinite(r.relative) else "", "determined": int(r.determined),
-        "n_points": r.n_points} for r in rows])
-    write_csv_atomic(table, args.out)
-    print("angle  " + "  ".join(f"{a:6g}" for a in args.angles))
-    print("I      " + "  ".join(f"{i:6.3f}" for i in inertial))
-    for kind, values in sigma.items():
-        print(f"s_{kind:<5}" + "  ".join(f"{v:6.4f}" for v in values))
-    print(f"{'law':<26}{'parameter':<12}{'paper':>9}{'1-sigma':>10}{'rel':>7}  determined")
-    for r in rows:
-        print(f"{r.law:<26}{r.parameter:<12}{r.value:>9.3g}{r.sigma:>10.3g}{r.relative:>7.2f}"
-              f"  {'yes' if r.determined else 'NO'}")
-    for name in absent:
-        _say(f"fit-design: the paper has no {name} table for e_n {e_n:g}: left out")
-    _say(f"fit-design: wrote {args.out}")
-    return 0
-
-
 def _figure(args: argparse.Namespace) -> int:
     from chuteflow.figure_io import save_figure
 
@@ -212,20 +167,6 @@ def build_parser(figures: bool = True) -> argparse.ArgumentParser:
                      help="error if any law has too few angles (default: leave it out and "
                      "say why in fit_info)")
     fit.set_defaults(func=_fit)
-
-    design = sub.add_parser("fit-design", help="which steady angles determine each law: the "
-                            "linearised 1-sigma of every parameter, before any DEM runs")
-    design.add_argument("--e-n", required=True, dest="e_n")
-    design.add_argument("--angles", type=float, nargs="+", required=True,
-                        help="planned steady angles in degrees")
-    design.add_argument("--measured", type=Path, nargs="*", default=[],
-                        help="steady.csv files: each point's sigma is the standard error of "
-                        "the nearest measured steady angle")
-    design.add_argument("--sigma", nargs="*", default=[], metavar="KIND=VALUE",
-                        help="a 1-sigma per point for a kind (mu, phi, n1), overriding "
-                        "--measured")
-    design.add_argument("--out", type=Path, required=True, help="forecast CSV")
-    design.set_defaults(func=_fit_design)
 
     figure = sub.add_parser("figure", help="PNG figures of DEM analyses and continuum runs")
     kinds = figure.add_subparsers(dest="figure", required=True)

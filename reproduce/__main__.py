@@ -4,6 +4,8 @@
     python -m reproduce table --fit FIT.yaml... --steady STEADY.csv... --scene SCENE.yaml
         --out comparison.csv [--steady-bulk-out steady_bulk.csv]
     python -m reproduce table-html comparison.csv --out comparison.html
+    python -m reproduce fit-design --e-n 0.5 --angles 24 26 28 30 34 36
+        [--measured STEADY_CSV ...] [--sigma mu=0.004 ...] [--fit fit.yaml] --out plan.csv
 
 Every error is one line ``error: <message>`` on stderr and exit status 2.
 """
@@ -15,8 +17,12 @@ import importlib
 import sys
 from pathlib import Path
 
+import numpy as np
+
 from chuteflow.cli import command_parser, run_command
 from chuteflow.figures import add_figure_commands, draw_figure
+
+from .fit_forecast import DEFAULT_SCENE
 
 #: the modules that register the package's figures (imported only for `figure`)
 FIGURE_MODULES = ("reproduce.figures_dem", "reproduce.figures_compare",
@@ -67,6 +73,68 @@ def _table_html(args: argparse.Namespace) -> int:
     return 0
 
 
+def _fit_design(args: argparse.Namespace) -> int:
+    from analysis.fit_design import ParameterForecast, forecast
+    from analysis.fits import KIND_COLUMNS
+    from analysis.readers import parse_e_n, read_yaml_checked
+    from chuteflow.atomic_io import write_csv_atomic
+    from continuum.laws import LAWS
+
+    from .fit_forecast import (
+        NO_SIGMA,
+        choose_sigmas,
+        forecast_table,
+        paper_laws,
+        paper_steady_states,
+        parse_sigmas,
+        sigmas_at,
+    )
+
+    e_n = parse_e_n(args.e_n)
+    given = parse_sigmas(args.sigma)
+    if not args.angles or any(not 0 < a < 90 for a in args.angles):
+        raise ValueError(f"--angles must be inclinations in (0, 90) deg, got {args.angles}")
+    fit = read_yaml_checked(args.fit, "fit file") if args.fit else None
+    measured, source = None, "given (--sigma)"
+    if args.measured:
+        measured, source = choose_sigmas(args.measured, e_n, args.unsteady_fallback)
+        if source != "steady cases":
+            _say(f"fit-design: no steady case of e_n {e_n:g} to take sigmas from: {source}")
+    states, missing = paper_steady_states(args.angles, e_n, args.scene)
+    for theta, why in missing.items():
+        _say(f"fit-design: left out {theta:g} deg: {why}")
+    angles = list(states)
+    if not angles:
+        raise ValueError(f"the paper's model has a steady state at none of {args.angles} deg")
+    params, absent = paper_laws(e_n)
+    if not params:
+        raise ValueError(f"the paper has no parameter table for e_n {e_n:g}")
+    inertial = np.asarray(list(states.values()))
+    if source == NO_SIGMA and len(given) < len(KIND_COLUMNS):
+        cap = {name: LAWS[name].fit_max_theta for name in params}
+        rows = [ParameterForecast(name, k, float(v), np.nan, sum(
+                    1 for a in angles if cap[name] is None or a <= cap[name] + 1e-9))
+                for name, p in params.items() for k, v in p.items()
+                if k in LAWS[name].parameters]
+        sigma = {}
+    else:
+        sigma = sigmas_at(angles, measured, given)
+        rows = forecast(params, angles, inertial, sigma)
+    write_csv_atomic(forecast_table(rows, e_n, fit, source, angles), args.out)
+    print("angle  " + "  ".join(f"{a:6g}" for a in angles))
+    print("I      " + "  ".join(f"{i:6.3f}" for i in inertial))
+    for kind, values in sigma.items():
+        print(f"s_{kind:<5}" + "  ".join(f"{v:6.4f}" for v in values))
+    print(f"{'law':<26}{'parameter':<12}{'paper':>9}{'1-sigma':>10}{'rel':>7}  determined")
+    for r in rows:
+        print(f"{r.law:<26}{r.parameter:<12}{r.value:>9.3g}{r.sigma:>10.3g}{r.relative:>7.2f}"
+              f"  {'yes' if r.determined else 'NO'}")
+    for name in absent:
+        _say(f"fit-design: the paper has no {name} table for e_n {e_n:g}: left out")
+    _say(f"fit-design: wrote {args.out}")
+    return 0
+
+
 def build_parser(figures: bool = True) -> argparse.ArgumentParser:
     """The CLI; ``figures``: offer the registered figures (imports matplotlib)."""
     parser, sub = command_parser("python -m reproduce", __doc__)
@@ -91,6 +159,26 @@ def build_parser(figures: bool = True) -> argparse.ArgumentParser:
     page.add_argument("table", type=Path)
     page.add_argument("--out", type=Path, required=True)
     page.set_defaults(func=_table_html)
+    design = sub.add_parser("fit-design", help="which steady angles determine each law: the "
+                            "linearised 1-sigma of every parameter, before any DEM runs")
+    design.add_argument("--e-n", required=True, dest="e_n")
+    design.add_argument("--angles", type=float, nargs="+", required=True,
+                        help="planned steady angles in degrees")
+    design.add_argument("--measured", type=Path, nargs="*", default=[],
+                        help="steady.csv files: each point's sigma is the standard error of "
+                        "the nearest measured steady angle")
+    design.add_argument("--sigma", nargs="*", default=[], metavar="KIND=VALUE",
+                        help="a 1-sigma per point for a kind (mu, phi, n1), overriding "
+                        "--measured")
+    design.add_argument("--unsteady-fallback", action="store_true", dest="unsteady_fallback",
+                        help="with --measured and no steady case: take the sigmas of all "
+                        "cases (said in the table's sigma_source)")
+    design.add_argument("--scene", type=Path, default=DEFAULT_SCENE,
+                        help="the paper's full model: the steady I at each angle")
+    design.add_argument("--fit", type=Path, help="fit.yaml: its values and 1-sigmas beside "
+                        "the forecast")
+    design.add_argument("--out", type=Path, required=True, help="forecast CSV")
+    design.set_defaults(func=_fit_design)
     return parser
 
 

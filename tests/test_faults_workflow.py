@@ -20,6 +20,7 @@ import time
 from concurrent.futures import ThreadPoolExecutor
 from pathlib import Path
 
+import pandas as pd
 import pytest
 import yaml
 from workflow_helpers import REPO, TINY, make_workdir, planned_jobs, snakemake
@@ -41,7 +42,7 @@ N = 3
 #: continuum runs), 12 (e_n = 0.1, which FAULTS lacks) and 13-15 (continuum ablations).
 PAPER_DEM = {**{f"paper_fig{k:02d}": 1 for k in (1, 2, 3, *range(5, 12), *range(16, 22))},
              "paper_comparison_table": 1, "paper_steady_bulk_figure": 1,
-             "report_comparison_table": 1}
+             "report_comparison_table": 1, "paper_fit_forecast": 1}
 #: Downstream of every DEM case of the e_n: its analysis, its twins (the comparison's scene
 #: and the JFP twin of the paper's Figs. 6, 7, 10 and 11) and the paper's figures.
 ANALYSIS = {"analysis_case": N, "analysis_case_figure": N, "analysis_fit": 1,
@@ -208,6 +209,21 @@ def test_too_few_angles_to_fit_runs_to_the_end_and_says_what_was_not_fitted(fini
         (work / "results/compare/mk_n1/en0.5/tiny/theta26/scene.yaml").read_text())
     assert scene["parameters"] == "paper"
     assert (work / "results/figures/compare_mk_n1_en0.5_tiny.png").stat().st_size > 10_000
+
+
+def test_the_fit_forecast_sits_beside_the_fit_and_says_where_its_sigmas_came_from(finished):
+    path = finished / "results/analysis/en0.5/tiny/fit_forecast.csv"
+    table = pd.read_csv(path, keep_default_na=False)
+    assert "nan" not in path.read_text().lower()
+    assert set(table["angles"]) == {"20 26 32"}
+    # the tiny runs have one window each: no standard error to forecast with, and said so
+    assert table["sigma_source"].str.startswith("none: no case has a positive standard").all()
+    assert (table[["forecast_sigma", "forecast_determined"]] == "").all().all()
+    assert set(table["n_points"]) == {2, 3}  # the linear law sees 20 and 26 deg only
+    fit = yaml.safe_load((finished / "results/analysis/en0.5/tiny/fit.yaml").read_text())
+    for law, rows in table.groupby("law"):
+        fitted = law in (fit.get("rheology") or {})
+        assert (rows["fit_note"] == "").all() == fitted, law
 
 
 def _set(config: dict, path: tuple, value: object) -> dict:

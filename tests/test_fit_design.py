@@ -7,11 +7,12 @@ import sys
 import numpy as np
 import pandas as pd
 import pytest
+import yaml
 
 from analysis import fits
 from analysis.fit_design import forecast, linearised_covariance
-from analysis.fit_design_inputs import paper_steady_inertial, parse_sigmas, sigmas_at
 from continuum.laws import LAWS
+from reproduce.fit_forecast import paper_steady_inertial, parse_sigmas, sigmas_at
 
 MK_05 = {"mu_s": 0.24, "c1": 0.68, "c2": 0.22, "I0": 0.39}
 N1_05 = {"A": 0.10, "B": 0.43, "C": -0.1, "K": -0.06}
@@ -135,16 +136,72 @@ def test_cli_writes_the_forecast_and_refuses_bad_input_before_writing(tmp_path):
     files = [_steady_csv(tmp_path / f"s{t}.csv", t, e) for t, e in ((24, 0.004), (30, 0.006))]
     files.append(_steady_csv(tmp_path / "s26.csv", 26, 0.5, steady=0))  # not steady: ignored
     out = tmp_path / "forecast.csv"
-    cmd = [sys.executable, "-m", "analysis", "fit-design", "--e-n", "0.5", "--angles", "24",
+    cmd = [sys.executable, "-m", "reproduce", "fit-design", "--e-n", "0.5", "--angles", "24",
            "26", "28", "30", "34", "36", "38", "--measured", *map(str, files), "--out", str(out)]
     run = subprocess.run(cmd, capture_output=True, text=True, timeout=120)
     assert run.returncode == 0, run.stderr
     table = pd.read_csv(out)
-    assert set(table["law"]) == set(LAWS) and table.notna().all().all()
+    assert set(table["law"]) == set(LAWS) and "nan" not in out.read_text().lower()
+    assert table["forecast_sigma"].notna().all() and (table["fit_note"] == "no fit given").all()
     mk = table[table["law"] == "mk"].set_index("parameter")
-    assert mk.loc["mu_s", "paper_value"] == 0.24 and mk["determined"].isin([0, 1]).all()
+    assert mk.loc["mu_s", "paper_value"] == 0.24
+    assert mk["forecast_determined"].isin([0, 1]).all()
     assert "s_mu   0.0040  0.0040  0.0060  0.0060  0.0060" in run.stdout
     bad = subprocess.run([*cmd[:-2], "--sigma", "mu=abc", "--out", str(tmp_path / "x.csv")],
                          capture_output=True, text=True, timeout=120)
     assert bad.returncode == 2 and "is not a number" in bad.stderr
     assert not (tmp_path / "x.csv").exists()
+
+
+def _cli(*args):
+    return subprocess.run([sys.executable, "-m", "reproduce", "fit-design", *map(str, args)],
+                          capture_output=True, text=True, timeout=120)
+
+
+def test_cli_puts_the_real_fit_beside_the_forecast_and_leaves_out_angles_without_steady(
+        tmp_path):
+    files = [_steady_csv(tmp_path / f"s{t}.csv", t, 0.004) for t in (24, 30)]
+    fit = tmp_path / "fit.yaml"
+    fit.write_text(yaml.safe_dump({
+        "rheology": {"mk": {"0.5": {"mu_s": 0.3, "c1": 0.5, "c2": 0.1, "I0": 0.2}}},
+        "uncertainty": {"mk": {"0.5": {"mu_s": 0.1, "c1": 0.6, "c2": 0.05, "I0": 0.3}}},
+        "fit_info": {"jfp": {"skipped": "fitted JFP parameters are outside the domain"}}}))
+    out = tmp_path / "forecast.csv"
+    run = _cli("--e-n", "0.5", "--angles", 10, 24, 26, 28, 30, 34, "--measured", *files,
+               "--fit", fit, "--out", out)
+    assert run.returncode == 0, run.stderr
+    assert "left out 10 deg" in run.stderr
+    table = pd.read_csv(out, keep_default_na=False)
+    assert set(table["angles"]) == {"24 26 28 30 34"}
+    mk = table[table["law"] == "mk"].set_index("parameter")
+    assert mk["fit_determined"].tolist() == ["1", "0", "1", "0"]
+    assert mk.loc["c1", "fit_sigma"] == "0.6"
+    jfp = table[table["law"] == "jfp"]
+    assert (jfp["fit_note"] == "not fitted: fitted JFP parameters are outside the domain").all()
+    assert (jfp["fit_value"] == "").all() and (table["sigma_source"] == "steady cases").all()
+
+
+def test_cli_without_a_steady_case_needs_the_fallback_and_then_says_so(tmp_path):
+    files = [_steady_csv(tmp_path / f"s{t}.csv", t, 0.004, steady=0) for t in (24, 30)]
+    out = tmp_path / "forecast.csv"
+    args = ["--e-n", "0.5", "--angles", 24, 30, "--measured", *files, "--out", out]
+    refused = _cli(*args)
+    assert refused.returncode == 2 and "no steady case of e_n 0.5" in refused.stderr
+    assert not out.exists()
+    run = _cli(*args, "--unsteady-fallback")
+    assert run.returncode == 0, run.stderr
+    assert pd.read_csv(out)["sigma_source"].str.startswith("all cases (none steady").all()
+    assert _cli("--e-n", "0.3", "--angles", 24, "--sigma", "mu=0.1", "phi=0.1", "n1=0.1",
+                "--out", out).returncode == 2
+
+
+def test_cli_with_no_standard_error_anywhere_writes_the_fit_and_no_forecast(tmp_path):
+    files = [_steady_csv(tmp_path / f"s{t}.csv", t, 0.0, steady=0) for t in (24, 30)]
+    out = tmp_path / "forecast.csv"
+    run = _cli("--e-n", "0.5", "--angles", 24, 30, "--measured", *files, "--unsteady-fallback",
+               "--out", out)
+    assert run.returncode == 0, run.stderr
+    table = pd.read_csv(out, keep_default_na=False)
+    assert (table["sigma_source"].str.startswith("none: no case has a positive")).all()
+    assert (table[["forecast_sigma", "forecast_determined"]] == "").all().all()
+    assert len(table) == sum(len(law.parameters) for law in LAWS.values())

@@ -47,6 +47,7 @@ localrules:
     report_comparison_table,
     dem_t_final,
     paper_comparison_table,
+    paper_fit_forecast,
     paper_steady_bulk_figure,
     paper_fig01,
     paper_fig02,

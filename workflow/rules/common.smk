@@ -161,7 +161,7 @@ def dem_flags():
 def dem_targets():
     """Every result of the DEM side but its figures (figure_targets()), so a deleted one is
     made again: per case its analysis tables, comparison scene and continuum run; per e_n
-    the fit."""
+    the fit and its forecast."""
     size = config["dem"]["size"]
     scene = check_scene(config["compare"]["scene"], "compare.scene")
     cases = sorted(set(dem_cases()))
@@ -173,6 +173,7 @@ def dem_targets():
         targets.extend(f"{compare}/continuum/{name}" for name in CONTINUUM_FILES)
     for e_n in sorted({e for e, _ in cases}):
         targets.append(fit_file(e_n, size))
+        targets.append(f"results/analysis/en{e_n}/{size}/fit_forecast.csv")
     return targets
 
 

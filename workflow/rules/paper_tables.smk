@@ -1,6 +1,8 @@
 """results/paper/comparison.csv (and its report table): our fits and measured numbers against
 the paper's Tables I-IV and the numbers its text states; results/paper/steady_bulk.csv and its
-figure: the steady DEM bulk I, mu, phi at each angle against the paper's laws at that angle.
+figure: the steady DEM bulk I, mu, phi at each angle against the paper's laws at that angle;
+results/analysis/en<e>/<size>/fit_forecast.csv: could the config's angles determine each law
+(`python -m reproduce fit-design`, beside what the fit got).
 Thin rules over `python -m reproduce table` and `python -m reproduce figure`; the tables are
 inputs of the figure (a target of `rule all`) and of the report's comparison page."""
 
@@ -31,6 +33,27 @@ rule paper_comparison_table:
         " --scene {input.scene} --out {output.table}"
         " --steady-bulk-out {output.steady_bulk} 2> {log}"
 
+
+
+rule paper_fit_forecast:
+    input:
+        steady=dem_steady_files,
+        fit="results/analysis/en{en}/{size}/fit.yaml",
+        scene=PAPER_MODEL_SCENE,
+        code=code_inputs("reproduce"),
+    output:
+        "results/analysis/en{en}/{size}/fit_forecast.csv",
+    params:
+        angles=lambda w: " ".join(a for e, a in sorted(set(dem_cases())) if e == w.en),
+        code=code_digest("reproduce"),
+    conda:
+        "../envs/chuteflow.yaml"
+    log:
+        "results/logs/paper/fit_forecast_en{en}_{size}.log",
+    shell:
+        "python -m reproduce fit-design --e-n {wildcards.en} --angles {params.angles}"
+        " --scene {input.scene} --measured {input.steady} --unsteady-fallback"
+        " --fit {input.fit} --out {output} > {log} 2>&1"
 
 
 rule paper_steady_bulk_figure:
