@@ -1,9 +1,13 @@
 """Global time series: steady-state detection on KE, amplitude spectra, dominant peak (Sec. V).
 
-* Steady state: the KE series is cut into blocks; the steady window starts at the first
-  block from which every later block mean stays within ``tol`` (relative) of the mean of the
-  last quarter of the series. If the last half still drifts (linear trend over it larger
-  than ``tol`` of the mean) the series is declared not steady. A flow that stopped (KE per
+* Steady state: if the last half still drifts (linear trend over it larger than ``tol`` of
+  the mean) the series is declared not steady. Otherwise the KE series is cut into blocks;
+  the steady window starts at the first block from which every later block mean stays
+  within ``tol`` (relative) of the mean of the last quarter of the series, and at the latest
+  at the middle of the series: the drift test has just passed on the last half. (Without
+  that bound, a bed whose KE fluctuates by more than ``tol`` over one block, as the 500-disk
+  bed's does, got a window of one or two report times from the block test alone, and bulk
+  means with no standard error.) A flow that stopped (KE per
   disk below ``rest_ke`` over the whole last quarter) is *at rest*: not a steady flow, and
   not a drift either. The drift comes with its 1-sigma error: the least-squares slope error
   times the square root of the residuals' integrated autocorrelation time
@@ -160,7 +164,7 @@ def detect_steady(
     if first >= n_blocks:
         return Steady(False, float(t[-1]), ref, "last KE block differs from the late mean",
                       drift=drift, drift_err=drift_err)
-    t_start = float(t[0] + first * block)
+    t_start = min(float(t[0] + first * block), float(t[0] + 0.5 * span))
     return Steady(True, t_start, float(np.mean(ke[t >= t_start])),
                   f"KE block means within tol (drift {drift:+.1%} +- {drift_err:.1%} over "
                   "last half)", drift=drift, drift_err=drift_err)

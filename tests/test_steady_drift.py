@@ -62,3 +62,13 @@ def test_too_few_samples_in_the_last_half_is_refused_by_name():
     t = np.array([0.0, 0.1, 0.2, 0.3, 0.4, 0.5, 0.6, 100.0])
     with pytest.raises(ValueError, match="at least 3 samples in the last half"):
         series.last_half_drift(t, np.ones_like(t), 1.0)
+
+
+def test_steady_window_starts_at_the_latest_at_the_middle_of_a_run_that_passes_the_drift_test():
+    t = np.arange(0.0, 600.0, 0.1)
+    late_bump = np.where((t >= 360) & (t < 380), 10.8, 10.0)  # one block 8 % high, late
+    res = series.detect_steady(t, late_bump, block=20.0, tol=0.05)
+    assert res.is_steady and abs(res.drift) < 0.05
+    assert res.t_start == pytest.approx(299.95)  # the block test alone: 380 (220 of 600)
+    early = np.where((t >= 100) & (t < 120), 10.8, 10.0)
+    assert series.detect_steady(t, early, block=20.0, tol=0.05).t_start == 120.0  # a bound
