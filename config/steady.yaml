@@ -31,8 +31,16 @@
 # 8000 cap). A case that is not steady enters no steady fit, so each costs time for nothing.
 # What this does not give: with steady I only 0.18-0.74 at e_n 0.5 (0.19-1.08 at e_n 0.1), JFP
 # and N1 at e_n 0.5 fit outside their domains, MK's c1, c2, I0 at e_n 0.5, mu_s at e_n 0.1 and
-# N1's A at e_n 0.1 are not determined (1-sigma above the value). That needs steady flows at
-# I >= 1 at e_n 0.5 (36-40 deg, 13,000 time units or more each from rest on this bed).
+# N1's A at e_n 0.1 were not determined (1-sigma above the value; measured before the steady
+# window was bounded to at least the last half, so the e_n 0.5 fits were unweighted). The
+# forecast (results/analysis/en<e>/small/fit_forecast.csv, python -m reproduce fit-design) at
+# the measured sigmas: e_n 0.5 needs a steady case at 38 deg as well (I 1.25; 36 deg alone is
+# not enough) for MK's c2, I0 and N1's A; e_n 0.1's six angles suffice if the DEM follows the
+# paper's laws. 36 deg at e_n 0.5 needs about 13,000 time units from rest on this bed, 38 deg
+# likely more: add it as
+#   - {e_n: 0.5, angles: [38], t_final_cap: 16000}
+# (70,400 time units in all: about 2 h on 2 cores at 25 M atom-steps/s per core, the 38 deg
+# case 54 min of one core; not run to steady here).
 dem:
   size: small
   t_final: auto

@@ -177,7 +177,7 @@ def test_a_deleted_result_is_made_again_before_a_rule_reads_it(finished, tmp_pat
                                   "report_fit_table": 1, "compare_scene": 2,
                                   "compare_continuum": 3, **paper,
                                   "paper_comparison_table": 1, "paper_steady_bulk_figure": 1,
-                                  "report_comparison_table": 1}
+                                  "report_comparison_table": 1, "paper_fit_forecast": 1}
     # the case, run: the case figure once failed on its missing profiles.csv
     figure, table = next(iter(reads.items()))
     run = snakemake(work, figure)
@@ -422,7 +422,7 @@ def test_an_interrupt_needs_rerun_incomplete_which_make_results_sets(finished, t
     assert planned_jobs(work, "--workflow-profile", "workflow/profiles/default") == {
         "dem_chute": 1, **{rule: 1 for rule in ANALYSIS if not rule.startswith("paper_")},
         "compare_scene": 2, "compare_continuum": 2, **paper, "paper_comparison_table": 1,
-        "paper_steady_bulk_figure": 1, "report_comparison_table": 1}
+        "paper_steady_bulk_figure": 1, "report_comparison_table": 1, "paper_fit_forecast": 1}
 
 
 def test_with_the_workflows_own_fit_the_scenes_are_checked_without_it():
