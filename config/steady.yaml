@@ -39,7 +39,7 @@
 # paper's laws. 36 deg at e_n 0.5 needs about 13,000 time units from rest on this bed, 38 deg
 # likely more: add it as
 #   - {e_n: 0.5, angles: [38], t_final_cap: 16000}
-# (70,400 time units in all: about 2 h on 2 cores at 25 M atom-steps/s per core, the 38 deg
+# (70,300 time units in all: about 2 h on 2 cores at 25 M atom-steps/s per core, the 38 deg
 # case 54 min of one core; not run to steady here).
 dem:
   size: small
