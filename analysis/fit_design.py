@@ -33,20 +33,18 @@ from . import laws as n1_laws
 JACOBIAN_STEP = 1e-6
 
 
-def jacobian(law: Law, params: Mapping[str, float], inertial: np.ndarray,
-             names: Sequence[str] | None = None) -> np.ndarray:
-    """d law(I_i) / d p_k by central differences, rows over ``inertial``, columns over
-    ``names`` (default: the law's parameters)."""
-    names = tuple(names or law.parameters)
+def jacobian(law: Law, params: Mapping[str, float], inertial: np.ndarray) -> np.ndarray:
+    """d law(I_i) / d p_k by central differences, rows over ``inertial``, columns over the
+    law's parameters."""
     inertial = np.asarray(inertial, dtype=float)
     columns = []
-    for name in names:
+    for name in law.parameters:
         step = JACOBIAN_STEP * max(abs(float(params[name])), 1.0)
         up, down = dict(params), dict(params)
         up[name] = float(params[name]) + step
         down[name] = float(params[name]) - step
         columns.append((law.curve(inertial, up) - law.curve(inertial, down)) / (2.0 * step))
-    return np.column_stack(columns) if columns else np.empty((inertial.size, 0))
+    return np.column_stack(columns)
 
 
 def _inverse_information(j: np.ndarray, sigma: np.ndarray) -> np.ndarray:
@@ -82,15 +80,8 @@ def linearised_covariance(name: str, params: Mapping[str, float], inertial: Sequ
     if law.kind != "n1":
         return _inverse_information(jacobian(law, params, inertial), sigma)
     high = inertial > i_star
-    quadratic = {"A": params["A"], "B": params["B"], "C": params["C"]}
-
-    def quad_law(i, p):
-        return n1_laws.n1_quadratic(i, p["A"], p["B"], p["C"])
-
-    j = np.column_stack([
-        (quad_law(inertial[high], {**quadratic, k: quadratic[k] + JACOBIAN_STEP})
-         - quad_law(inertial[high], {**quadratic, k: quadratic[k] - JACOBIAN_STEP}))
-        / (2.0 * JACOBIAN_STEP) for k in ("A", "B", "C")])
+    # A I^2 + B I + C is linear in its parameters: its Jacobian is exact
+    j = np.column_stack([inertial[high] ** 2, inertial[high], np.ones(high.sum())])
     cov = np.zeros((4, 4))
     cov[:3, :3] = _inverse_information(j, sigma[high])
     if (~high).any():
@@ -123,24 +114,27 @@ class ParameterForecast:
 
 
 def forecast(laws_params: Mapping[str, Mapping[str, float]], theta_deg: Sequence[float],
-             inertial: Sequence[float], sigma: Mapping[str, Sequence[float]],
+             inertial: Sequence[float], sigma: Mapping[str, Sequence[float]] | None,
              i_star: float = n1_laws.I_STAR) -> list[ParameterForecast]:
     """Predicted 1-sigma of every parameter of every law in ``laws_params`` (name ->
     parameters) for steady points at angles ``theta_deg`` with inertial numbers ``inertial``;
-    ``sigma[kind]`` (kind: mu, phi, n1) the 1-sigma of each point's value of that kind."""
+    ``sigma[kind]`` (kind: mu, phi, n1) the 1-sigma of each point's value of that kind.
+    ``sigma=None``: no sigma to forecast with, every 1-sigma NaN (the points still counted)."""
     theta = np.asarray(theta_deg, dtype=float)
     inertial = np.asarray(inertial, dtype=float)
     rows = []
     for name, params in laws_params.items():
         law = LAWS[name]
-        if law.kind not in sigma:
+        if sigma is not None and law.kind not in sigma:
             raise ValueError(f"no sigmas of kind {law.kind!r} for law {name}")
-        s = np.asarray(sigma[law.kind], dtype=float)
         keep = np.ones(theta.size, bool) if law.fit_max_theta is None \
             else theta <= law.fit_max_theta + 1e-9
-        if keep.sum() == 0:
+        if sigma is None:
+            cov = np.full((len(law.parameters),) * 2, np.nan)
+        elif keep.sum() == 0:
             cov = np.full((len(law.parameters),) * 2, np.inf)
         else:
+            s = np.asarray(sigma[law.kind], dtype=float)
             cov = linearised_covariance(name, params, inertial[keep], s[keep], i_star)
         err = np.sqrt(np.clip(np.diag(cov), 0.0, None))
         rows += [ParameterForecast(name, p, float(params[p]), float(e), int(keep.sum()))

@@ -74,11 +74,10 @@ def _table_html(args: argparse.Namespace) -> int:
 
 
 def _fit_design(args: argparse.Namespace) -> int:
-    from analysis.fit_design import ParameterForecast, forecast
+    from analysis.fit_design import forecast
     from analysis.fits import KIND_COLUMNS
     from analysis.readers import parse_e_n, read_yaml_checked
     from chuteflow.atomic_io import write_csv_atomic
-    from continuum.laws import LAWS
 
     from .fit_forecast import (
         NO_SIGMA,
@@ -110,16 +109,9 @@ def _fit_design(args: argparse.Namespace) -> int:
     if not params:
         raise ValueError(f"the paper has no parameter table for e_n {e_n:g}")
     inertial = np.asarray(list(states.values()))
-    if source == NO_SIGMA and len(given) < len(KIND_COLUMNS):
-        cap = {name: LAWS[name].fit_max_theta for name in params}
-        rows = [ParameterForecast(name, k, float(v), np.nan, sum(
-                    1 for a in angles if cap[name] is None or a <= cap[name] + 1e-9))
-                for name, p in params.items() for k, v in p.items()
-                if k in LAWS[name].parameters]
-        sigma = {}
-    else:
-        sigma = sigmas_at(angles, measured, given)
-        rows = forecast(params, angles, inertial, sigma)
+    no_sigma = source == NO_SIGMA and len(given) < len(KIND_COLUMNS)
+    sigma = {} if no_sigma else sigmas_at(angles, measured, given)
+    rows = forecast(params, angles, inertial, None if no_sigma else sigma)
     write_csv_atomic(forecast_table(rows, e_n, fit, source, angles), args.out)
     print("angle  " + "  ".join(f"{a:6g}" for a in angles))
     print("I      " + "  ".join(f"{i:6.3f}" for i in inertial))

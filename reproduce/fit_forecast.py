@@ -19,6 +19,8 @@ from analysis.fits import KIND_COLUMNS
 from analysis.readers import read_steady_files
 from continuum.laws import LAWS
 
+from .steady_bulk import paper_steady
+
 #: the continuum twin's scene: MK + N1 + dilatancy (the paper's full model)
 DEFAULT_SCENE = Path(__file__).resolve().parents[1] / "config" / "scenes" / "mk_n1.yaml"
 
@@ -26,20 +28,16 @@ DEFAULT_SCENE = Path(__file__).resolve().parents[1] / "config" / "scenes" / "mk_
 def paper_steady_states(theta_deg: Sequence[float], e_n: float,
                         scene_path: str | Path = DEFAULT_SCENE
                         ) -> tuple[dict[float, float], dict[float, str]]:
-    """The uniform steady I of the paper's model at each angle (Eq. 16 with Tables II-IV),
-    as {angle: I}, and {angle: why there is none} for the angles without a steady state."""
-    from continuum.references import exact_steady
-    from continuum.scene import load_scene
-
+    """The uniform steady I of the paper's model at each angle (Eq. 16 with Tables II-IV;
+    :func:`reproduce.steady_bulk.paper_steady`), as {angle: I}, and {angle: why there is
+    none} for the angles without a steady state."""
     found, missing = {}, {}
     for theta in theta_deg:
-        scene = load_scene(scene_path, [("angle", float(theta)), ("e_n", e_n),
-                                        ("parameters", "paper"), ("effects.slip", "none")])
-        state, reason = exact_steady(scene)
+        state, reason = paper_steady(scene_path, float(theta), e_n)
         if state is None:
             missing[float(theta)] = reason
         else:
-            found[float(theta)] = state.I
+            found[float(theta)] = state["I"]
     return found, missing
 
 
@@ -48,9 +46,8 @@ def paper_steady_inertial(theta_deg: Sequence[float], e_n: float,
     """:func:`paper_steady_states` at every angle; an angle without a steady state is an
     error that names it."""
     found, missing = paper_steady_states(theta_deg, e_n, scene_path)
-    for theta, reason in missing.items():
-        raise ValueError(f"the paper's model has no steady state at {theta:g} deg, "
-                         f"e_n {e_n:g}: {reason}")
+    if missing:
+        raise ValueError(f"e_n {e_n:g}: {next(iter(missing.values()))}")
     return np.asarray([found[float(t)] for t in theta_deg])
 
 

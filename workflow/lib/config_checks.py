@@ -133,14 +133,14 @@ def _check_auto_times(dem: Mapping, n_snap: int, snap_dt: float, series_dt: floa
     if t_min > cap:
         raise ConfigError(f"config key dem.t_final_min = {t_min:g}: exceeds dem.t_final_cap = "
                           f"{cap:g}")
-    caps = _case_caps(dem, t_min, series_dt)
+    _check_case_caps(dem, t_min, series_dt)
     fractions = dem["report_fractions"]
     if (not isinstance(fractions, list | tuple) or not fractions
             or any(isinstance(f, bool) or not isinstance(f, int | float) for f in fractions)
             or any(b <= a for a, b in zip(fractions, fractions[1:], strict=False))):
         raise ConfigError(f"config key dem.report_fractions = {fractions!r}: must be a "
                           "non-empty increasing list of numbers in (0, 1]")
-    for t_final in (t_min, cap, *caps):
+    for t_final in (t_min, cap):
         try:
             plan = plan_run(t_final, 1.0, t_min, cap, fractions, n_snap, snap_dt, series_dt)
             check_report_times(plan.report_times, plan.t_final, n_snap, snap_dt, dt)
@@ -149,13 +149,14 @@ def _check_auto_times(dem: Mapping, n_snap: int, snap_dt: float, series_dt: floa
                               f"t_final = {t_final:g}: {err}") from None
 
 
-def _case_caps(dem: Mapping, t_min: float, series_dt: float) -> list[float]:
+def _check_case_caps(dem: Mapping, t_min: float, series_dt: float) -> None:
     """The caps of the dem.cases entries that set their own ``t_final_cap`` (a steep case
     that needs longer than the rest): each a number >= dem.t_final_min on the series grid,
-    and no case given two caps by two entries."""
+    and no case given two caps by two entries. (Their plans need no check of their own: the
+    report windows only move apart as t_final grows from t_final_min.)"""
     from lammps_inputs.params import is_multiple
 
-    caps, seen = [], {}
+    seen = {}
     for k, case in enumerate(dem.get("cases", [])):
         if "t_final_cap" not in case:
             continue
@@ -170,7 +171,6 @@ def _case_caps(dem: Mapping, t_min: float, series_dt: float) -> list[float]:
         if float(value) < t_min:
             raise ConfigError(f"config key {key} = {value:g}: below dem.t_final_min = "
                               f"{t_min:g}")
-        caps.append(float(value))
     for k, case in enumerate(dem.get("cases", [])):
         for angle in case["angles"]:
             cap = float(case.get("t_final_cap", dem["t_final_cap"]))
@@ -181,7 +181,6 @@ def _case_caps(dem: Mapping, t_min: float, series_dt: float) -> list[float]:
                     f"in dem.cases[{seen[where][0]}], with another t_final_cap ("
                     f"{cap:g} against {seen[where][1]:g})")
             seen.setdefault(where, (k, cap))
-    return caps
 
 
 def check_dem_times(dem: Mapping, knobs: Mapping[str, str]) -> None:
