@@ -334,8 +334,11 @@ BULK_COLUMNS = ("h_bulk", "I_bulk", "mu_bulk", "P_bulk", "N1_over_P_bulk", "eta_
 #: steady.csv columns that are empty where ``slip_fit_ok = 0`` (fit not determined)
 SLIP_COLUMNS = ("v_ss", "v_ss_err", "t_s", "t_s_err", "v_ss_t_s_corr", "slip_scatter")
 _ERR_COLUMNS = tuple(f"{c}_err" for c in ("I_bulk", "mu_bulk", "N1_over_P_bulk"))
+#: steady.csv: the covariance of I_bulk's mean with each fitted kind's mean (analysis.fits)
+COV_COLUMNS = {c: f"{c}_I_cov" for c in ("mu_bulk", "phi_bulk", "N1_over_P_bulk")}
 LAYER_BLANKS = {"bulk_defined": BULK_COLUMNS}
-STEADY_BLANKS = {"bulk_defined": BULK_COLUMNS + _ERR_COLUMNS, "slip_fit_ok": SLIP_COLUMNS}
+STEADY_BLANKS = {"bulk_defined": BULK_COLUMNS + _ERR_COLUMNS + tuple(COV_COLUMNS.values()),
+                 "slip_fit_ok": SLIP_COLUMNS}
 CASE_TABLES = ("profiles", "layer", "timeseries", "spectrum", "steady")
 
 
@@ -346,6 +349,16 @@ def _mean_err(values: pd.Series) -> tuple[float, float]:
     mean = float(values.mean())
     err = float(values.std(ddof=1) / math.sqrt(n)) if n > 1 else 0.0
     return mean, err
+
+
+def _mean_cov(x: pd.Series, y: pd.Series) -> float:
+    """The covariance of the means of two window columns (their sample covariance / n, 0 for
+    one window): what the fits need to carry I's error into a law's residual."""
+    n = len(x)
+    if n == 0:
+        return math.nan
+    return float(np.cov(x.to_numpy(float), y.to_numpy(float), ddof=1)[0, 1] / n) if n > 1 \
+        else 0.0
 
 
 #: steady.csv ``slip_fit_source``: the dense base-strip series, or the report windows' strip 0
@@ -448,6 +461,8 @@ def _steady_row(s: CaseSettings, steady, layer_table: pd.DataFrame) -> dict:
     for col in ("I_bulk", "mu_bulk", "N1_over_P_bulk"):
         row[col], row[f"{col}_err"] = _mean_err(defined[col])
     row["phi_bulk"], row["phi_bulk_err"] = _mean_err(in_steady["phi_bulk"])
+    for col, cov in COV_COLUMNS.items():
+        row[cov] = _mean_cov(defined["I_bulk"], defined[col])
     for col in ("P_bulk", "eta_bulk", "h_bulk", "Re_hmax", "Re_hbulk"):
         row[col] = float(defined[col].mean()) if len(defined) else math.nan
     for col in ("v_avg", "h_max", "v_slip"):

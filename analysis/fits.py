@@ -3,7 +3,10 @@
 Input: one row per angle with ``theta_deg, I_bulk, mu_bulk, phi_bulk, N1_over_P_bulk`` and
 optional standard errors ``*_err`` (columns of steady.csv). Each fit uses
 ``scipy.optimize.curve_fit``; with errors given they are used as absolute sigmas, otherwise
-the parameter covariance is scaled by the residuals. Output follows the ``rheology:``
+the parameter covariance is scaled by the residuals. The abscissa I_bulk is measured too: with
+``I_bulk_err`` given, each point's sigma is its effective sigma (:func:`effective_sigma`):
+the error of the residual y - f(I), with I's error carried through the law's slope and its
+covariance with y (``<column>_I_cov``, 0 where absent). Output follows the ``rheology:``
 section of chuteflow/data/paper_values.yaml, plus a parallel ``uncertainty:`` section
 (1-sigma), the full parameter ``covariance:`` of each law (what the comparison's uncertainty
 bands sample, compare/bands.py) and ``fit_info:``.
@@ -30,6 +33,17 @@ NEEDED = ("theta_deg", "I_bulk", "mu_bulk", "phi_bulk", "N1_over_P_bulk")
 KIND_COLUMNS = {"mu": "mu_bulk", "phi": "phi_bulk", "n1": "N1_over_P_bulk"}
 #: significant digits of the covariance entries written (variances can be far below 1e-6)
 COVARIANCE_DIGITS = 8
+#: the steady.csv column of each kind's covariance with I_bulk (window means)
+KIND_COVARIANCES = {k: f"{c}_I_cov" for k, c in KIND_COLUMNS.items()}
+#: an effective sigma is at least this fraction of the value's own: a residual variance near 0
+#: (I and y of ~10 windows lying on one line) is sampling noise, not a point to lean on
+EFFECTIVE_SIGMA_FLOOR = 0.25
+#: refits at most, each with the sigmas from the slope of the previous fit (effective variance)
+EFFECTIVE_VARIANCE_PASSES = 8
+#: relative change of every parameter below which the effective-variance refits stop
+EFFECTIVE_VARIANCE_RTOL = 1e-7
+#: relative step of the central difference of a law's slope d f / d I
+SLOPE_STEP = 1e-6
 
 
 @dataclass(frozen=True)
@@ -58,6 +72,33 @@ def _sigma(frame: pd.DataFrame, column: str) -> np.ndarray | None:
     return None
 
 
+def effective_sigma(slope: np.ndarray, sigma: np.ndarray, sigma_inertial: np.ndarray,
+                    covariance: np.ndarray | None = None) -> np.ndarray:
+    """The 1-sigma of the residual y_i - f(I_i) when y_i and I_i are both measured:
+    sqrt(s_y^2 + f'^2 s_I^2 - 2 f' c_yI), linearised in I (the effective-variance method,
+    Orear, Am. J. Phys. 50, 912, 1982, with the covariance c_yI of the two means). A window
+    that flows faster is also more dilute: its (I, phi) moves along the law, not off it.
+    At least :data:`EFFECTIVE_SIGMA_FLOOR` times s_y."""
+    cov = 0.0 if covariance is None else covariance
+    variance = sigma**2 + (slope * sigma_inertial) ** 2 - 2.0 * slope * cov
+    return np.maximum(np.sqrt(np.clip(variance, 0.0, None)), EFFECTIVE_SIGMA_FLOOR * sigma)
+
+
+def law_slope(law: Callable[..., np.ndarray], inertial: np.ndarray, params) -> np.ndarray:
+    """d law / d I at each point (central differences, relative step :data:`SLOPE_STEP`)."""
+    step = SLOPE_STEP * np.abs(inertial)
+    return (law(inertial + step, *params) - law(inertial - step, *params)) / (2.0 * step)
+
+
+def _covariance(frame: pd.DataFrame, column: str) -> np.ndarray | None:
+    """A ``*_I_cov`` column where present and finite in every row, else None (taken as 0)."""
+    if column in frame.columns:
+        values = frame[column].to_numpy(dtype=float)
+        if np.isfinite(values).all():
+            return values
+    return None
+
+
 class TooFewPoints(ValueError):
     """A law has no more points (angles) than parameters."""
 
@@ -71,23 +112,42 @@ def _fit(
     names: tuple[str, ...],
     what: str,
     bounds: tuple = (-np.inf, np.inf),
+    sigma_x: np.ndarray | None = None,
+    cov_xy: np.ndarray | None = None,
 ) -> LawFit:
+    """A least-squares fit of ``law`` with its 1-sigmas, notes and covariance. With both
+    ``sigma`` and ``sigma_x`` (the abscissa's errors; ``cov_xy`` their covariance with y) the
+    fit is refitted with the effective sigmas at the previous fit's slope until its parameters
+    settle; unweighted fits (``sigma=None``) scale by the residuals, which hold the abscissa's
+    scatter already."""
     if x.size < len(p0) + 1:
         raise TooFewPoints(
             f"{what} fit needs more than {len(p0)} points (angles), got {x.size}"
         )
-    with warnings.catch_warnings():  # a singular covariance is a skip reason, just below
-        warnings.simplefilter("ignore", OptimizeWarning)
-        params, cov = curve_fit(
-            law, x, y, p0=p0, sigma=sigma, absolute_sigma=sigma is not None, bounds=bounds,
-            maxfev=20000,
-        )
+
+    def weighted(start, s):
+        with warnings.catch_warnings():  # a singular covariance is a skip reason, below
+            warnings.simplefilter("ignore", OptimizeWarning)
+            return curve_fit(law, x, y, p0=start, sigma=s, absolute_sigma=s is not None,
+                             bounds=bounds, maxfev=20000)
+
+    params, cov = weighted(p0, sigma)
+    info: dict = {"n_points": int(x.size)}
+    if sigma is not None and sigma_x is not None and np.isfinite(params).all():
+        sigma_y = sigma
+        info["effective_variance_passes"] = 0
+        while info["effective_variance_passes"] < EFFECTIVE_VARIANCE_PASSES:
+            info["effective_variance_passes"] += 1
+            sigma = effective_sigma(law_slope(law, x, params), sigma_y, sigma_x, cov_xy)
+            previous, (params, cov) = params, weighted(params, sigma)
+            if not np.isfinite(params).all() or np.allclose(
+                    params, previous, rtol=EFFECTIVE_VARIANCE_RTOL, atol=0.0):
+                break
     err = np.sqrt(np.clip(np.diag(cov), 0.0, None))
     if not np.isfinite(params).all():
         raise ValueError(f"{what} fit: parameters not finite: {params.tolist()}")
     resid = (y - law(x, *params)) / (sigma if sigma is not None else 1.0)
     dof = max(x.size - len(p0), 1)
-    info: dict = {"n_points": int(x.size)}
     loose = [n for n, v, e in zip(names, params, err, strict=True) if not e < abs(v)]
     if loose:
         # 1-sigma at least the value itself: these data do not determine the parameter
@@ -103,15 +163,18 @@ def _fit(
     )
 
 
-def _n1_law(inertial, ratio, s_n1, i_star):
+def _n1_law(inertial, ratio, s_n1, i_star, s_inertial=None, cov_inertial=None):
     """N1/P = K below I*, quadratic above (Eq. 12). K is estimated from other points than
     A, B, C, so its covariance with them is zero (or K is the quadratic at I*: then K is
-    given the quadratic's variance there and the covariances that follow from it)."""
-    sel = None if s_n1 is None else s_n1[inertial > i_star]
+    given the quadratic's variance there and the covariances that follow from it). The
+    quadratic's sigmas are effective ones with ``s_inertial``; K's law has no slope."""
     high = inertial > i_star
+    sel = None if s_n1 is None else s_n1[high]
     quad_fit = _fit(
         laws.n1_quadratic, inertial[high], ratio[high], sel, [0.1, 0.4, -0.1],
         ("A", "B", "C"), f"N1/P quadratic (I > {i_star:g})",
+        sigma_x=None if s_inertial is None else s_inertial[high],
+        cov_xy=None if cov_inertial is None else cov_inertial[high],
     )
     quad, quad_err, info = quad_fit.value, quad_fit.error, quad_fit.info
     cov = np.zeros((4, 4))
@@ -180,14 +243,17 @@ class FitData:
     theta: np.ndarray
     values: dict[str, np.ndarray]
     sigma: dict[str, np.ndarray | None]
+    sigma_inertial: np.ndarray | None = None
+    cov_inertial: dict[str, np.ndarray | None] = field(default_factory=dict)
 
 
 def _fit_law(law: Law, data: FitData, i_star: float) -> LawFit:
     """Fit one registered law: its start values and bounds from the registry; the N1 law by
     its two pieces (Eq. 13)."""
-    y, sigma = data.values[law.kind], data.sigma[law.kind]
+    y, sigma, sigma_x = data.values[law.kind], data.sigma[law.kind], data.sigma_inertial
+    cov_xy = data.cov_inertial.get(law.kind)
     if law.kind == "n1":
-        return _n1_law(data.inertial, y, sigma, i_star)
+        return _n1_law(data.inertial, y, sigma, i_star, sigma_x, cov_xy)
     if law.fit_start is None:
         raise ValueError(f"{law.name}: the registry gives no fit start values")
     x, what = data.inertial, law.fit_label or law.short
@@ -195,6 +261,8 @@ def _fit_law(law: Law, data: FitData, i_star: float) -> LawFit:
         keep = data.theta <= law.fit_max_theta
         x, what = x[keep], f"{what} (theta <= {law.fit_max_theta:g} deg)"
         y_fit, sigma = y[keep], None if sigma is None else sigma[keep]
+        sigma_x = None if sigma_x is None else sigma_x[keep]
+        cov_xy = None if cov_xy is None else cov_xy[keep]
     else:
         y_fit = y
 
@@ -202,7 +270,7 @@ def _fit_law(law: Law, data: FitData, i_star: float) -> LawFit:
         return law.curve(inertial, dict(zip(law.parameters, params, strict=True)))
 
     return _fit(model, x, y_fit, sigma, law.fit_start(data.inertial, y), law.parameters, what,
-                bounds=law.fit_bounds(data.inertial, y))
+                bounds=law.fit_bounds(data.inertial, y), sigma_x=sigma_x, cov_xy=cov_xy)
 
 
 def fit_rheology(
@@ -236,6 +304,8 @@ def fit_rheology(
         inertial=inertial, theta=frame["theta_deg"].to_numpy(dtype=float),
         values={k: frame[c].to_numpy(dtype=float) for k, c in KIND_COLUMNS.items()},
         sigma={k: _sigma(frame, c) for k, c in KIND_COLUMNS.items()},
+        sigma_inertial=_sigma(frame, "I_bulk"),
+        cov_inertial={k: _covariance(frame, c) for k, c in KIND_COVARIANCES.items()},
     )
     info: dict = {"e_n": e_n, "angles_deg": sorted(float(t) for t in data.theta)}
     rheology: dict = {}

@@ -28,7 +28,8 @@ from chuteflow.yaml_text import yaml_problem
 STEADY_NEEDED = ("theta_deg", "I_bulk", "mu_bulk", "phi_bulk", "N1_over_P_bulk")
 #: optional steady.csv columns that, when present, must be numbers too
 STEADY_OPTIONAL = ("e_n", "is_steady", "at_rest", "bulk_defined", "I_bulk_err", "mu_bulk_err",
-                   "phi_bulk_err", "N1_over_P_bulk_err")
+                   "phi_bulk_err", "N1_over_P_bulk_err", "mu_bulk_I_cov", "phi_bulk_I_cov",
+                   "N1_over_P_bulk_I_cov")
 FLAGS = ("is_steady", "at_rest", "bulk_defined")
 
 

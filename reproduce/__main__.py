@@ -83,6 +83,7 @@ def _fit_design(args: argparse.Namespace) -> int:
         NO_SIGMA,
         choose_sigmas,
         forecast_table,
+        inertial_errors_at,
         paper_laws,
         paper_steady_states,
         parse_sigmas,
@@ -109,14 +110,19 @@ def _fit_design(args: argparse.Namespace) -> int:
     if not params:
         raise ValueError(f"the paper has no parameter table for e_n {e_n:g}")
     inertial = np.asarray(list(states.values()))
-    no_sigma = source == NO_SIGMA and len(given) < len(KIND_COLUMNS)
+    no_sigma = source == NO_SIGMA and not set(KIND_COLUMNS) <= set(given)
     sigma = {} if no_sigma else sigmas_at(angles, measured, given)
-    rows = forecast(params, angles, inertial, None if no_sigma else sigma)
+    inertial_sigma, inertial_cov = inertial_errors_at(angles, measured, given)
+    rows = forecast(params, angles, inertial, None if no_sigma else sigma,
+                    inertial_sigma=inertial_sigma, inertial_cov=inertial_cov)
     write_csv_atomic(forecast_table(rows, e_n, fit, source, angles), args.out)
     print("angle  " + "  ".join(f"{a:6g}" for a in angles))
     print("I      " + "  ".join(f"{i:6.3f}" for i in inertial))
     for kind, values in sigma.items():
         print(f"s_{kind:<5}" + "  ".join(f"{v:6.4f}" for v in values))
+    if inertial_sigma is not None and not no_sigma:
+        print("s_I    " + "  ".join(f"{v:6.4f}" for v in inertial_sigma)
+              + f"   (effective sigmas; covariance with I: {', '.join(inertial_cov) or 'none'})")
     print(f"{'law':<26}{'parameter':<12}{'paper':>9}{'1-sigma':>10}{'rel':>7}  determined")
     for r in rows:
         print(f"{r.law:<26}{r.parameter:<12}{r.value:>9.3g}{r.sigma:>10.3g}{r.relative:>7.2f}"
@@ -160,8 +166,8 @@ def build_parser(figures: bool = True) -> argparse.ArgumentParser:
                         help="steady.csv files: each point's sigma is the standard error of "
                         "the nearest measured steady angle")
     design.add_argument("--sigma", nargs="*", default=[], metavar="KIND=VALUE",
-                        help="a 1-sigma per point for a kind (mu, phi, n1), overriding "
-                        "--measured")
+                        help="a 1-sigma per point for a kind (mu, phi, n1; I: each point's "
+                        "I, for effective sigmas), overriding --measured")
     design.add_argument("--unsteady-fallback", action="store_true", dest="unsteady_fallback",
                         help="with --measured and no steady case: take the sigmas of all "
                         "cases (said in the table's sigma_source)")

@@ -15,11 +15,16 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 
-from analysis.fits import KIND_COLUMNS
+from analysis.fits import KIND_COLUMNS, KIND_COVARIANCES
 from analysis.readers import read_steady_files
 from continuum.laws import LAWS
 
 from .steady_bulk import paper_steady
+
+#: the kind name of I's own 1-sigma (``--sigma I=...``; the measured ``I_bulk_err``)
+INERTIAL_KIND = "I"
+#: every kind a 1-sigma can be given for
+SIGMA_KINDS = (*KIND_COLUMNS, INERTIAL_KIND)
 
 #: the continuum twin's scene: MK + N1 + dilatancy (the paper's full model)
 DEFAULT_SCENE = Path(__file__).resolve().parents[1] / "config" / "scenes" / "mk_n1.yaml"
@@ -67,13 +72,14 @@ def paper_laws(e_n: float) -> tuple[dict[str, dict[str, float]], list[str]]:
 
 
 def parse_sigmas(pairs: Iterable[str]) -> dict[str, float]:
-    """``mu=0.004 phi=0.002 n1=0.01`` as kind -> 1-sigma (each > 0, each kind known)."""
+    """``mu=0.004 phi=0.002 n1=0.01 I=0.005`` as kind -> 1-sigma (each > 0, each kind
+    known; I: each point's I, for effective sigmas)."""
     out = {}
     for pair in pairs:
         kind, sep, text = pair.partition("=")
-        if not sep or kind not in KIND_COLUMNS:
+        if not sep or kind not in SIGMA_KINDS:
             raise ValueError(f"--sigma {pair!r}: expected KIND=VALUE with KIND one of "
-                             f"{', '.join(KIND_COLUMNS)}")
+                             f"{', '.join(SIGMA_KINDS)}")
         try:
             value = float(text)
         except ValueError:
@@ -87,9 +93,10 @@ def parse_sigmas(pairs: Iterable[str]) -> dict[str, float]:
 def measured_sigmas(paths: Iterable[str | Path], e_n: float, steady_only: bool = True
                     ) -> pd.DataFrame:
     """Per case of ``e_n`` in the steady.csv files: its angle and the standard error of each
-    kind's bulk value (``mu``, ``phi``, ``n1`` columns). Cases without bulk rheology or
-    without a positive error are left out, and (``steady_only``) those not steady; none left
-    is an error."""
+    kind's bulk value (``mu``, ``phi``, ``n1`` columns), and where the files have them I's
+    (``I``) and its covariance with each kind (``<kind>_I_cov``). Cases without bulk rheology
+    or without a positive error are left out, and (``steady_only``) those not steady; none
+    left is an error."""
     paths = list(paths)
     data = read_steady_files(paths)
     if "e_n" in data.columns:
@@ -104,7 +111,13 @@ def measured_sigmas(paths: Iterable[str | Path], e_n: float, steady_only: bool =
     frame = pd.DataFrame({"theta_deg": data["theta_deg"].to_numpy(dtype=float),
                           **{kind: data[f"{c}_err"].to_numpy(dtype=float)
                              for kind, c in KIND_COLUMNS.items()}})
+    if "I_bulk_err" in data.columns:
+        frame[INERTIAL_KIND] = data["I_bulk_err"].to_numpy(dtype=float)
+        for kind, column in KIND_COVARIANCES.items():
+            if column in data.columns:
+                frame[f"{kind}_I_cov"] = data[column].to_numpy(dtype=float)
     frame = frame[(frame[list(KIND_COLUMNS)] > 0).all(axis=1)]
+    frame = frame.dropna(axis=1)  # a column blank in some case is not measured
     if frame.empty:
         which = "steady case" if steady_only else "case"
         raise ValueError(f"no {which} of e_n {e_n:g} with positive standard errors in "
@@ -149,6 +162,24 @@ def sigmas_at(theta_deg: Sequence[float], measured: pd.DataFrame | None,
             raise ValueError(f"no sigma for kind {kind!r}: give --sigma {kind}=VALUE or "
                              "--measured steady.csv files")
     return out
+
+
+def inertial_errors_at(theta_deg: Sequence[float], measured: pd.DataFrame | None,
+                       given: Mapping[str, float]
+                       ) -> tuple[np.ndarray | None, dict[str, np.ndarray]]:
+    """I's 1-sigma at each planned angle (``given["I"]``, else the nearest measured angle's,
+    else None: no effective sigmas) and its covariance with each kind, measured at the same
+    angle, for the kinds whose sigma and I's are both measured (else none: taken as 0)."""
+    theta = np.asarray(theta_deg, dtype=float)
+    if INERTIAL_KIND in given:
+        return np.full(theta.size, given[INERTIAL_KIND]), {}
+    if measured is None or INERTIAL_KIND not in measured.columns:
+        return None, {}
+    angles = measured["theta_deg"].to_numpy()
+    nearest = np.abs(theta[:, None] - angles[None, :]).argmin(axis=1)
+    covariances = {kind: measured[f"{kind}_I_cov"].to_numpy()[nearest] for kind in KIND_COLUMNS
+                   if kind not in given and f"{kind}_I_cov" in measured.columns}
+    return measured[INERTIAL_KIND].to_numpy()[nearest], covariances
 
 
 def fitted(fit: Mapping | None, law: str, e_n_key: str) -> tuple[dict, dict, str]:
