@@ -16,8 +16,13 @@
    analysis package (analysis.case), and the wall time per simulated time unit.  The small bed
    is still accelerating at t = 40, so this compares the flow at equal time, not the steady
    state; a second bed seed shows the realisation-to-realisation spread.
+5. Flow speed and neighbour skin: the small bed at 38 deg set sliding at v (0-300 sqrt(g d),
+   a steep case's speeds: 34 deg reaches about 80, 38 deg 150 by t = 2000 and about 200
+   steady) for a few time units, no outputs, on copies of the decks with the skin a variable;
+   atom-steps per CPU second and time steps per neighbour-list build, ABBA-interleaved. The
+   list is rebuilt when a disk has moved half the skin, so a fast bed rebuilds more often.
 
-Usage: python benchmarks/dem_cost.py [--workdir DIR] [--quick] [--tables 1,2,3,4]
+Usage: python benchmarks/dem_cost.py [--workdir DIR] [--quick] [--tables 1,2,3,4,5]
        [--bed SMALL_BED]   (a few minutes on 2 cores; --bed: an existing small e_n = 0.5 bed,
        used by tables 1-3 instead of settling one)
 """
@@ -36,6 +41,9 @@ from lammps_inputs.engines import get_engine
 from lammps_inputs.lmp import DECK_DIR, run_lammps
 from lammps_inputs.runner import _plan_chute, chute, settle
 
+#: table 5: the deck's neighbour line, and the fix after which the bed is set sliding
+SKIN_LINE = "neighbor      0.2 bin"
+SLIDE_AFTER = "fix      2d all enforce2d"
 #: the series columns table 3 takes out of a copy of chute.in, and the title names with them
 SLIP_FIX_COLUMNS = " v_slip_vx v_slip_n"
 SLIP_TITLE_NAMES = " v_slip n_slip"
@@ -173,6 +181,63 @@ def slip_column_cost(work: Path, bed: Path, repeats: int, t_final: float = 12.0)
             "cost: median (range)"], rows)
 
 
+def _speed_decks(work: Path) -> Path:
+    """A copy of the decks whose chute.in takes the skin (``skin``) and sets the flowing disks
+    sliding at ``v_slide`` along x before the run."""
+    folder = work / "decks_speed"
+    folder.mkdir(parents=True, exist_ok=True)
+    for deck in DECK_DIR.glob("*.in"):
+        text = deck.read_text()
+        if deck.name == "chute.in":
+            if text.count(SKIN_LINE) != 1 or text.count(SLIDE_AFTER) != 1:
+                raise RuntimeError("chute.in's neighbor line or enforce2d fix changed: update "
+                                   "SKIN_LINE / SLIDE_AFTER")
+            text = text.replace(SKIN_LINE, "neighbor      ${skin} bin").replace(
+                SLIDE_AFTER, SLIDE_AFTER + "\nvelocity flow set ${v_slide} NULL NULL units box")
+        (folder / deck.name).write_text(text)
+    return folder
+
+
+def _neighbour_builds(log: Path) -> int:
+    """The last 'Neighbor list builds = N' of a LAMMPS log."""
+    builds = [line for line in log.read_text().splitlines()
+              if line.startswith("Neighbor list builds")]
+    if not builds:
+        raise RuntimeError(f"{log}: no 'Neighbor list builds' line")
+    return int(builds[-1].split("=")[1])
+
+
+def speed_cost(work: Path, bed: Path, repeats: int, t_final: float,
+               speeds=(0.0, 50.0, 100.0, 200.0, 300.0), skins=(0.2, 0.5)) -> None:
+    """Table 5: atom-steps per CPU second against the bed's speed, for two skins."""
+    eng = get_engine("lammps")
+    folder = _speed_decks(work)
+    plan = _plan_chute(eng, bed.resolve(), 38.0, t_final, [t_final], False, False,
+                       {"outputs": 0})
+    runs = [(skin, v) for skin in skins for v in speeds]
+    rates: dict[tuple[float, float], list[tuple[float, float]]] = {r: [] for r in runs}
+    for k in range(repeats):  # ABBA: drifting load hits every setting alike
+        for skin, v in runs if k % 2 == 0 else runs[::-1]:
+            run_dir = work / f"speed_{skin:g}_{v:g}_{k}"
+            (run_dir / "dumps").mkdir(parents=True)
+            variables = {**plan.variables, "deckdir": str(folder), "skin": skin,
+                         "v_slide": v}
+            stats, _ = run_lammps(folder / "chute.in", variables, run_dir, progress=False,
+                                  launcher=eng.launcher())
+            builds = _neighbour_builds(run_dir / "log.lammps")
+            rates[(skin, v)].append((stats.atom_steps_per_cpu_s, stats.steps / max(builds, 1)))
+    base = statistics.median(r[0] for r in rates[(skins[0], speeds[0])])
+    rows = []
+    for (skin, v), values in rates.items():
+        cpu = statistics.median(r[0] for r in values)
+        rows.append([f"{skin:g}", f"{v:g}", cpu / 1e6, statistics.median(r[1] for r in values),
+                     f"{cpu / base:.2f}"])
+    _table(f"5. Flow speed and neighbour skin (small bed at 38 deg set sliding at v, "
+           f"{t_final:g} time units, no outputs, median of {repeats} ABBA runs)",
+           ["skin (d)", "v (sqrt(g d))", "M atom-steps per CPU s", "steps per list build",
+            f"rate / (skin {skins[0]:g}, v {speeds[0]:g})"], rows)
+
+
 def sensitivity(work: Path, beds: dict[tuple[float, int], Path], t_final: float) -> None:
     from analysis.case import CaseSettings, analyse_case  # the analysis package's own averages
 
@@ -205,7 +270,7 @@ def main() -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--workdir", type=Path, default=None)
     parser.add_argument("--quick", action="store_true", help="fewer repeats, shorter runs")
-    parser.add_argument("--tables", default="1,2,3,4", help="which tables (comma separated)")
+    parser.add_argument("--tables", default="1,2,3,4,5", help="which tables (comma separated)")
     parser.add_argument("--bed", type=Path, default=None,
                         help="an existing small e_n = 0.5 bed for tables 1-3 (else settled)")
     args = parser.parse_args()
@@ -233,6 +298,9 @@ def main() -> int:
             slip_column_cost(work, beds[(2e5, 1)], repeats=2 if args.quick else 5)
         if 4 in tables:
             sensitivity(work, beds, t_final=20 if args.quick else 40)
+        if 5 in tables:
+            speed_cost(work, beds[(2e5, 1)], repeats=2 if args.quick else 4,
+                       t_final=6.0 if args.quick else 10.0)
         print(f"\n(total benchmark wall time {time.monotonic() - start:.0f} s)")
     return 0
 
