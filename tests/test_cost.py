@@ -42,11 +42,20 @@ def test_bed_atoms_and_steps_come_from_the_decks():
 def test_chute_estimate_and_request_of_a_paper_case():
     case = cost.chute("paper", 2000)
     assert case.seconds == pytest.approx(2020 * 2e7 / cost.RATE)
-    assert case.runtime_min == math.ceil(cost.MARGIN * case.seconds / 60) == 68
+    assert case.request_seconds == pytest.approx(2020 * 2e7 / cost.REQUEST_RATE)
+    assert case.runtime_min == math.ceil(cost.MARGIN * case.request_seconds / 60) == 169
     assert case.mem_request_mb == cost.MIN_MEM_MB
     # five times longer: five times the cost (t = 10000: 3.7 core-hours)
     assert cost.chute("paper", 10000).seconds == pytest.approx(5 * case.seconds)
     assert cost.chute("paper", 10000).seconds / 3600 == pytest.approx(3.74, abs=0.01)
+
+
+def test_a_steep_case_gets_the_time_it_took_here():
+    """38 deg, e_n 0.5, small bed: 1.4 time units per wall second once it flowed at v_com 150
+    (1.6 on average before: the request must cover a run at the slower rate throughout)."""
+    request_min = cost.chute("small", 16000).runtime_min
+    assert request_min > 16000 / 1.4 / 60
+    assert request_min > 1.5 * 16000 / 1.4 / 60  # with room for a loaded node
 
 
 def test_requests_have_floors_and_a_settle_asks_for_the_decks_limit():

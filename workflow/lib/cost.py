@@ -13,9 +13,16 @@ Measured here (2-core machine shared with other jobs; ``run.json`` of each run):
 - peak RSS of one LAMMPS job (runner + lmp): 110 MB (tiny) to 118 MB (paper); of the analysis
   of one case: 118 MB (tiny, 2 windows) to 178 MB (paper, 2 windows of 60 snapshots), 0.7-1.1 s.
 
-The estimate takes the slowest measured rate; a request adds :data:`MARGIN`, never asks for
-less than :data:`MIN_RUNTIME_MIN` minutes or :data:`MIN_MEM_MB`, and a settle asks for the
-deck's own limit ``t_settle_max`` so SLURM never ends a bed before LAMMPS itself gives up.
+- a fast bed is slower: the neighbour list is rebuilt whenever a disk has moved half the skin
+  (0.2 d), every 4-5 steps at 200-300 sqrt(g d) (``benchmarks/dem_cost.py`` table 5: 7.8 and
+  6.5 M per CPU second, against 11-13 M at 50-100); a 38 deg, e_n 0.5 small bed ran 2.7 time
+  units per second at first and 1.4 at v_com 150 (7.0 M atom-steps/s, idle core).
+
+The estimate takes the slowest rate measured on the paper bed (:data:`RATE`); a chute's
+SLURM request is at the slowest rate of a fast bed (:data:`REQUEST_RATE`: a steep case's
+speed is not known before it runs) times :data:`MARGIN`. No request asks for less than
+:data:`MIN_RUNTIME_MIN` minutes or :data:`MIN_MEM_MB`, and a settle asks for the deck's own
+limit ``t_settle_max`` so SLURM never ends a bed before LAMMPS itself gives up.
 """
 
 from __future__ import annotations
@@ -29,6 +36,9 @@ from lammps_inputs.params import check_size, check_value, deck_knobs
 
 #: Atom-steps per second of one LAMMPS rank (slowest measured paper-bed rate, see above).
 RATE = 15.0e6
+#: Atom-steps per second a chute's SLURM request assumes: the slowest measured, a bed sliding
+#: at 300 sqrt(g d) (6.5 M per CPU second), rounded down: SLURM must not end a steep case.
+REQUEST_RATE = 6.0e6
 #: Settle duration in sqrt(d/g) expected for the estimate (measured 9.2-18.7, tiny to paper).
 SETTLE_TIME = 20.0
 #: Requested runtime = MARGIN x estimate (a loaded node, a slower CPU).
@@ -80,8 +90,8 @@ def steps(t: float, deck: str) -> int:
     return math.ceil(check_value("t", t) / dt - 1e-9)
 
 
-def _lammps_seconds(size: str, t: float, deck: str) -> float:
-    return atoms(size) * steps(t, deck) / RATE
+def _lammps_seconds(size: str, t: float, deck: str, rate: float = RATE) -> float:
+    return atoms(size) * steps(t, deck) / rate
 
 
 def _lammps_mem(size: str) -> float:
@@ -97,9 +107,11 @@ def settle(size: str) -> JobCost:
 
 
 def chute(size: str, t_final: float) -> JobCost:
-    """One chute case on one rank: the bed tilted and run to ``t_final``."""
-    seconds = _lammps_seconds(size, t_final, "chute.in")
-    return JobCost(seconds=seconds, mem_mb=_lammps_mem(size), request_seconds=seconds)
+    """One chute case on one rank: the bed tilted and run to ``t_final``; estimated at
+    :data:`RATE`, requested at :data:`REQUEST_RATE`."""
+    return JobCost(seconds=_lammps_seconds(size, t_final, "chute.in"),
+                   mem_mb=_lammps_mem(size),
+                   request_seconds=_lammps_seconds(size, t_final, "chute.in", REQUEST_RATE))
 
 
 def analysis(size: str, n_report_times: int) -> JobCost:
@@ -116,7 +128,8 @@ def local() -> JobCost:
     return JobCost(seconds=LOCAL_JOB_S, mem_mb=BASE_MB, request_seconds=LOCAL_JOB_S)
 
 
-__all__ = ["RATE", "JobCost", "analysis", "atoms", "chute", "local", "settle", "steps"]
+__all__ = ["RATE", "REQUEST_RATE", "JobCost", "analysis", "atoms", "chute", "local", "settle",
+           "steps"]
 
 
 def chute_for(dem, wildcards=None) -> JobCost:
