@@ -351,14 +351,16 @@ def _mean_err(values: pd.Series) -> tuple[float, float]:
     return mean, err
 
 
-def _mean_cov(x: pd.Series, y: pd.Series) -> float:
-    """The covariance of the means of two window columns (their sample covariance / n, 0 for
-    one window): what the fits need to carry I's error into a law's residual."""
+def _mean_cov(x: pd.Series, y: pd.Series, n_y: int) -> float:
+    """The covariance of the mean of ``x`` (over its windows) with the mean of ``y`` over
+    ``n_y`` windows that include them: the windows' sample covariance / n_y (independent
+    windows), 0 for one window. What the fits need to carry I's error into a law's residual."""
     n = len(x)
     if n == 0:
         return math.nan
-    return float(np.cov(x.to_numpy(float), y.to_numpy(float), ddof=1)[0, 1] / n) if n > 1 \
-        else 0.0
+    if n == 1:
+        return 0.0
+    return float(np.cov(x.to_numpy(float), y.to_numpy(float), ddof=1)[0, 1] / n_y)
 
 
 #: steady.csv ``slip_fit_source``: the dense base-strip series, or the report windows' strip 0
@@ -461,8 +463,9 @@ def _steady_row(s: CaseSettings, steady, layer_table: pd.DataFrame) -> dict:
     for col in ("I_bulk", "mu_bulk", "N1_over_P_bulk"):
         row[col], row[f"{col}_err"] = _mean_err(defined[col])
     row["phi_bulk"], row["phi_bulk_err"] = _mean_err(in_steady["phi_bulk"])
-    for col, cov in COV_COLUMNS.items():
-        row[cov] = _mean_cov(defined["I_bulk"], defined[col])
+    for col, cov in COV_COLUMNS.items():  # phi's mean is over every steady window
+        n_y = len(in_steady) if col == "phi_bulk" else len(defined)
+        row[cov] = _mean_cov(defined["I_bulk"], defined[col], n_y)
     for col in ("P_bulk", "eta_bulk", "h_bulk", "Re_hmax", "Re_hbulk"):
         row[col] = float(defined[col].mean()) if len(defined) else math.nan
     for col in ("v_avg", "h_max", "v_slip"):

@@ -40,8 +40,8 @@ KIND_COVARIANCES = {k: f"{c}_I_cov" for k, c in KIND_COLUMNS.items()}
 EFFECTIVE_SIGMA_FLOOR = 0.25
 #: refits at most, each with the sigmas from the slope of the previous fit (effective variance)
 EFFECTIVE_VARIANCE_PASSES = 8
-#: relative change of every parameter below which the effective-variance refits stop
-EFFECTIVE_VARIANCE_RTOL = 1e-7
+#: change of every parameter, in its 1-sigmas, below which the effective-variance refits stop
+EFFECTIVE_VARIANCE_TOL = 1e-4
 #: relative step of the central difference of a law's slope d f / d I
 SLOPE_STEP = 1e-6
 
@@ -91,12 +91,11 @@ def law_slope(law: Callable[..., np.ndarray], inertial: np.ndarray, params) -> n
 
 
 def _covariance(frame: pd.DataFrame, column: str) -> np.ndarray | None:
-    """A ``*_I_cov`` column where present and finite in every row, else None (taken as 0)."""
-    if column in frame.columns:
-        values = frame[column].to_numpy(dtype=float)
-        if np.isfinite(values).all():
-            return values
-    return None
+    """A ``*_I_cov`` column, 0 in rows where it is blank (a steady.csv of an older version);
+    None where no row has it."""
+    if column not in frame.columns:
+        return None
+    return np.nan_to_num(frame[column].to_numpy(dtype=float), nan=0.0)
 
 
 class TooFewPoints(ValueError):
@@ -140,9 +139,18 @@ def _fit(
             info["effective_variance_passes"] += 1
             sigma = effective_sigma(law_slope(law, x, params), sigma_y, sigma_x, cov_xy)
             previous, (params, cov) = params, weighted(params, sigma)
-            if not np.isfinite(params).all() or np.allclose(
-                    params, previous, rtol=EFFECTIVE_VARIANCE_RTOL, atol=0.0):
+            if not np.isfinite(params).all():
                 break
+            step = np.abs(params - previous)
+            scale = np.sqrt(np.clip(np.diag(cov), 0.0, None))
+            settled = np.where(np.isfinite(scale) & (scale > 0),
+                               step <= EFFECTIVE_VARIANCE_TOL * scale,
+                               step <= 1e-9 * np.maximum(np.abs(params), 1.0))
+            if settled.all():
+                break
+        else:
+            info["effective_variance_note"] = (
+                f"parameters still moving after {EFFECTIVE_VARIANCE_PASSES} refits")
     err = np.sqrt(np.clip(np.diag(cov), 0.0, None))
     if not np.isfinite(params).all():
         raise ValueError(f"{what} fit: parameters not finite: {params.tolist()}")
@@ -308,6 +316,8 @@ def fit_rheology(
         cov_inertial={k: _covariance(frame, c) for k, c in KIND_COVARIANCES.items()},
     )
     info: dict = {"e_n": e_n, "angles_deg": sorted(float(t) for t in data.theta)}
+    if data.sigma_inertial is None:
+        info["effective_variance"] = "off: no I_bulk_err, or one <= 0 (I taken as exact)"
     rheology: dict = {}
     uncertainty: dict = {}
     covariance: dict = {}

@@ -149,7 +149,45 @@ def test_fit_rheology_takes_i_errors_and_covariances_from_steady_csv():
     independent, info = dilatancy_error(_steady_frame(0.01, with_cov=False))
     correlated, _ = dilatancy_error(_steady_frame(0.01))
     assert no_i < correlated < independent
-    assert info["effective_variance_passes"] >= 1
+    assert 1 <= info["effective_variance_passes"] < fits.EFFECTIVE_VARIANCE_PASSES
+    assert "effective_variance_note" not in info
+    off = fits.fit_rheology(_steady_frame(0.0), "0.5", partial=True)["fit_info"]
+    assert off["effective_variance"].startswith("off")
+    # an older steady.csv row without the covariance counts as 0, the others keep theirs
+    mixed = _steady_frame(0.01)
+    mixed.loc[0, "phi_bulk_I_cov"] = np.nan
+    partly, _ = dilatancy_error(mixed)
+    assert correlated < partly < independent
+
+
+def test_the_linear_law_takes_the_i_errors_of_its_own_angles():
+    frame = _steady_frame(0.01)
+    frame["theta_deg"] = [22, 24, 26, 28, 38]
+    frame["mu_bulk"] = 0.29 + 0.76 * frame["I_bulk"]
+    fit = fits.fit_rheology(frame, "0.5", partial=True)
+    info = fit["fit_info"]["linear"]
+    assert info["n_points"] == 4 and info["effective_variance_passes"] >= 1
+    keep = frame["theta_deg"] <= 28
+    x = np.column_stack([np.ones(4), frame["I_bulk"][keep]])
+    weights = 1 / (0.005**2 + fit["rheology"]["linear"]["0.5"]["b"] ** 2 * 0.01**2)
+    expected = np.sqrt(np.diag(np.linalg.inv(weights * x.T @ x)))
+    got = [fit["uncertainty"]["linear"]["0.5"][k] for k in ("tan_theta_r", "b")]
+    np.testing.assert_allclose(got, expected, rtol=1e-3)
+
+
+def test_n1_quadratic_takes_i_errors_and_the_forecast_agrees():
+    n1 = {"A": 0.10, "B": 0.43, "C": -0.1, "K": -0.06}
+    law = LAWS["normal_stress_difference"]
+    ratio = law.curve(INERTIAL, {**n1, "I_star": 0.1})
+    s_n1, s_i = np.full(INERTIAL.size, 0.02), np.full(INERTIAL.size, 0.03)
+    cov = np.full(INERTIAL.size, 2e-4)
+    plain = fits._n1_law(INERTIAL, ratio, s_n1, 0.1)
+    with_i = fits._n1_law(INERTIAL, ratio, s_n1, 0.1, s_i, cov)
+    assert (np.diag(with_i.covariance)[:3] > np.diag(plain.covariance)[:3]).all()
+    np.testing.assert_allclose(
+        linearised_covariance("normal_stress_difference", n1, INERTIAL, s_n1,
+                              inertial_sigma=s_i, inertial_cov=cov),
+        with_i.covariance, rtol=2e-3, atol=1e-12)
 
 
 def test_steady_csv_gives_the_covariance_of_the_window_means():
@@ -157,7 +195,8 @@ def test_steady_csv_gives_the_covariance_of_the_window_means():
     n = 8
     inertial = 0.5 + rng.normal(0, 0.02, n)
     layer = pd.DataFrame({
-        "t": np.arange(n) * 100.0, "bulk_defined": 1, "I_bulk": inertial,
+        "t": np.arange(n) * 100.0, "bulk_defined": [1, 1, 1, 1, 0, 1, 1, 1],
+        "I_bulk": inertial,
         "mu_bulk": 0.5 + 0.2 * (inertial - 0.5) + rng.normal(0, 0.003, n),
         "phi_bulk": 0.66 - 0.3 * (inertial - 0.5) + rng.normal(0, 0.001, n),
         "N1_over_P_bulk": rng.normal(0.1, 0.02, n), "P_bulk": 10.0, "eta_bulk": 1.0,
@@ -168,9 +207,13 @@ def test_steady_csv_gives_the_covariance_of_the_window_means():
                              mean=1.0, drift=0.0, drift_err=0.01)
     row = _steady_row(settings, steady, layer)
     window = layer[layer["t"] >= 200.0]
+    defined = window[window["bulk_defined"] == 1]
     for column in ("mu_bulk", "phi_bulk", "N1_over_P_bulk"):
-        expected = np.cov(window["I_bulk"], window[column])[0, 1] / len(window)
+        # the mean of I is over the 5 defined windows, phi's over all 6 (mu's, N1's over 5)
+        n_mean = len(window) if column == "phi_bulk" else len(defined)
+        expected = np.cov(defined["I_bulk"], defined[column])[0, 1] / n_mean
         assert row[f"{column}_I_cov"] == pytest.approx(expected, rel=1e-12)
+    assert len(defined) == 5 and len(window) == 6
     assert row["phi_bulk_I_cov"] < 0 < row["mu_bulk_I_cov"]
     one = _steady_row(settings, SimpleNamespace(**{**vars(steady), "is_steady": False}), layer)
     assert one["n_windows"] == 1 and one["mu_bulk_I_cov"] == 0.0
