@@ -36,11 +36,17 @@
 # forecast (results/analysis/en<e>/small/fit_forecast.csv, python -m reproduce fit-design) at
 # the measured sigmas: e_n 0.5 needs a steady case at 38 deg as well (I 1.25; 36 deg alone is
 # not enough) for MK's c2, I0 and N1's A; e_n 0.1's six angles suffice if the DEM follows the
-# paper's laws. 36 deg at e_n 0.5 needs about 13,000 time units from rest on this bed, 38 deg
-# likely more: add it as
+# paper's laws. 36 deg at e_n 0.5 needs about 13,000 time units from rest on this bed. 38 deg
+# (stopped at t = 2,250 of 16,000): v_com 153 and rising; an exponential fit to t > 500 gives
+# v_com -> 197 (the twin, without slip: v_avg 118) with a time constant of 1,600, within 2 %
+# from t = 6,100, so 16,000 leaves a steady last half if the approach stays exponential. Add
 #   - {e_n: 0.5, angles: [38], t_final_cap: 16000}
-# (70,300 time units in all: about 2 h on 2 cores at 25 M atom-steps/s per core, the 38 deg
-# case 54 min of one core; not run to steady here).
+# and start it first (`--prioritize results/dem/en0.5/small/theta38`: Snakemake does not order
+# jobs by length). Its cost: 70,300 time units in all, and a fast bed runs slower (neighbour
+# lists rebuilt every 4-5 steps, benchmarks/dem_cost.py table 5): 38 deg ran 2.7 time units per
+# second at first (13.6 M atom-steps/s) and 1.4 at v_com 150 (7.1 M), so that case
+# alone is 2-3 h of one core, and the config with it about 5 h on 2 cores at that machine speed
+# (about 2.5 h where a core gives 25 M atom-steps/s, as this machine did on other days).
 dem:
   size: small
   t_final: auto
