@@ -31,7 +31,7 @@ import numpy as np
 from continuum.laws import LAWS, Law, get_law
 
 from . import laws as n1_laws
-from .fits import effective_sigma, law_slope
+from .fits import effective_sigma
 
 #: relative step of the central differences of the Jacobian (absolute for a zero parameter)
 JACOBIAN_STEP = 1e-6
@@ -96,11 +96,8 @@ def linearised_covariance(name: str, params: Mapping[str, float], inertial: Sequ
     if missing:
         raise ValueError(f"{name}: parameters {', '.join(missing)} missing from {dict(params)}")
     if law.kind != "n1":
-        if inertial_sigma is not None:
-            def curve(i, *p):
-                return law.curve(i, dict(zip(law.parameters, p, strict=True)))
-
-            slope = law_slope(curve, inertial, [params[p] for p in law.parameters])
+        if inertial_sigma is not None:  # the registry's analytic df/dI at the given law
+            slope = law.derivative(inertial, **{p: params[p] for p in law.parameters})
             sigma = effective_sigma(slope, sigma, inertial_sigma, inertial_cov)
         return _inverse_information(jacobian(law, params, inertial), sigma)
     high = inertial > i_star

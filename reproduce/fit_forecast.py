@@ -145,6 +145,12 @@ def choose_sigmas(paths: Sequence[str | Path], e_n: float, unsteady_fallback: bo
         return None, NO_SIGMA
 
 
+def _nearest(theta: np.ndarray, measured: pd.DataFrame) -> np.ndarray:
+    """The row of ``measured`` whose angle is nearest each planned angle."""
+    angles = measured["theta_deg"].to_numpy()
+    return np.abs(theta[:, None] - angles[None, :]).argmin(axis=1)
+
+
 def sigmas_at(theta_deg: Sequence[float], measured: pd.DataFrame | None,
               given: Mapping[str, float]) -> dict[str, np.ndarray]:
     """Each kind's 1-sigma at each planned angle: ``given`` (one value for every angle) where
@@ -155,9 +161,7 @@ def sigmas_at(theta_deg: Sequence[float], measured: pd.DataFrame | None,
         if kind in given:
             out[kind] = np.full(theta.size, given[kind])
         elif measured is not None:
-            angles = measured["theta_deg"].to_numpy()
-            nearest = np.abs(theta[:, None] - angles[None, :]).argmin(axis=1)
-            out[kind] = measured[kind].to_numpy()[nearest]
+            out[kind] = measured[kind].to_numpy()[_nearest(theta, measured)]
         else:
             raise ValueError(f"no sigma for kind {kind!r}: give --sigma {kind}=VALUE or "
                              "--measured steady.csv files")
@@ -175,8 +179,7 @@ def inertial_errors_at(theta_deg: Sequence[float], measured: pd.DataFrame | None
         return np.full(theta.size, given[INERTIAL_KIND]), {}
     if measured is None or INERTIAL_KIND not in measured.columns:
         return None, {}
-    angles = measured["theta_deg"].to_numpy()
-    nearest = np.abs(theta[:, None] - angles[None, :]).argmin(axis=1)
+    nearest = _nearest(theta, measured)
     covariances = {kind: measured[f"{kind}_I_cov"].to_numpy()[nearest] for kind in KIND_COLUMNS
                    if kind not in given and f"{kind}_I_cov" in measured.columns}
     return measured[INERTIAL_KIND].to_numpy()[nearest], covariances
