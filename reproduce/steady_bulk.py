@@ -7,6 +7,10 @@ paper's full model at the case's angle (the continuum twin's scene, config/scene
 MK + N1 + dilatancy, solved by ``continuum.references.exact_steady``): the I, mu and phi the
 paper's laws predict for that tan(theta). Undefined cells are empty with ``defined = 0`` and
 the reason in ``note`` (never NaN).
+
+And a check of the DEM's stresses that needs no fitted law: in a steady, uniform flow the
+momentum balance (Eq. 11's P with tau = phi rho g sin(theta) (h - y)) fixes the bulk friction at
+``tan(theta) (1 - N1 / (2 P))`` whatever the rheology (``momentum_balance_friction``).
 """
 
 from __future__ import annotations
@@ -23,11 +27,13 @@ from continuum.laws import LAWS
 COLUMNS = ("e_n", "theta_deg", "tan_theta", "is_steady", "t_steady", "I_bulk", "I_bulk_err",
            "mu_bulk", "mu_bulk_err", "phi_bulk", "mu_mk_paper_at_I", "mu_dev",
            "phi_paper_at_I", "phi_dev", "I_paper_steady", "mu_paper_steady",
-           "phi_paper_steady", "I_over_paper", "defined", "note")
+           "phi_paper_steady", "I_over_paper", "N1_over_P_bulk", "mu_momentum_balance",
+           "mu_balance_dev", "mu_balance_dev_sigma", "defined", "note")
 #: the columns left empty when a case has no bulk rheology or the paper's model no steady state
 BLANK = ("I_bulk", "I_bulk_err", "mu_bulk", "mu_bulk_err", "mu_mk_paper_at_I", "mu_dev",
          "phi_paper_at_I", "phi_dev", "I_paper_steady", "mu_paper_steady", "phi_paper_steady",
-         "I_over_paper")
+         "I_over_paper", "N1_over_P_bulk", "mu_momentum_balance", "mu_balance_dev",
+         "mu_balance_dev_sigma")
 
 
 def paper_steady(scene_path: str | Path, theta: float, e_n: float) -> tuple[dict | None, str]:
@@ -41,6 +47,33 @@ def paper_steady(scene_path: str | Path, theta: float, e_n: float) -> tuple[dict
     if state is None:
         return None, f"the paper's model has no steady state at {theta:g} deg: {reason}"
     return {"I": state.I, "mu": state.mu, "phi": state.phi}, ""
+
+
+def momentum_balance_friction(theta_deg: float, n1_over_p: float) -> float:
+    """mu = |tau_yx| / P that a steady uniform chute flow must have: tau_yx = tan(theta)
+    sigma_yy and P = 2 sigma_yy / (2 - N1/P) (Eq. 11), so mu = tan(theta) (1 - N1 / (2 P))."""
+    return math.tan(math.radians(theta_deg)) * (1.0 - 0.5 * n1_over_p)
+
+
+def balance_row(case: pd.Series) -> dict:
+    """mu_bulk against the momentum balance at the case's angle and N1/P, with the deviation
+    in units of its 1-sigma (mu_bulk_err and N1_over_P_bulk_err, independent); {} when the
+    case has no finite N1/P."""
+    theta = float(case["theta_deg"])
+    n1 = pd.to_numeric(case.get("N1_over_P_bulk"), errors="coerce")
+    if not np.isfinite(n1):
+        return {}
+    expected = momentum_balance_friction(theta, float(n1))
+    dev = float(case["mu_bulk"]) / expected - 1.0
+    n1_err = pd.to_numeric(case.get("N1_over_P_bulk_err", 0.0), errors="coerce")
+    mu_err = pd.to_numeric(case.get("mu_bulk_err", 0.0), errors="coerce")
+    sigma = math.hypot(float(mu_err) if np.isfinite(mu_err) else 0.0,
+                       0.5 * math.tan(math.radians(theta))
+                       * (float(n1_err) if np.isfinite(n1_err) else 0.0)) / expected
+    out = {"N1_over_P_bulk": float(n1), "mu_momentum_balance": expected, "mu_balance_dev": dev}
+    if sigma > 0:
+        out["mu_balance_dev_sigma"] = dev / sigma
+    return out
 
 
 def _paper_law(law: str, e_n: float) -> dict[str, float] | None:
@@ -66,6 +99,7 @@ def case_row(case: pd.Series, scene_path: str | Path) -> dict:
         out.update(I_bulk=inertial, mu_bulk=float(case["mu_bulk"]),
                    I_bulk_err=float(case.get("I_bulk_err", 0.0)),
                    mu_bulk_err=float(case.get("mu_bulk_err", 0.0)))
+        out.update(balance_row(case))
         mk, dil = _paper_law("mk", e_n), _paper_law("dilatancy", e_n)
         if mk is not None:
             mu = float(LAWS["mk"].curve(np.array([inertial]), mk)[0])
@@ -108,14 +142,26 @@ MARKERS = {0.5: "o", 0.1: "s"}
 COLOURS = {0.5: "tab:blue", 0.1: "tab:red"}
 
 
+def _draw_balance(ax, rows: pd.DataFrame, colour: str, marker: str) -> None:
+    """mu_bulk over the momentum balance's friction, with its 1-sigma (open: not steady)."""
+    rows = rows[rows["mu_balance_dev"].notna()]
+    ratio = 1.0 + rows["mu_balance_dev"]
+    sigma = (rows["mu_balance_dev"] / rows["mu_balance_dev_sigma"]).abs().fillna(0.0)
+    for mask, fill in ((rows["is_steady"] == 1, colour), (rows["is_steady"] != 1, "none")):
+        if mask.any():
+            ax.errorbar(rows.loc[mask, "theta_deg"], ratio[mask], yerr=sigma[mask], fmt=marker,
+                        mfc=fill, mec=colour, ecolor=colour)
+
+
 @figure("steady_bulk_vs_laws", Tables("table", read_steady_bulk, help="steady_bulk.csv"))
 def draw_steady_bulk(table: pd.DataFrame):
     """Steady DEM bulk mu, phi (symbols) against the paper's MK and dilatancy laws (lines),
-    and the DEM's I_bulk against the I of the paper's steady state at each angle."""
+    the DEM's I_bulk against the I of the paper's steady state at each angle, and mu_bulk over
+    the momentum balance's tan(theta) (1 - N1 / (2 P))."""
     from chuteflow.figure_io import pyplot
 
     plt = pyplot()
-    fig, axes = plt.subplots(1, 3, figsize=(13.5, 4.2))
+    fig, axes = plt.subplots(1, 4, figsize=(17.5, 4.2))
     flowing = table[table["I_bulk"].notna()]
     if flowing.empty:
         for ax in axes:
@@ -147,11 +193,15 @@ def draw_steady_bulk(table: pd.DataFrame):
                 axes[2].plot(rows.loc[mask, "theta_deg"], rows.loc[mask, "I_bulk"], marker,
                              mfc=fill, mec=colour, ls="none",
                              label=f"DEM I_bulk, e_n = {e_n:g} ({what})")
+        _draw_balance(axes[3], rows, colour, marker)
     axes[0].set(xlabel="I", ylabel="mu = |tau_yx| / P (bulk)", title="(a) friction")
     axes[1].set(xlabel="I", ylabel="phi (bulk)", title="(b) solids fraction")
     axes[2].set(xlabel="theta (deg)", ylabel="I (bulk)", yscale="log",
                 title="(c) steady I at each angle")
-    for ax in axes:
+    axes[3].axhline(1.0, color="k", lw=0.8)
+    axes[3].set(xlabel="theta (deg)", ylabel="mu_bulk / [tan(theta) (1 - N1 / 2P)]",
+                title="(d) momentum balance")
+    for ax in axes[:3]:
         ax.legend(fontsize=7)
     fig.suptitle("Steady DEM bulk values (symbols; open: not steady) against the paper's laws "
                  "(lines)", fontsize=10)

@@ -172,7 +172,7 @@ def test_html_page_and_figure_from_the_tables(table, tmp_path):
     from reproduce.steady_bulk import draw_steady_bulk, read_steady_bulk
 
     fig = draw_steady_bulk(read_steady_bulk(table.with_name("steady_bulk.csv")))
-    assert [ax.get_xlabel() for ax in fig.axes] == ["I", "I", "theta (deg)"]
+    assert [ax.get_xlabel() for ax in fig.axes] == ["I", "I", "theta (deg)", "theta (deg)"]
 
 
 def test_bad_input_exits_2_naming_the_file(tmp_path):
@@ -186,3 +186,32 @@ def test_bad_input_exits_2_naming_the_file(tmp_path):
                str(tmp_path / "c.csv"))
     assert done.returncode == 2 and "fit_info.e_n" in done.stderr
     assert not (tmp_path / "c.csv").exists()
+
+
+@pytest.mark.parametrize("theta", [24.0, 30.0, 36.0])
+def test_momentum_balance_holds_on_the_paper_models_exact_steady_state(theta):
+    """The exact steady state of MK + N1 (an independent path: continuum.references) has the
+    friction the momentum balance demands at its own N1/P."""
+    from reproduce.steady_bulk import momentum_balance_friction, paper_steady
+
+    state, why = paper_steady(REPO / "config" / "scenes" / "mk_n1.yaml", theta, 0.5)
+    assert state is not None, why
+    f = float(LAWS["normal_stress_difference"].curve(
+        np.array([state["I"]]), PAPER.law("normal_stress_difference", 0.5))[0])
+    assert momentum_balance_friction(theta, f) == pytest.approx(state["mu"], rel=1e-6)
+    # N1 matters at every one of these angles: tan(theta) alone is off by 0.7-14 %
+    assert abs(np.tan(np.radians(theta)) / state["mu"] - 1.0) > 5e-3
+
+
+def test_steady_bulk_checks_mu_against_the_momentum_balance(table):
+    bulk = pd.read_csv(table.with_name("steady_bulk.csv"))
+    row = bulk[bulk["theta_deg"] == 24.0].iloc[0]
+    tan = np.tan(np.radians(24.0))
+    expected = tan * (1.0 - 0.5 * 0.1)  # the synthetic rows' N1/P = 0.1 +- 0.02
+    mu = float(LAWS["mk"].curve(np.array([0.19]), PAPER.law("mk", 0.5))[0])
+    assert row["mu_momentum_balance"] == pytest.approx(expected, rel=1e-12)
+    assert row["mu_balance_dev"] == pytest.approx(mu / expected - 1.0, rel=1e-9)
+    sigma = np.hypot(0.01, 0.5 * tan * 0.02) / expected
+    assert row["mu_balance_dev_sigma"] == pytest.approx((mu / expected - 1.0) / sigma, rel=1e-9)
+    undefined = bulk[bulk["theta_deg"] == 36.0].iloc[0]
+    assert np.isnan(undefined["mu_momentum_balance"]) and np.isnan(undefined["N1_over_P_bulk"])
