@@ -29,24 +29,24 @@
 # 6600-8000 (+10 +- 4.5 % at e_n 0.1, -6 +- 5.5 % at e_n 0.5: two to three times the
 # neighbouring angles' noise); 36 deg at e_n 0.5 needs about 13,000 (exponential fit at the
 # 8000 cap). A case that is not steady enters no steady fit, so each costs time for nothing.
-# What this does not give: with steady I only 0.18-0.74 at e_n 0.5 (0.19-1.08 at e_n 0.1), JFP
-# and N1 at e_n 0.5 fit outside their domains, MK's c1, c2, I0 at e_n 0.5, mu_s at e_n 0.1 and
-# N1's A at e_n 0.1 were not determined (1-sigma above the value; measured before the steady
-# window was bounded to at least the last half, so the e_n 0.5 fits were unweighted). The
-# forecast (results/analysis/en<e>/small/fit_forecast.csv, python -m reproduce fit-design) at
-# the measured sigmas: e_n 0.5 needs a steady case at 38 deg as well (I 1.25; 36 deg alone is
-# not enough) for MK's c2, I0 and N1's A; e_n 0.1's six angles suffice if the DEM follows the
-# paper's laws. 36 deg at e_n 0.5 needs about 13,000 time units from rest on this bed. 38 deg
+# Measured with bounded steady windows and effective sigmas (results/paper/comparison.csv):
+# e_n 0.1 determines every law of Tables II-IV (each 1-sigma below its value, as
+# fit_forecast.csv forecast; MK's I0 2.2 sigma and alpha 2.7 sigma from the paper's, the rest
+# within 2 sigma). e_n 0.5 (steady I 0.19-0.75) does not determine MK's c1, c2, I0 nor N1's A,
+# and JFP fits outside its domain (mu_s < 0) at both e_n: the DEM's mu(I) has a maximum there.
+# The forecast (results/analysis/en<e>/small/fit_forecast.csv, python -m reproduce fit-design)
+# at the measured sigmas: e_n 0.5 needs a steady case at 38 deg as well (I 1.25; 36 deg alone
+# is not enough). 36 deg at e_n 0.5 needs about 13,000 time units from rest on this bed. 38 deg
 # (stopped at t = 2,250 of 16,000): v_com 153 and rising; an exponential fit to t > 500 gives
 # v_com -> 197 (the twin, without slip: v_avg 118) with a time constant of 1,600, within 2 %
 # from t = 6,100, so 16,000 leaves a steady last half if the approach stays exponential. Add
 #   - {e_n: 0.5, angles: [38], t_final_cap: 16000}
 # and start it first (`--prioritize results/dem/en0.5/small/theta38`: Snakemake does not order
 # jobs by length). Its cost: 70,300 time units in all, and a fast bed runs slower (neighbour
-# lists rebuilt every 4-5 steps, benchmarks/dem_cost.py table 5): 38 deg ran 2.7 time units per
-# second at first (13.6 M atom-steps/s) and 1.4 at v_com 150 (7.1 M), so that case
-# alone is 2-3 h of one core, and the config with it about 5 h on 2 cores at that machine speed
-# (about 2.5 h where a core gives 25 M atom-steps/s, as this machine did on other days).
+# lists rebuilt every 4-5 steps, benchmarks/dem_cost.py table 5): 38 deg ran 1.4-2.7 time units
+# per second (7-14 M atom-steps/s), so that case alone is 2-3 h of one core, longer than the
+# rest of the config on the other core (e_n 0.1's six cases: 1 h 39 min on 2 cores, 11.7-16.7 M
+# atom-steps/s), and the config with it 2.5-3.5 h on 2 cores.
 dem:
   size: small
   t_final: auto
