@@ -57,20 +57,20 @@ def momentum_balance_friction(theta_deg: float, n1_over_p: float) -> float:
 
 def balance_row(case: pd.Series) -> dict:
     """mu_bulk against the momentum balance at the case's angle and N1/P, with the deviation
-    in units of its 1-sigma (mu_bulk_err and N1_over_P_bulk_err, independent); {} when the
-    case has no finite N1/P."""
-    theta = float(case["theta_deg"])
-    n1 = pd.to_numeric(case.get("N1_over_P_bulk"), errors="coerce")
-    if not np.isfinite(n1):
+    in units of its 1-sigma (mu_bulk_err and N1_over_P_bulk_err, independent; an empty error
+    counts as 0); {} when the case has no finite N1/P."""
+    from reproduce.dem_io import number
+
+    n1 = number(case, "N1_over_P_bulk")
+    if n1 is None:
         return {}
-    expected = momentum_balance_friction(theta, float(n1))
+    theta = float(case["theta_deg"])
+    expected = momentum_balance_friction(theta, n1)
     dev = float(case["mu_bulk"]) / expected - 1.0
-    n1_err = pd.to_numeric(case.get("N1_over_P_bulk_err", 0.0), errors="coerce")
-    mu_err = pd.to_numeric(case.get("mu_bulk_err", 0.0), errors="coerce")
-    sigma = math.hypot(float(mu_err) if np.isfinite(mu_err) else 0.0,
+    sigma = math.hypot(number(case, "mu_bulk_err") or 0.0,
                        0.5 * math.tan(math.radians(theta))
-                       * (float(n1_err) if np.isfinite(n1_err) else 0.0)) / expected
-    out = {"N1_over_P_bulk": float(n1), "mu_momentum_balance": expected, "mu_balance_dev": dev}
+                       * (number(case, "N1_over_P_bulk_err") or 0.0)) / expected
+    out = {"N1_over_P_bulk": n1, "mu_momentum_balance": expected, "mu_balance_dev": dev}
     if sigma > 0:
         out["mu_balance_dev_sigma"] = dev / sigma
     return out
