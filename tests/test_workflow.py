@@ -2,12 +2,13 @@
 
 from __future__ import annotations
 
+import copy
 import json
 
 import pandas as pd
 import pytest
 import yaml
-from workflow_helpers import TINY, make_workdir, snakemake
+from workflow_helpers import TINY, make_workdir, planned_jobs, snakemake
 
 from analysis.case import LAYER_BLANKS, STEADY_BLANKS
 from analysis.fits import check_admissible
@@ -61,6 +62,39 @@ def test_tiny_workflow_end_to_end_then_noop(tmp_path):
     again = snakemake(work, "-n")
     assert again.returncode == 0
     assert "Nothing to be done" in again.stdout + again.stderr
+
+
+def _auto_tiny(t_final: float) -> dict:
+    """The tiny config with ``dem.t_final: auto``, one case, every plan at ``t_final`` (the
+    twin predicts far longer on any bed: min = cap)."""
+    config = copy.deepcopy(TINY)
+    config["dem"].update({"t_final": "auto", "report_times": "auto", "t_final_factor": 2.0,
+                          "t_final_min": t_final, "t_final_cap": t_final,
+                          "report_fractions": [0.5, 1.0]})
+    config["dem"]["cases"] = [{"e_n": 0.5, "angles": [26]}]
+    return config
+
+
+@pytest.mark.timeout(900)
+def test_t_final_auto_runs_the_plan_then_noop_and_reruns_only_a_new_plan(tmp_path):
+    work = make_workdir(tmp_path, _auto_tiny(12), packages=True)
+    steady = "results/analysis/en0.5/tiny/theta26/steady.csv"
+    run = snakemake(work, steady)
+    assert run.returncode == 0, run.stderr[-4000:]
+    case = work / "results" / "dem" / "en0.5" / "tiny" / "theta26"
+    ran = json.loads((case / "run.json").read_text())
+    assert ran["t_final"] == 12.0 and ran["report_times"] == [6.0, 12.0]
+    # The chute's t_final comes from a checkpoint: the second invocation must still find
+    # the case and everything after it up to date (it used to rerun every downstream job).
+    assert planned_jobs(work, steady) == {}
+    # A plan that says something new reruns the case, with the new plan's times.
+    (work / "config" / "config.yaml").write_text(yaml.safe_dump(_auto_tiny(14)))
+    again = snakemake(work, steady)
+    assert again.returncode == 0, again.stderr[-4000:]
+    assert again.stderr.count("rule dem_chute:") == 1
+    ran = json.loads((case / "run.json").read_text())
+    assert ran["t_final"] == 14.0 and ran["report_times"] == [7.0, 14.0]
+    assert planned_jobs(work, steady) == {}
 
 
 @pytest.mark.parametrize(

@@ -14,12 +14,25 @@ def is_auto(dem: Mapping) -> bool:
     return dem["t_final"] == "auto"
 
 
-def plan_files(dem: Mapping, wildcards, suffix: str = "args") -> list[str]:
-    """The run plan of a case (auto), or nothing (a fixed t_final)."""
+def plan_inputs(dem: Mapping, checkpoints) -> Callable[[object], list[str]]:
+    """The chute rule's plan input: nothing (a fixed t_final), or (auto) a function giving
+    the case's run plan from the dem_t_final checkpoint.
+
+    Asking the checkpoint here, not only in :func:`t_final_param`, is what keeps a finished
+    grid finished: an input that depends on a checkpoint makes Snakemake skip its params
+    check in the first pass of the DAG, where the plan's flags are still unknown. Otherwise
+    that pass sees a changed t_final, marks every job downstream of the chute as having
+    updated input, and keeps that mark after the second pass has found the chute up to date
+    (every invocation reran those jobs)."""
     if not is_auto(dem):
-        return []
-    return [f"results/dem/en{wildcards.en}/{wildcards.size}/t_final/"
-            f"theta{wildcards.theta}.{suffix}"]
+        return lambda wildcards: []
+
+    def plan(wildcards) -> list[str]:
+        job = checkpoints.dem_t_final.get(en=wildcards.en, size=wildcards.size,
+                                          theta=wildcards.theta)
+        return [job.output.args, job.output.plan]
+
+    return plan
 
 
 def report_times_text(dem: Mapping, fmt: Callable[[object], str]) -> str:

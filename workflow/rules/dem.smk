@@ -71,8 +71,7 @@ rule dem_settle:
 rule dem_chute:
     input:
         bed="results/dem/en{en}/{size}/bed",
-        plan=ancient(lambda w: t_final_auto.plan_files(config["dem"], w, "args")
-                     + t_final_auto.plan_files(config["dem"], w, "json")),
+        plan=ancient(t_final_auto.plan_inputs(config["dem"], checkpoints)),
         decks=deck_inputs("chute.in"),
         code=code_inputs("lammps_inputs"),
     output:
