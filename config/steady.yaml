@@ -36,17 +36,16 @@
 # and JFP fits outside its domain (mu_s < 0) at both e_n: the DEM's mu(I) has a maximum there.
 # The forecast (results/analysis/en<e>/small/fit_forecast.csv, python -m reproduce fit-design)
 # at the measured sigmas: e_n 0.5 needs a steady case at 38 deg as well (I 1.25; 36 deg alone
-# is not enough). 36 deg at e_n 0.5 needs about 13,000 time units from rest on this bed. 38 deg
-# (stopped at t = 2,250 of 16,000): v_com 153 and rising; an exponential fit to t > 500 gives
-# v_com -> 197 (the twin, without slip: v_avg 118) with a time constant of 1,600, within 2 %
-# from t = 6,100, so 16,000 leaves a steady last half if the approach stays exponential. Add
+# is not enough), and on this bed 38 deg is not steady within a laptop run. Measured with
 #   - {e_n: 0.5, angles: [38], t_final_cap: 16000}
-# and start it first (`--prioritize results/dem/en0.5/small/theta38`: Snakemake does not order
-# jobs by length). Its cost: 70,300 time units in all, and a fast bed runs slower (neighbour
-# lists rebuilt every 4-5 steps, benchmarks/dem_cost.py table 5): 38 deg ran 1.4-2.7 time units
-# per second (7-14 M atom-steps/s), so that case alone is 2-3 h of one core, longer than the
-# rest of the config on the other core (e_n 0.1's six cases: 1 h 39 min on 2 cores, 11.7-16.7 M
-# atom-steps/s), and the config with it 2.5-3.5 h on 2 cores.
+# (1.9 time units per second, about 10 M atom-steps/s; stopped at t = 13,834 after 1 h 50 min):
+# the v_com means of successive 1000-unit blocks rose 222, 229, 236, 241, 246, 248, 250, 251
+# between t ~ 6,000 and 13,000, KE 25,900 -> 33,100; the increments decay with a time constant of 3,500-4,000
+# (the fit to t <= 2,250 said 1,600), towards v_com ~ 256. The KE drift over 8,000-13,834 is
+# +14 % and over the last half +20 %, against the 5 % tolerance: a steady last half needs
+# 30,000 time units or more, 4-5 h of one core. 36 deg at e_n 0.5 needs about 13,000
+# (exponential fit at the 8000 cap). So e_n 0.5's MK c1, c2, I0 and N1's A are left to
+# config/paper.yaml on a cluster (README, "What is missing").
 dem:
   size: small
   t_final: auto
