@@ -44,8 +44,10 @@
 # (the fit to t <= 2,250 said 1,600), towards v_com ~ 256. The KE drift over 8,000-13,834 is
 # +14 % and over the last half +20 %, against the 5 % tolerance: a steady last half needs
 # 30,000 time units or more, 4-5 h of one core. 36 deg at e_n 0.5 needs about 13,000
-# (exponential fit at the 8000 cap). So e_n 0.5's MK c1, c2, I0 and N1's A are left to
-# config/paper.yaml on a cluster (README, "What is missing").
+# (exponential fit at the 8000 cap). The tiny bed (size: tiny, h ~ 10.6) is no way round: of
+# the same cases plus 36 and 38 deg two of seven were steady (24 deg stops, 26-30 deg drift
+# +11 +- 6-8 %, 38 deg +11.0 +- 2.7 % at 9,000 with phi_bulk 0.31). So e_n 0.5's MK c1, c2,
+# I0 and N1's A are left to config/paper.yaml on a cluster (README, "What is missing").
 dem:
   size: small
   t_final: auto
