@@ -40,14 +40,15 @@
 #   - {e_n: 0.5, angles: [38], t_final_cap: 16000}
 # (1.9 time units per second, about 10 M atom-steps/s; stopped at t = 13,834 after 1 h 50 min):
 # the v_com means of successive 1000-unit blocks rose 222, 229, 236, 241, 246, 248, 250, 251
-# between t ~ 6,000 and 13,000, KE 25,900 -> 33,100; the increments decay with a time constant of 3,500-4,000
-# (the fit to t <= 2,250 said 1,600), towards v_com ~ 256. The KE drift over 8,000-13,834 is
-# +14 % and over the last half +20 %, against the 5 % tolerance: a steady last half needs
-# 30,000 time units or more, 4-5 h of one core. 36 deg at e_n 0.5 needs about 13,000
-# (exponential fit at the 8000 cap). The tiny bed (size: tiny, h ~ 10.6) is no way round: of
-# the same cases plus 36 and 38 deg two of seven were steady (24 deg stops, 26-30 deg drift
-# +11 +- 6-8 %, 38 deg +11.0 +- 2.7 % at 9,000 with phi_bulk 0.31). So e_n 0.5's MK c1, c2,
-# I0 and N1's A are left to config/paper.yaml on a cluster (README, "What is missing").
+# between t ~ 6,000 and 13,000, KE 25,900 -> 33,100; the increments decay with a time
+# constant of 3,500-4,000 (the fit to t <= 2,250 said 1,600), towards v_com ~ 256. The KE
+# drift over 8,000-13,834 is +14 % and over the last half +20 %, against the 5 % tolerance: a
+# steady last half needs 30,000 time units or more, 4-5 h of one core. 36 deg at e_n 0.5 needs
+# about 13,000 (exponential fit at the 8000 cap). The tiny bed (size: tiny, h ~ 10.6) is no
+# way round: of the same cases plus 36 and 38 deg two of seven were steady (24 deg comes to
+# rest, 26 deg fails the last-block test at a KE noise of 13 %, 28-30 deg drift +11 +- 6-8 %, 38 deg
+# +11.0 +- 2.7 % at 9,000 with phi_bulk 0.31). So e_n 0.5's MK c1, c2, I0 and N1's A are left
+# to config/paper.yaml on a cluster (README, "What is missing").
 dem:
   size: small
   t_final: auto
