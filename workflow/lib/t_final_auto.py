@@ -14,6 +14,12 @@ def is_auto(dem: Mapping) -> bool:
     return dem["t_final"] == "auto"
 
 
+def _plan_job(checkpoints, wildcards):
+    """The finished dem_t_final checkpoint job of the chute case of ``wildcards``."""
+    return checkpoints.dem_t_final.get(en=wildcards.en, size=wildcards.size,
+                                       theta=wildcards.theta)
+
+
 def plan_inputs(dem: Mapping, checkpoints) -> Callable[[object], list[str]]:
     """The chute rule's plan input: nothing (a fixed t_final), or (auto) a function giving
     the case's run plan from the dem_t_final checkpoint.
@@ -28,8 +34,7 @@ def plan_inputs(dem: Mapping, checkpoints) -> Callable[[object], list[str]]:
         return lambda wildcards: []
 
     def plan(wildcards) -> list[str]:
-        job = checkpoints.dem_t_final.get(en=wildcards.en, size=wildcards.size,
-                                          theta=wildcards.theta)
+        job = _plan_job(checkpoints, wildcards)
         return [job.output.args, job.output.plan]
 
     return plan
@@ -49,9 +54,7 @@ def t_final_param(dem: Mapping, checkpoints) -> object:
         return dem["t_final"]
 
     def plan_flags(wildcards) -> str:
-        plan = checkpoints.dem_t_final.get(en=wildcards.en, size=wildcards.size,
-                                           theta=wildcards.theta)
-        return Path(plan.output.args).read_text().strip()
+        return Path(_plan_job(checkpoints, wildcards).output.args).read_text().strip()
 
     return plan_flags
 
