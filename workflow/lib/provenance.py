@@ -200,6 +200,20 @@ def _imports(tree: ast.AST, module: str, is_package: bool) -> list[str]:
     return names
 
 
+_IMPORTS: dict[tuple[Path, int, int, str], list[str]] = {}
+
+
+def _module_imports(path: Path, name: str) -> list[str]:
+    """``_imports`` of the module ``name`` in ``path``, once per process and file version
+    (none if it does not parse: it is hashed as raw text and running it fails loudly)."""
+    stat = path.stat()
+    key = (path.resolve(), stat.st_mtime_ns, stat.st_size, name)
+    if key not in _IMPORTS:
+        tree, _ = _parsed(path)
+        _IMPORTS[key] = [] if tree is None else _imports(tree, name, path.name == "__init__.py")
+    return _IMPORTS[key]
+
+
 def _package_modules(root: Path, package: str) -> list[str]:
     """Dotted names of every module file in the package folder ``root``."""
     names = []
@@ -229,11 +243,7 @@ def module_closure(roots: Mapping[str, Path], package: str) -> list[Path]:
         if path is None:
             continue
         seen[name] = path
-        try:
-            tree = ast.parse(path.read_text(), filename=str(path))
-        except SyntaxError:
-            continue  # hashed as raw text; running it fails loudly
-        pending.extend(_imports(tree, name, path.name == "__init__.py"))
+        pending.extend(_module_imports(path, name))
     packages = {name.split(".")[0] for name in seen}
     texts = [_python_text(path) for path in seen.values()]  # code, not docstrings
     data = [p for top in sorted(packages) if (roots[top] / "data").is_dir()
@@ -245,18 +255,37 @@ def module_closure(roots: Mapping[str, Path], package: str) -> list[Path]:
 
 def _python_text(path: Path) -> str:
     """The module's syntax tree without docstrings (raw text if it does not parse)."""
-    text = path.read_text()
-    try:
-        tree = ast.parse(text)
-    except SyntaxError:
-        return text
+    return _parsed(path)[1]
+
+
+_PARSED: dict[tuple[Path, int, int], tuple[ast.Module | None, str]] = {}
+
+
+def _parsed(path: Path) -> tuple[ast.Module | None, str]:
+    """``path``'s syntax tree without docstrings (None if it does not parse) and its dump
+    (the raw text then), read once per process for each version of the file (its size and
+    modification time): every rule's hash reads the same few hundred modules."""
+    stat = path.stat()
+    key = (path.resolve(), stat.st_mtime_ns, stat.st_size)
+    if key not in _PARSED:
+        text = path.read_text()
+        try:
+            tree = ast.parse(text, filename=str(path))
+        except SyntaxError:
+            _PARSED[key] = (None, text)
+        else:
+            _strip_docstrings(tree)
+            _PARSED[key] = (tree, ast.dump(tree))
+    return _PARSED[key]
+
+
+def _strip_docstrings(tree: ast.Module) -> None:
     for node in ast.walk(tree):
         if isinstance(node, ast.Module | ast.ClassDef | ast.FunctionDef | ast.AsyncFunctionDef):
             body = node.body
             if (body and isinstance(body[0], ast.Expr) and isinstance(body[0].value, ast.Constant)
                     and isinstance(body[0].value.value, str)):
                 node.body = body[1:] or [ast.Pass()]
-    return ast.dump(tree)
 
 
 def source_hash(files: Iterable[Path], roots: Mapping[str, Path]) -> str:

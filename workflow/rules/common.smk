@@ -235,6 +235,7 @@ def deck_inputs(deck):
     return ancient([provenance.as_input(p) for p in deck_files(deck)])
 
 
+@cache
 def deck_digest(deck):
     """Hash of the decks without comments: a params entry, so an edited value reruns."""
     return provenance.deck_hash(deck_files(deck))
@@ -250,6 +251,7 @@ def code_inputs(package):
     return ancient([provenance.as_input(p) for p in code_files(package)])
 
 
+@cache
 def code_digest(package):
     """Hash of the code without comments and docstrings: a params entry, so an edit reruns."""
     return provenance.source_hash(code_files(package), PACKAGES)
