@@ -1,11 +1,12 @@
-# Two entry points for a fresh machine: `make results` and `make test`.
+# Two entry points for a fresh machine: `make results` and `make test` (the quick tier);
+# `make test-all` runs every test (what CI runs).
 PY      ?= python3
 VENV    ?= .venv
 BIN     := $(VENV)/bin
 CORES   ?= 2
 STAMP   := $(VENV)/.installed
 
-.PHONY: venv results test lint bench clean
+.PHONY: venv results test test-all lint bench clean
 
 $(STAMP): pyproject.toml
 	test -x $(BIN)/python || $(PY) -m venv $(VENV)
@@ -21,10 +22,18 @@ export PATH := $(abspath $(BIN)):$(PATH)
 results: $(STAMP)
 	snakemake --cores $(CORES) --workflow-profile workflow/profiles/default
 
+# pytest-xdist: one worker per core; a shared set-up is made once for all (tests/conftest.py)
+PYTEST  := python -m pytest -q -n $(CORES) --dist load
+
 test: $(STAMP)
 	ruff check .
 	snakemake --lint
-	python -m pytest -q
+	$(PYTEST) -m "not slow"
+
+test-all: $(STAMP)
+	ruff check .
+	snakemake --lint
+	$(PYTEST)
 
 bench: $(STAMP)
 	for b in benchmarks/*.py; do python $$b || exit 1; done

@@ -11,6 +11,7 @@ import numpy as np
 import pandas as pd
 import pytest
 import yaml
+from tiers import slow
 from workflow_helpers import TINY, make_workdir, planned_jobs, snakemake
 
 from continuum.accuracy import (
@@ -119,6 +120,7 @@ def test_equal_error_wall_time_is_read_off_the_front():
     assert [m["ratio"] for m in matched] == [5.0, None]  # no bdf5 run on 16 elements
 
 
+@slow
 @pytest.mark.timeout(600)
 def test_accuracy_target_through_snakemake_is_opt_in(tmp_path):
     work = make_workdir(tmp_path, TINY)

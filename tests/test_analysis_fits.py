@@ -8,6 +8,7 @@ import numpy as np
 import pandas as pd
 import pytest
 import yaml
+from tiers import slow
 
 from analysis import laws
 from analysis.fits import fit_rheology
@@ -93,6 +94,7 @@ def test_jfp_fit_recovers_table_i():
            ("mu_s", "mu_m", "I0"))
 
 
+@slow
 def test_fit_cli_writes_paper_schema(tmp_path):
     frame = _synthetic_steady("0.5", seed=5)
     paths = []

@@ -4,6 +4,7 @@ the figure that draws it and the config key that sizes it."""
 
 from __future__ import annotations
 
+import copy
 import json
 import math
 import sys
@@ -15,6 +16,8 @@ import pandas as pd
 import pytest
 import yaml
 from figure_helpers import is_png
+from tiers import slow
+from workflow_helpers import TINY, copy_workflow, planned_jobs, snakemake
 
 from analysis import laws
 from analysis.figures import plt
@@ -488,31 +491,32 @@ def test_band_frame_counts_only_the_report_times_a_run_reached():
 
 # --- the workflow (workflow/rules/compare.smk) -----------------------------------------------
 
+@slow
 @pytest.mark.timeout(900)
-def test_workflow_makes_a_band_per_case_and_the_figure_draws_them_all(tmp_path):
-    """The tiny DAG on three angles with compare.band_samples = 16: one band per case from
-    the scene, this workflow's fit and steady.csv; the figure gets every band; the key at 0
-    drops the band jobs and redraws the figure without them."""
-    import copy
-
-    from workflow_helpers import TINY, make_workdir, planned_jobs, snakemake
-
+def test_workflow_makes_a_band_per_case_and_the_figure_draws_them_all(tiny_workflow, tmp_path):
+    """The finished tiny DAG given compare.band_samples = 16: one band per case from the
+    scene, this workflow's fit and steady.csv; the figure gets every band; the key at 0 drops
+    the band jobs and redraws the figure without them."""
+    work = copy_workflow(tiny_workflow, tmp_path)
     config = copy.deepcopy(TINY)
-    config["dem"]["cases"] = [{"e_n": 0.5, "angles": [20, 26, 32]}]
     config["compare"]["band_samples"] = 16
-    work = make_workdir(tmp_path, config)
+    (work / "config" / "config.yaml").write_text(yaml.safe_dump(config))
+    angles = config["dem"]["cases"][0]["angles"]
+    assert planned_jobs(work) == {"compare_band": len(angles), "compare_figure": 1,
+                                  "report_config": 1}
     run = snakemake(work)
     assert run.returncode == 0, run.stderr[-4000:]
     root = work / "results" / "compare" / "mk_n1" / "en0.5" / "tiny"
-    for theta in (20, 26, 32):
+    for theta in angles:
         table = pd.read_csv(root / f"theta{theta}" / "band" / "band.csv")
         summary = json.loads((root / f"theta{theta}" / "band" / "band.json").read_text())
         assert summary["angle"] == theta and summary["samples_requested"] == 16
         assert summary["fit"] == "results/analysis/en0.5/tiny/fit.yaml"
         assert not table.isna().any().any() and (table["n_samples"] > 0).all()
     log = (work / "results" / "logs" / "figures" / "compare_mk_n1_en0.5_tiny.log").read_text()
-    assert "uncertainty bands drawn: 3 of 3 continuum runs" in log
-    assert run.stderr.count("rule compare_band:") == 3
+    n = len(angles)
+    assert f"uncertainty bands drawn: {n} of {n} continuum runs" in log
+    assert run.stderr.count("rule compare_band:") == n
     config["compare"]["band_samples"] = 0
     (work / "config" / "config.yaml").write_text(yaml.safe_dump(config))
     assert planned_jobs(work) == {"compare_figure": 1, "report_config": 1}

@@ -11,6 +11,7 @@ from pathlib import Path
 
 import pytest
 import yaml
+from tiers import slow
 
 REPO = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(REPO / "workflow" / "lib"))
@@ -75,6 +76,7 @@ def test_memory_grows_with_the_dump_windows():
     assert many.seconds > few.seconds
 
 
+@slow
 def test_the_rules_request_what_the_cost_model_says():
     """Snakemake's own dry run of the paper grid shows the model's runtime and mem_mb."""
     run = subprocess.run(
@@ -136,6 +138,7 @@ def test_localrules_are_every_rule_but_the_dem_and_analysis_jobs():
     assert not local & set(grid.CLUSTER_RULES)
 
 
+@slow
 def test_grid_cost_command_on_the_paper_grid():
     run = subprocess.run(
         [sys.executable, str(REPO / "workflow" / "scripts" / "grid_cost.py"),
@@ -155,6 +158,7 @@ def test_grid_cost_command_on_the_paper_grid():
     assert bad.returncode != 0 and "--cores 0" in bad.stderr
 
 
+@slow
 def test_a_case_cap_sets_that_case_s_request_and_the_grid_s_requested_hours():
     grid = _grid_cost()
     dem = {"size": "small", "t_final": "auto", "report_times": "auto", "t_final_cap": 8000,

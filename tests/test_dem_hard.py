@@ -10,6 +10,7 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+from tiers import slow
 
 from analysis.series import read_series
 from lammps_inputs import contact
@@ -26,6 +27,7 @@ def thin_bed(tmp_path_factory):
     return out
 
 
+@slow
 @pytest.mark.timeout(300)
 def test_42_degrees_layer_more_than_doubles_and_nothing_is_lost(thin_bed):
     out = thin_bed.parent / "theta42"
@@ -43,6 +45,7 @@ def test_42_degrees_layer_more_than_doubles_and_nothing_is_lost(thin_bed):
     assert y.max() <= y_hi
 
 
+@slow
 @pytest.mark.timeout(600)
 def test_paper_size_bed_settles_without_lost_atoms(tmp_path):
     """N = 2000, L = 40 d from the lattice start: h ~ 50 d as in Sec. II (about 20 s here)."""

@@ -10,7 +10,7 @@ import pytest
 from analysis.bulk_series import read_density_series
 from analysis.series import read_series
 from chuteflow.dumps import read_dump
-from lammps_inputs.runner import chute, settle
+from lammps_inputs.runner import chute
 
 SERIES_COLUMNS = ["step", "time", "ke", "ke_rot", "com_x", "com_y", "vcom_x", "vcom_y",
                   "h_max", "n_flow", "v_slip", "n_slip"]
@@ -18,31 +18,36 @@ DUMP_COLUMNS = ["id", "type", "radius", "x", "y", "vx", "vy", "omegaz"]
 
 
 @pytest.fixture(scope="module")
-def bed(tmp_path_factory):
-    out = tmp_path_factory.mktemp("dem") / "bed"
-    settle(out, e_n=0.5, size="tiny", seed=3, progress=False)
-    return out
+def bed(tiny_bed):
+    """The shared tiny bed (tests/conftest.py), settled once for the session."""
+    return tiny_bed
 
 
 @pytest.fixture(scope="module")
-def flow28(bed):
-    out = bed.parent / "theta28"
+def cases(tmp_path_factory):
+    """The folder the module's chutes write into (the bed's is shared and read-only)."""
+    return tmp_path_factory.mktemp("dem")
+
+
+@pytest.fixture(scope="module")
+def flow28(bed, cases):
+    out = cases / "theta28"
     chute(out, bed, theta=28, t_final=12, report_times=[6, 12], stress=True, chunks=True,
           progress=False)
     return out
 
 
 @pytest.fixture(scope="module")
-def flow28_no_outputs(bed):
-    out = bed.parent / "theta28_no_outputs"
+def flow28_no_outputs(bed, cases):
+    out = cases / "theta28_no_outputs"
     chute(out, bed, theta=28, t_final=6, report_times=[6], overrides={"outputs": 0},
           progress=False)
     return out
 
 
 @pytest.fixture(scope="module")
-def flow28_bare(bed):
-    out = bed.parent / "theta28_bare"
+def flow28_bare(bed, cases):
+    out = cases / "theta28_bare"
     chute(out, bed, theta=28, t_final=12, report_times=[6, 12], progress=False)
     return out
 
@@ -154,8 +159,8 @@ def test_stress_off_means_no_stress_anywhere(flow28_bare):
 
 
 @pytest.mark.timeout(120)
-def test_below_angle_of_repose_bed_stays_at_rest(bed):
-    out = bed.parent / "theta14"
+def test_below_angle_of_repose_bed_stays_at_rest(bed, tmp_path):
+    out = tmp_path / "theta14"
     chute(out, bed, theta=14, t_final=20, report_times=[20], progress=False)
     series = read_series(out / "series.dat", required=("time", "ke", "com_x", "vcom_x"))
     late = series[series["time"] >= 15]
@@ -178,8 +183,8 @@ def test_series_off_means_no_density_series(flow28_no_outputs):
 
 
 @pytest.mark.timeout(120)
-def test_density_series_can_be_left_out_alone(bed):
-    out = bed.parent / "theta28_no_density"
+def test_density_series_can_be_left_out_alone(bed, tmp_path):
+    out = tmp_path / "theta28_no_density"
     chute(out, bed, theta=28, t_final=6, report_times=[6], overrides={"density_series": 0},
           progress=False)
     assert (out / "series.dat").is_file() and not (out / "density_series.dat").exists()

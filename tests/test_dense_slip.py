@@ -27,7 +27,7 @@ from chuteflow.observables import SLIP_STRIP
 from continuum.scene import SceneError, load_scene
 from continuum.slip import bin_series, slip_velocity
 from continuum.stepping import Integrator, layer_average
-from lammps_inputs.runner import chute, settle
+from lammps_inputs.runner import chute
 
 T_FINAL, REPORTS = 24.0, (12.0, 24.0)
 
@@ -46,10 +46,9 @@ def centre_strip_velocity(dump_path: Path) -> tuple[np.ndarray, np.ndarray, np.n
 
 
 @pytest.fixture(scope="module")
-def tiny_run(tmp_path_factory):
+def tiny_run(tmp_path_factory, tiny_bed):
     root = tmp_path_factory.mktemp("dense_slip")
-    settle(root / "bed", e_n=0.5, size="tiny", seed=3, progress=False)
-    chute(root / "theta28", root / "bed", theta=28, t_final=T_FINAL, report_times=REPORTS,
+    chute(root / "theta28", tiny_bed, theta=28, t_final=T_FINAL, report_times=REPORTS,
           progress=False)
     return root / "theta28"
 

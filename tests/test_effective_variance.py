@@ -7,6 +7,7 @@ from types import SimpleNamespace
 import numpy as np
 import pandas as pd
 import pytest
+from tiers import quick_first
 
 from analysis import fits
 from analysis.case import _steady_row
@@ -95,7 +96,7 @@ def _refit_scatter(s_y, s_x, corr, n_refits=300, seed=11, **fit_kwargs):
     return np.array(fitted).std(axis=0, ddof=1), np.median(reported, axis=0)
 
 
-@pytest.mark.parametrize("corr", [0.0, -0.6])
+@pytest.mark.parametrize("corr", quick_first([0.0, -0.6]))
 def test_effective_sigmas_report_the_scatter_of_refits_with_errors_in_i(corr):
     s_y, s_x = 0.002, 0.01
     n = INERTIAL.size

@@ -27,6 +27,7 @@ import numpy as np
 import pandas as pd
 import pytest
 import yaml
+from tiers import quick_first, slow
 
 from analysis import series
 from analysis.bulk_series import bulk_height_series
@@ -186,6 +187,7 @@ def stopped_flow(tmp_path_factory):
     return case, out, proc
 
 
+@slow
 @pytest.mark.timeout(400)
 def test_a_flow_that_stops_is_at_rest_with_no_peak_and_no_slip_fit(stopped_flow, tmp_path):
     case, out, proc = stopped_flow
@@ -338,9 +340,9 @@ def _corrupt_steady(folder: Path, good_steady: Path, good_layer: Path) -> dict[s
     return paths
 
 
-@pytest.mark.parametrize("kind", ["truncated", "cut mid-line", "header-only", "empty",
-                                  "wrong-column", "not a number", "nan", "empty value",
-                                  "binary"])
+@pytest.mark.parametrize("kind", quick_first(["truncated", "cut mid-line", "header-only", "empty",
+                                              "wrong-column", "not a number", "nan",
+                                              "empty value", "binary"]))
 def test_a_corrupt_steady_csv_given_to_fit_is_an_error_naming_it(good, tmp_path, kind):
     _, an = good
     bad = _corrupt_steady(tmp_path, an / "steady.csv", an / "layer.csv")[kind]
@@ -349,7 +351,7 @@ def test_a_corrupt_steady_csv_given_to_fit_is_an_error_naming_it(good, tmp_path,
     assert not out.exists()
 
 
-@pytest.mark.parametrize("n_angles", [1, 2])
+@pytest.mark.parametrize("n_angles", quick_first([1, 2]))
 def test_too_few_angles_still_write_a_fit_listing_every_law_not_fitted(good, tmp_path,
                                                                       n_angles):
     _, an = good
@@ -571,7 +573,7 @@ CASES = {
 }
 
 
-@pytest.mark.parametrize("name", list(CASES))
+@pytest.mark.parametrize("name", quick_first(CASES))
 def test_every_cli_error_is_a_message_and_exit_2(bad_inputs, name):
     root, case, an = bad_inputs
     build, needles = CASES[name]
@@ -580,7 +582,7 @@ def test_every_cli_error_is_a_message_and_exit_2(bad_inputs, name):
     assert_error(cli(*args, module=module), *needles)
 
 
-@pytest.mark.parametrize("command", ["case", "fit", "figure"])
+@pytest.mark.parametrize("command", quick_first(["case", "fit", "figure"]))
 def test_an_unwritable_output_folder_is_named_as_given(good, tmp_path, command):
     case, an = good
     folder = _unwritable_folder(tmp_path)

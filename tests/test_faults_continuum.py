@@ -23,6 +23,7 @@ import numpy as np
 import pandas as pd
 import pytest
 import yaml
+from tiers import quick_first
 
 from chuteflow.atomic_io import write_bytes_atomic
 from continuum.parameters import PAPER_VALUES
@@ -65,8 +66,13 @@ VERDICTS = {"steady state reached", "no steady state", "not steady by t_final",
             "model limit before the steady state"}
 
 
-@pytest.mark.parametrize("name, angle, e_n, slip", STEEP,
-                         ids=[f"{n}-{a}-en{e}" + ("-slip" if s else "") for n, a, e, s in STEEP])
+#: the quick tier: JFP beyond mu_m, MK without N1 (mu < 0 at the free surface), at 89.9 deg
+QUICK_STEEP = [("jfp", 89.9, 0.5, None), ("mk_no_n1", 89.9, 0.5, None)]
+
+
+@pytest.mark.parametrize("name, angle, e_n, slip", quick_first(
+    [pytest.param(*case, id=f"{case[0]}-{case[1]}-en{case[2]}" + ("-slip" if case[3] else ""))
+     for case in QUICK_STEEP + [c for c in STEEP if c not in QUICK_STEEP]], quick=2))
 def test_steep_angles_end_with_a_verdict_and_write_finite_sane_results(tmp_path, name, angle,
                                                                         e_n, slip):
     sets = [f"angle={angle}", f"e_n={e_n}"] + ([f"effects.slip={slip}"] if slip else [])
@@ -140,7 +146,7 @@ BAD_FILE_WORDS = {"binary": "not UTF-8", "nul": "binary", "yaml_list": "mapping"
 
 
 @pytest.mark.parametrize("command", ["run", "steady"])
-@pytest.mark.parametrize("kind", sorted(BAD_FILE_WORDS))
+@pytest.mark.parametrize("kind", quick_first(sorted(BAD_FILE_WORDS)))
 def test_bad_scene_file_is_one_line_naming_the_file(tmp_path, command, kind):
     path = _bad_files(tmp_path)[kind]
     out = tmp_path / "out"
@@ -195,7 +201,7 @@ DOMAIN_CASES = {
 }
 
 
-@pytest.mark.parametrize("case", sorted(DOMAIN_CASES))
+@pytest.mark.parametrize("case", quick_first(sorted(DOMAIN_CASES)))
 def test_parameter_outside_the_laws_domain_is_named_with_file_and_key_at_load(tmp_path, case):
     scene, change, words = DOMAIN_CASES[case]
     path = tmp_path / "fit.yaml"
@@ -207,7 +213,8 @@ def test_parameter_outside_the_laws_domain_is_named_with_file_and_key_at_load(tm
     assert not out.exists()
 
 
-@pytest.mark.parametrize("kind", ["binary", "nul", "yaml_list", "malformed", "scalar", "missing"])
+@pytest.mark.parametrize("kind", quick_first(
+    ["binary", "nul", "yaml_list", "malformed", "scalar", "missing"]))
 def test_unreadable_parameter_file_is_one_line_naming_it(tmp_path, kind):
     path = _bad_files(tmp_path)[kind]
     proc = cli("steady", SCENES / "jfp.yaml", "--set", f"parameters={path}")
@@ -252,7 +259,7 @@ SET_CASES = {
 }
 
 
-@pytest.mark.parametrize("case", sorted(SET_CASES))
+@pytest.mark.parametrize("case", quick_first(sorted(SET_CASES)))
 def test_bad_set_names_the_key(tmp_path, case):
     sets, words = SET_CASES[case]
     out = tmp_path / "out"
@@ -281,7 +288,7 @@ def _unwritable(tmp_path: Path, kind: str) -> tuple[Path, str]:
     return Path("/proc/no_such_process/run"), "cannot write"
 
 
-@pytest.mark.parametrize("kind", ["under_a_file", "is_a_file", "read_only", "proc"])
+@pytest.mark.parametrize("kind", quick_first(["under_a_file", "is_a_file", "read_only", "proc"]))
 def test_unwritable_output_folder_is_named_as_given_before_any_work(tmp_path, kind):
     out, words = _unwritable(tmp_path, kind)
     proc = cli("run", SCENES / "jfp.yaml", "--out", out, "--set", "numerics.max_steps=1")
@@ -331,7 +338,7 @@ FIGURE_CASES = {
 }
 
 
-@pytest.mark.parametrize("case", sorted(FIGURE_CASES))
+@pytest.mark.parametrize("case", quick_first(sorted(FIGURE_CASES)))
 def test_figure_of_a_garbage_run_names_the_file_and_writes_no_png(tmp_path, good_run, case):
     name, change, words = FIGURE_CASES[case]
     run = tmp_path / "run"

@@ -17,6 +17,7 @@ from collections.abc import Callable
 from pathlib import Path
 
 import pytest
+from tiers import quick_first
 
 LONG = ["--t-final", "2000", "--report-times", "2000", "--var", "thermo_every=1000"]
 SHORT = ["--t-final", "6", "--report-times", "6"]
@@ -118,7 +119,7 @@ def _wait_until_gone(pids: list[int], timeout: float = 5.0) -> list[int]:
 
 
 @pytest.mark.timeout(120)
-@pytest.mark.parametrize("ranks", [1, 2])
+@pytest.mark.parametrize("ranks", quick_first([1, 2]))
 def test_kill_9_of_the_runner_ends_lammps_and_the_next_run_is_clean(bed, tmp_path, ranks):
     out = tmp_path / "theta28"
     proc, pids = _start_long_run(bed, out, ranks)
@@ -135,7 +136,8 @@ def test_kill_9_of_the_runner_ends_lammps_and_the_next_run_is_clean(bed, tmp_pat
 
 
 @pytest.mark.timeout(120)
-@pytest.mark.parametrize("sig", [signal.SIGINT, signal.SIGTERM], ids=["SIGINT", "SIGTERM"])
+@pytest.mark.parametrize("sig", quick_first([pytest.param(signal.SIGINT, id="SIGINT"),
+                                             pytest.param(signal.SIGTERM, id="SIGTERM")]))
 def test_interrupt_ends_lammps_and_keeps_the_previous_result(bed, tmp_path, sig):
     out = tmp_path / "theta28"
     assert _cli(*_chute(bed, out, *SHORT, "--quiet")).returncode == 0
@@ -184,10 +186,10 @@ def _lost_density_profile(bed: Path, tmp_path: Path) -> tuple[Path, list[str]]:
 
 
 @pytest.mark.timeout(120)
-@pytest.mark.parametrize(("make_failure", "in_log"), [
-    (_corrupt_restart, "ERROR"),
-    (_lost_density_profile, "CHUTE DONE"),
-], ids=["lammps_error", "output_check"])
+@pytest.mark.parametrize(("make_failure", "in_log"), quick_first([
+    pytest.param(_corrupt_restart, "ERROR", id="lammps_error"),
+    pytest.param(_lost_density_profile, "CHUTE DONE", id="output_check"),
+]))
 def test_failed_log_is_removed_when_the_case_later_succeeds(bed, tmp_path, make_failure, in_log):
     out = tmp_path / "theta28"
     failed_log = tmp_path / "theta28.failed.log"
@@ -227,7 +229,7 @@ BAD_RUN_JSON = {
 
 
 @pytest.mark.timeout(60)
-@pytest.mark.parametrize("case", sorted(BAD_RUN_JSON))
+@pytest.mark.parametrize("case", quick_first(sorted(BAD_RUN_JSON)))
 def test_bad_bed_run_json_is_refused(bed, tmp_path, case):
     content, message = BAD_RUN_JSON[case]
     bad_bed = tmp_path / "bed"
@@ -290,7 +292,7 @@ BAD_INPUT = {
 
 
 @pytest.mark.timeout(60)
-@pytest.mark.parametrize("case", sorted(BAD_INPUT))
+@pytest.mark.parametrize("case", quick_first(sorted(BAD_INPUT)))
 def test_bad_cli_input_is_one_message_exit_2_and_writes_nothing(bed, tmp_path, case):
     argv, message = BAD_INPUT[case]
     (tmp_path / "a_file").write_text("a file, not a folder\n")

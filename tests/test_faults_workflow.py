@@ -3,7 +3,7 @@ change a result reruns exactly what depends on it and no other edit reruns anyth
 file a rule reads is an input (a deleted one is made again); every bad config is refused
 before any job, naming its key; too few angles to fit still runs to the end.
 
-LAMMPS runs once (``finished``); each check works on a copy of that finished folder.
+LAMMPS runs once (the shared ``tiny_workflow``); each check works on a copy of it.
 """
 
 from __future__ import annotations
@@ -12,18 +12,17 @@ import copy
 import math
 import os
 import re
-import shutil
 import signal
 import subprocess
 import sys
 import time
-from concurrent.futures import ThreadPoolExecutor
 from pathlib import Path
 
 import pandas as pd
 import pytest
 import yaml
-from workflow_helpers import REPO, TINY, make_workdir, planned_jobs, snakemake
+from tiers import quick_first, slow
+from workflow_helpers import REPO, TINY, copy_workflow, make_workdir, planned_jobs, snakemake
 
 sys.path.insert(0, str(REPO / "workflow" / "lib"))
 
@@ -32,14 +31,10 @@ import provenance  # noqa: E402
 
 pytestmark = pytest.mark.timeout(900)
 
-#: The tiny workflow on three angles, its comparison on the paper's parameters (so a new
-#: fit does not redo every comparison; tests/test_workflow.py runs the comparison on its fit).
-FAULTS = copy.deepcopy(TINY)
-FAULTS["dem"]["cases"] = [{"e_n": 0.5, "angles": [20, 26, 32]}]
-FAULTS["compare"]["parameters"] = "paper"
-N = 3
+#: The angles of the shared tiny workflow (tests/conftest.py: the comparison on its own fit).
+N = len(TINY["dem"]["cases"][0]["angles"])
 #: The paper's figures and tables drawn from the DEM cases (issue 10): not Fig. 4 (the linear
-#: continuum runs), 12 (e_n = 0.1, which FAULTS lacks) and 13-15 (continuum ablations).
+#: continuum runs), 12 (e_n = 0.1, which TINY lacks) and 13-15 (continuum ablations).
 PAPER_DEM = {**{f"paper_fig{k:02d}": 1 for k in (1, 2, 3, *range(5, 12), *range(16, 22))},
              "paper_comparison_table": 1, "paper_steady_bulk_figure": 1,
              "report_comparison_table": 1, "paper_fit_forecast": 1}
@@ -56,22 +51,6 @@ PAPER_ALL = {**PAPER_DEM, **{f"paper_fig{k:02d}": 1 for k in (4, 12, 13, 14, 15)
 #: process for its bands, so its scenes follow the continuum's code too) and every figure.
 CONTINUUM = {"continuum_run": 2, "continuum_figure": 1, "compare_scene": 2 * N,
              "compare_continuum": 2 * N, "compare_figure": 1, **PAPER_ALL}
-
-
-@pytest.fixture(scope="module")
-def finished(tmp_path_factory) -> Path:
-    """The tiny workflow run to the end once, with its own copy of our packages."""
-    work = make_workdir(tmp_path_factory.mktemp("finished"), FAULTS, packages=True)
-    run = snakemake(work)
-    assert run.returncode == 0, run.stderr[-4000:]
-    assert planned_jobs(work) == {}
-    return work
-
-
-def _copy(finished: Path, tmp_path: Path) -> Path:
-    work = tmp_path / "work"
-    shutil.copytree(finished, work, symlinks=True)
-    return work
 
 
 # Edits, each robust to the decks' and modules' exact text.
@@ -114,17 +93,12 @@ def reword_python(path: Path) -> None:
     path.write_text('"""Reworded. ' + text[3:] + "\n\n# a comment\n")
 
 
+#: the quick tier checks a deck edit, a code edit and an edit that must rerun nothing
 @pytest.mark.parametrize(
     ("edits", "expected"),
-    [
+    quick_first([
         pytest.param([("lammps_inputs/settle.in", set_knob("t_settle_min", "11"))],
                      BED_AND_CHUTES, id="settle.in value: beds and their chutes"),
-        pytest.param([("lammps_inputs/contact.in", set_knob("friction", "0.6"))],
-                     BED_AND_CHUTES, id="contact.in (included by both) value"),
-        pytest.param([("lammps_inputs/chute.in", set_knob("thermo_every", "2.0"))],
-                     CHUTES, id="chute.in value: chutes only"),
-        pytest.param([("lammps_inputs/stress.in", add_command)],
-                     CHUTES, id="stress.in (chute.in includes it, stress on): chutes only"),
         pytest.param([("lammps_inputs/settle.in", reword_comments),
                       ("lammps_inputs/chute.in", reword_comments),
                       ("lammps_inputs/contact.in", reword_comments),
@@ -133,67 +107,92 @@ def reword_python(path: Path) -> None:
                       ("analysis/__init__.py", reword_python),
                       ("continuum/stepping.py", reword_python)],
                      {}, id="comments, whitespace, docstrings, chunks.in with chunks off: nothing"),
-        pytest.param([("lammps_inputs/params.py", add_statement)],
-                     BED_AND_CHUTES, id="lammps_inputs code: the DEM and downstream"),
         pytest.param([("analysis/figures_case.py", add_statement)],
                      {**ANALYSIS, **PAPER_ALL, "report_config": 1},
                      id="analysis code: the analysis and downstream"),
+        pytest.param([("lammps_inputs/contact.in", set_knob("friction", "0.6"))],
+                     BED_AND_CHUTES, id="contact.in (included by both) value"),
+        pytest.param([("lammps_inputs/chute.in", set_knob("thermo_every", "2.0"))],
+                     CHUTES, id="chute.in value: chutes only"),
+        pytest.param([("lammps_inputs/stress.in", add_command)],
+                     CHUTES, id="stress.in (chute.in includes it, stress on): chutes only"),
+        pytest.param([("lammps_inputs/params.py", add_statement)],
+                     BED_AND_CHUTES, id="lammps_inputs code: the DEM and downstream"),
         pytest.param([("continuum/stepping.py", add_statement)],
                      CONTINUUM, id="continuum code: the continuum runs and downstream"),
-    ],
+    ], quick=3),
 )
-def test_an_edit_reruns_exactly_what_depends_on_it(finished, tmp_path, edits, expected):
-    work = _copy(finished, tmp_path)
+def test_an_edit_reruns_exactly_what_depends_on_it(tiny_workflow, tmp_path, edits, expected):
+    work = copy_workflow(tiny_workflow, tmp_path)
     for rel, edit in edits:
         edit(work / rel)
     assert planned_jobs(work) == expected
 
 
-def test_a_deleted_result_is_made_again_before_a_rule_reads_it(finished, tmp_path):
-    """Each figure below reads a file its rule once did not declare (the case figure all
-    five tables, the continuum figure each run's summary.json, the comparison each run's
-    timeseries.csv): with both deleted, the figure alone asked for makes the file first."""
-    work = _copy(finished, tmp_path)
-    reads = {
-        "results/figures/dem_en0.5_tiny_theta26.png":
-            "results/analysis/en0.5/tiny/theta26/profiles.csv",
-        "results/figures/continuum_mk_n1_en0.5.png":
-            "results/continuum/mk_n1/en0.5/theta28/summary.json",
-        "results/figures/compare_mk_n1_en0.5_tiny.png":
-            "results/compare/mk_n1/en0.5/tiny/theta20/continuum/timeseries.csv",
-    }
-    for figure, table in reads.items():
-        (work / figure).unlink()
-        (work / table).unlink()
-    remade = {"analysis_case": 1, "analysis_case_figure": 1, "compare_scene": 1,
-              "compare_continuum": 2, "compare_figure": 1, "continuum_run": 1,
-              "continuum_figure": 1}
-    assert planned_jobs(work, *reads) == remade
-    # every table is a result of the workflow: a plain run makes each deleted one again
-    # (and theta26's new steady.csv refits; its JFP twin and the paper's figures and tables
-    # that read theta26 or the 28 deg continuum run are drawn again)
-    paper = {f"paper_fig{k:02d}": 1 for k in (1, 3, 5, 6, 9, 10, 13, 15, 17, 18, 19, 20, 21)}
-    assert planned_jobs(work) == {**remade, "analysis_fit": 1, "analysis_rheology_figure": 1,
-                                  "report_fit_table": 1, "compare_scene": 2,
-                                  "compare_continuum": 3, **paper,
-                                  "paper_comparison_table": 1, "paper_steady_bulk_figure": 1,
-                                  "report_comparison_table": 1, "paper_fit_forecast": 1}
-    # the issue's case, run: the case figure once failed on its missing profiles.csv
-    figure, table = next(iter(reads.items()))
+#: Each figure and a file its rule once did not declare (the case figure reads all five
+#: tables, the continuum figure each run's summary.json, the comparison each run's
+#: timeseries.csv), with the jobs that make both again when the figure alone is asked for.
+DELETED = [
+    pytest.param("results/figures/dem_en0.5_tiny_theta26.png",
+                 "results/analysis/en0.5/tiny/theta26/profiles.csv",
+                 {"analysis_case": 1, "analysis_case_figure": 1}, id="case figure"),
+    pytest.param("results/figures/continuum_mk_n1_en0.5.png",
+                 "results/continuum/mk_n1/en0.5/theta28/summary.json",
+                 {"continuum_run": 1, "continuum_figure": 1}, id="continuum figure"),
+    pytest.param("results/figures/compare_mk_n1_en0.5_tiny.png",
+                 "results/compare/mk_n1/en0.5/tiny/theta20/continuum/timeseries.csv",
+                 {"compare_continuum": 1, "compare_figure": 1}, id="comparison figure"),
+]
+
+
+@pytest.mark.parametrize(("figure", "table", "remade"), quick_first(DELETED))
+def test_a_deleted_result_is_made_again_before_a_rule_reads_it(tiny_workflow, tmp_path,
+                                                               figure, table, remade):
+    """With the figure and the file deleted, the figure alone asked for makes the file first
+    (the case figure once failed on its missing profiles.csv)."""
+    work = copy_workflow(tiny_workflow, tmp_path)
+    for name in (figure, table):
+        (work / name).unlink()
+    assert planned_jobs(work, figure) == remade
     run = snakemake(work, figure)
     assert run.returncode == 0, run.stderr[-4000:]
     assert (work / table).stat().st_size > 0
     assert (work / figure).stat().st_size > 10_000
 
 
-def test_too_few_angles_to_fit_runs_to_the_end_and_says_what_was_not_fitted(finished,
+@slow
+def test_deleted_results_are_all_made_again_with_what_depends_on_them(tiny_workflow, tmp_path):
+    work = copy_workflow(tiny_workflow, tmp_path)
+    figures = [case.values[0] for case in DELETED]
+    for case in DELETED:
+        for name in case.values[:2]:
+            (work / name).unlink()
+    # all three: theta26's new steady.csv refits, and each comparison scene reads the fit
+    remade = {"analysis_case": 1, "analysis_case_figure": 1, "analysis_fit": 1,
+              "compare_scene": N, "compare_continuum": N, "compare_figure": 1,
+              "continuum_run": 1, "continuum_figure": 1}
+    assert planned_jobs(work, *figures) == remade
+    # every table is a result of the workflow: a plain run makes each deleted one again
+    # (with the new fit every twin, MK and JFP, runs again, and so do the paper's figures and
+    # tables that read the cases, the twins or the 28 deg continuum run)
+    paper = {f"paper_fig{k:02d}": 1
+             for k in (1, 3, 5, 6, 7, 9, 10, 11, 13, 15, 17, 18, 19, 20, 21)}
+    assert planned_jobs(work) == {**remade, "analysis_rheology_figure": 1,
+                                  "report_fit_table": 1, "compare_scene": 2 * N,
+                                  "compare_continuum": 2 * N, **paper,
+                                  "paper_comparison_table": 1, "paper_steady_bulk_figure": 1,
+                                  "report_comparison_table": 1, "paper_fit_forecast": 1}
+
+
+@slow
+def test_too_few_angles_to_fit_runs_to_the_end_and_says_what_was_not_fitted(tiny_workflow,
                                                                              tmp_path):
     """One angle: no law can be fitted. With the paper's parameters for the comparison
     nothing needs the fit; the run ends, the fit file and the run's last lines say why."""
-    work = _copy(finished, tmp_path)
+    work = copy_workflow(tiny_workflow, tmp_path)
     config = yaml.safe_load((work / "config" / "config.yaml").read_text())
     config["dem"]["cases"] = [{"e_n": 0.5, "angles": [26]}]
-    assert config["compare"]["parameters"] == "paper"
+    config["compare"]["parameters"] = "paper"
     (work / "config" / "config.yaml").write_text(yaml.safe_dump(config))
     assert "dem_chute" not in planned_jobs(work)  # the finished case is reused
     run = snakemake(work)
@@ -211,15 +210,18 @@ def test_too_few_angles_to_fit_runs_to_the_end_and_says_what_was_not_fitted(fini
     assert (work / "results/figures/compare_mk_n1_en0.5_tiny.png").stat().st_size > 10_000
 
 
-def test_the_fit_forecast_sits_beside_the_fit_and_says_where_its_sigmas_came_from(finished):
+def test_the_fit_forecast_sits_beside_the_fit_and_says_where_its_sigmas_came_from(tiny_workflow):
+    finished = tiny_workflow.work
     path = finished / "results/analysis/en0.5/tiny/fit_forecast.csv"
     table = pd.read_csv(path, keep_default_na=False)
     assert "nan" not in path.read_text().lower()
-    assert set(table["angles"]) == {"20 26 32"}
+    angles = TINY["dem"]["cases"][0]["angles"]
+    assert set(table["angles"]) == {" ".join(map(str, angles))}
     # the tiny runs have one window each: no standard error to forecast with, and said so
     assert table["sigma_source"].str.startswith("none: no case has a positive standard").all()
     assert (table[["forecast_sigma", "forecast_determined"]] == "").all().all()
-    assert set(table["n_points"]) == {2, 3}  # the linear law sees 20 and 26 deg only
+    # the linear law sees the angles up to 28 deg only (20, 23 and 26), the others all five
+    assert set(table["n_points"]) == {sum(a <= 28 for a in angles), N} == {3, 5}
     fit = yaml.safe_load((finished / "results/analysis/en0.5/tiny/fit.yaml").read_text())
     for law, rows in table.groupby("law"):
         fitted = law in (fit.get("rheology") or {})
@@ -238,6 +240,14 @@ NAN, INF = math.nan, math.inf
 BAD_CONFIGS = [
     # (id, changes as (path, value), the text (or texts) the message must hold)
     ("unknown top-level key", [(("plots",), True)], "config key plots: unknown key"),
+    ("e_n above 1", [(("dem", "cases", 0, "e_n"), 1.5)],
+     "config key dem.cases[0].e_n: 1.5 is greater than the maximum of 1"),
+    ("angle of 95 deg", [(("continuum", "runs", 0, "angles", 0), 95)],
+     "config key continuum.runs[0].angles[0]: 95 is greater than or equal to the maximum of 90"),
+    ("report time beyond t_final", [(("dem", "report_times", 0), 40)],
+     "config key dem.report_times = [40]: report time 40 is beyond t_final = 12"),
+    ("unknown scene", [(("continuum", "runs", 0, "scene"), "nonsense")],
+     "config key continuum.runs[0].scene: unknown scene 'nonsense'; known scenes: jfp,"),
     ("unknown nested key", [(("dem", "t_fianl"), 12)], "config key dem.t_fianl: unknown key"),
     ("NaN t_final", [(("dem", "t_final"), NAN)], "config key dem.t_final = nan"),
     ("NaN angle", [(("continuum", "runs", 0, "angles", 1), NAN)],
@@ -277,25 +287,14 @@ BAD_CONFIGS = [
 ]
 
 
-@pytest.fixture(scope="module")
-def refusals(tmp_path_factory) -> dict[str, tuple[Path, subprocess.CompletedProcess]]:
-    """Every bad config's dry run, two at a time (each is a Snakemake start-up, no job)."""
-    def attempt(case: tuple) -> tuple[str, Path, subprocess.CompletedProcess]:
-        ident, changes, _ = case
-        config = copy.deepcopy(FAULTS)
-        for path, value in changes:
-            _set(config, path, value)
-        work = make_workdir(tmp_path_factory.mktemp("bad"), config)
-        return ident, work, snakemake(work, "-n")
-
-    with ThreadPoolExecutor(max_workers=2) as pool:
-        return {ident: (work, run) for ident, work, run in pool.map(attempt, BAD_CONFIGS)}
-
-
-@pytest.mark.parametrize(("ident", "message"), [pytest.param(i, m, id=i)
-                                                for i, _, m in BAD_CONFIGS])
-def test_a_bad_config_is_refused_before_any_job_naming_its_key(refusals, ident, message):
-    work, run = refusals[ident]
+@pytest.mark.parametrize(("changes", "message"), quick_first(
+    pytest.param(changes, message, id=ident) for ident, changes, message in BAD_CONFIGS))
+def test_a_bad_config_is_refused_before_any_job_naming_its_key(tmp_path, changes, message):
+    config = copy.deepcopy(TINY)
+    for path, value in changes:
+        _set(config, path, value)
+    work = make_workdir(tmp_path, config)
+    run = snakemake(work, "-n")
     said = run.stdout + run.stderr  # a dry run logs to stdout
     assert run.returncode != 0
     for text in (message,) if isinstance(message, str) else message:
@@ -307,7 +306,7 @@ def test_a_bad_config_is_refused_before_any_job_naming_its_key(refusals, ident, 
 def test_a_misspelled_section_in_a_users_config_is_refused(tmp_path):
     """A user's --configfile merges into config/config.yaml: a misspelled `continuum:` once
     left the default's continuum runs in place and ran them silently."""
-    work = make_workdir(tmp_path, FAULTS)
+    work = make_workdir(tmp_path, TINY)
     mine = tmp_path / "mine.yaml"
     mine.write_text(yaml.safe_dump({"continum": {"parameters": "paper", "runs": []}}))
     run = snakemake(work, "-n", "--configfile", str(mine))
@@ -392,10 +391,10 @@ def test_override_values_survive_the_continuums_yaml_reading():
     assert yaml.safe_load(settings[-1].split("=", 1)[1]) == 1e-6
 
 
-def test_an_interrupt_needs_rerun_incomplete_which_make_results_sets(finished, tmp_path):
+def test_an_interrupt_needs_rerun_incomplete_which_make_results_sets(tiny_workflow, tmp_path):
     """Ctrl-C while a case runs: Snakemake refuses to go on until told --rerun-incomplete;
     the profile `make results` uses sets it, and plans that case again."""
-    work = _copy(finished, tmp_path)
+    work = copy_workflow(tiny_workflow, tmp_path)
     case = "results/dem/en0.5/tiny/theta20"
     log = work / "results/logs/dem/chute_en0.5_tiny_theta20.log"
     log.unlink()
@@ -416,19 +415,20 @@ def test_an_interrupt_needs_rerun_incomplete_which_make_results_sets(finished, t
     assert "--workflow-profile workflow/profiles/default" in (REPO / "Makefile").read_text()
     profile = yaml.safe_load((work / "workflow/profiles/default/config.yaml").read_text())
     assert profile["rerun-incomplete"] is True
-    # that case, its analysis and two twins (MK, JFP), the fit and the paper's figures and
-    # tables that read the 20 deg case
-    paper = {f"paper_fig{k:02d}": 1 for k in (1, 3, 6, 10, 17, 18, 19, 20, 21)}
+    # that case, its analysis, the fit, every twin (MK, JFP: each reads the fit) and the
+    # paper's figures and tables that read the 20 deg case, the fit or the twins
+    paper = {f"paper_fig{k:02d}": 1 for k in (1, 3, 5, 6, 7, 9, 10, 11, 17, 18, 19, 20, 21)}
     assert planned_jobs(work, "--workflow-profile", "workflow/profiles/default") == {
         "dem_chute": 1, **{rule: 1 for rule in ANALYSIS if not rule.startswith("paper_")},
-        "compare_scene": 2, "compare_continuum": 2, **paper, "paper_comparison_table": 1,
-        "paper_steady_bulk_figure": 1, "report_comparison_table": 1, "paper_fit_forecast": 1}
+        "compare_scene": 2 * N, "compare_continuum": 2 * N, **paper,
+        "paper_comparison_table": 1, "paper_steady_bulk_figure": 1,
+        "report_comparison_table": 1, "paper_fit_forecast": 1}
 
 
 def test_with_the_workflows_own_fit_the_scenes_are_checked_without_it():
     """continuum.parameters: dem: the fit is made later, so an e_n the paper's table lacks
     passes; a bad override is still refused."""
-    config = copy.deepcopy(FAULTS)
+    config = copy.deepcopy(TINY)
     config["continuum"]["parameters"] = "dem"
     config["continuum"]["runs"][0]["e_n"] = 0.3
     assert config_checks.check_continuum(config, REPO / "config" / "scenes") == []

@@ -4,6 +4,7 @@ one rule that adds itself to the workflow's figure targets."""
 
 from __future__ import annotations
 
+import importlib
 import re
 from pathlib import Path
 
@@ -12,13 +13,6 @@ import pandas as pd
 import pytest
 from figure_helpers import is_png, xy
 
-import analysis.figures_case  # noqa: F401 (registers its figure before the registry is copied)
-import analysis.figures_rheology  # noqa: F401
-import compare.figure  # noqa: F401
-import continuum.plots  # noqa: F401
-import reproduce.figures_compare  # noqa: F401
-import reproduce.figures_dem  # noqa: F401
-import reproduce.steady_bulk  # noqa: F401
 from analysis.__main__ import main
 from analysis.figures import plt
 from analysis.readers import read_csv_checked
@@ -28,9 +22,19 @@ from chuteflow.figures import Tables, figure, with_default_figure
 ROOT = Path(__file__).resolve().parents[1]
 
 
+#: The modules that register the package CLIs' figures.
+FIGURE_MODULES = ("analysis.figures_case", "analysis.figures_rheology", "compare.figure",
+                  "continuum.plots", "reproduce.figures_compare", "reproduce.figures_dem",
+                  "reproduce.steady_bulk")
+
+
 @pytest.fixture
 def registry(monkeypatch):
-    """The real registry's figures in a copy: what a test registers goes with the test."""
+    """The real registry's figures in a copy: what a test registers goes with the test. The
+    figure modules are imported here, not at collection: tests/test_reproduce_dem.py unloads
+    the reproduce package (and its figures) when it is done, in whichever order they run."""
+    for name in FIGURE_MODULES:
+        importlib.import_module(name)
     monkeypatch.setattr(figures, "FIGURES", dict(figures.FIGURES))
     return figures.FIGURES
 

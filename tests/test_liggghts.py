@@ -14,6 +14,7 @@ import numpy as np
 import pandas as pd
 import pytest
 import yaml
+from tiers import quick_first
 
 from analysis.bulk_series import read_density_series
 from analysis.series import read_series
@@ -66,12 +67,13 @@ def test_disks_have_disk_inertia_in_2d():
 
 
 @pytest.fixture(scope="module")
-def beds(tmp_path_factory):
+def beds(tmp_path_factory, tiny_bed):
+    """LAMMPS's tiny bed (the shared one, tests/conftest.py) and LIGGGHTS's, settled again
+    from it."""
     root = tmp_path_factory.mktemp("liggghts")
-    settle(root / "lammps_bed", e_n=0.5, size="tiny", seed=3, progress=False)
-    settle(root / "bed", e_n=0.5, size="tiny", seed=3, engine="liggghts",
-           from_bed=root / "lammps_bed", progress=False)
-    return root / "lammps_bed", root / "bed"
+    settle(root / "bed", e_n=0.5, size="tiny", seed=3, engine="liggghts", from_bed=tiny_bed,
+           progress=False)
+    return tiny_bed, root / "bed"
 
 
 @pytest.fixture(scope="module")
@@ -266,7 +268,7 @@ def test_bed_masses_must_be_disk_masses(tmp_path):
 
 
 @pytest.mark.timeout(120)
-@pytest.mark.parametrize("engine", [None, "liggghts"])
+@pytest.mark.parametrize("engine", quick_first([None, "liggghts"]))
 def test_workflow_passes_the_configured_engine(tmp_path, engine):
     """dem.engine reaches both DEM rules; without the key the schema's default is LAMMPS."""
     repo = Path(__file__).resolve().parents[1]

@@ -6,29 +6,17 @@ from __future__ import annotations
 import html
 import importlib.util
 import json
-import os
 import re
-import shutil
 import struct
-import subprocess
-import sys
 from pathlib import Path
 
 import pytest
 import yaml
+from workflow_helpers import TINY, copy_workflow, snakemake
 
 from analysis.report_tables import ReportInputError, config_html, fit_table_html, main
 
 REPO = Path(__file__).resolve().parents[1]
-BIN = Path(sys.executable).parent
-TINY = {
-    "dem": {
-        "size": "tiny", "seed": 1, "t_final": 12, "report_times": [12], "stress": True,
-        "chunks": False, "cases": [{"e_n": 0.5, "angles": [20, 23, 26, 29, 32]}],
-    },
-    "compare": {"scene": "mk_n1", "parameters": "dem"},
-    "continuum": {"parameters": "paper", "runs": [{"scene": "mk_n1", "e_n": 0.5, "angles": [28]}]},
-}
 FIT = {
     "rheology": {"jfp": {"0.5": {"mu_s": 0.25, "mu_m": 0.7, "I0": 0.3}}},
     "uncertainty": {"jfp": {"0.5": {"mu_s": 0.01, "mu_m": 0.9, "I0": 0.02}}},
@@ -96,22 +84,14 @@ def _png_size(path: Path) -> tuple[int, int]:
 
 
 @pytest.mark.timeout(900)
-def test_report_of_the_tiny_workflow_renders_in_chromium(tmp_path):
+def test_report_of_the_tiny_workflow_renders_in_chromium(tiny_workflow, tmp_path):
     check = _check_report_module()
     chromium = check.find_chromium()
     if chromium is None:
         pytest.skip("no Chromium for the report check (apt-get install chromium)")
-    work = tmp_path / "work"
-    work.mkdir()
-    shutil.copy(REPO / "Snakefile", work / "Snakefile")
-    shutil.copytree(REPO / "workflow", work / "workflow")
-    shutil.copytree(REPO / "config", work / "config")
-    (work / "config" / "config.yaml").write_text(yaml.safe_dump(TINY))
-    env = dict(os.environ, PATH=f"{BIN}{os.pathsep}{os.environ.get('PATH', '')}")
-    for args in (["--cores", "2"], ["--report", "report.html"]):
-        run = subprocess.run([str(BIN / "snakemake"), *args], cwd=work, env=env,
-                             capture_output=True, text=True, timeout=900)
-        assert run.returncode == 0, run.stderr[-4000:]
+    work = copy_workflow(tiny_workflow, tmp_path)
+    run = snakemake(work, "--report", "report.html")
+    assert run.returncode == 0, run.stderr[-4000:]
 
     shot = tmp_path / "report.png"
     outcome = check.check_report(work / "report.html", chromium, shot, show="rheology")
@@ -119,7 +99,7 @@ def test_report_of_the_tiny_workflow_renders_in_chromium(tmp_path):
     figures = {f"results/figures/{name}.png" for name in (
         *(f"dem_en0.5_tiny_theta{a}" for a in (20, 23, 26, 29, 32)),
         "rheology_en0.5_tiny", "compare_mk_n1_en0.5_tiny", "continuum_mk_n1_en0.5")}
-    # every paper figure (issue 10), also where the tiny config lacks its cases (it says so)
+    # every paper figure, also where the tiny config lacks its cases (it says so)
     paper = {p.name for p in (work / "results" / "paper").glob("*.png")}
     assert sorted(name[:5] for name in paper if name.startswith("fig")) == [
         f"fig{k:02d}" for k in range(1, 22)]

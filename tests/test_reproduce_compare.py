@@ -12,6 +12,7 @@ import numpy as np
 import pandas as pd
 import pytest
 from figure_helpers import is_png, one, xy
+from tiers import slow
 
 from analysis.figures import artists_by_gid, plt
 from chuteflow.figures import draw_figure
@@ -113,6 +114,7 @@ def cases(tmp_path):
     return {"dem": dem, "mk": mk, "jfp": jfp, "const": const, "tmp": tmp_path}
 
 
+@slow
 def test_every_figure_is_drawn_through_the_cli(cases):
     dem = [str(d / "steady.csv") for d in cases["dem"].values()]
     for name in NAMES:

@@ -21,22 +21,11 @@ from pathlib import Path
 import pytest
 import yaml
 from slurm_cluster import SlurmCluster, unavailable
+from tiers import slow
+from workflow_helpers import TINY
 
 REPO = Path(__file__).resolve().parents[1]
 BIN = Path(sys.executable).parent
-CONFIG = {
-    "dem": {
-        "size": "tiny",
-        "seed": 1,
-        "t_final": 12,
-        "report_times": [12],
-        "stress": True,
-        "chunks": False,
-        "cases": [{"e_n": 0.5, "angles": [20, 26]}],
-    },
-    "compare": {"scene": "mk_n1", "parameters": "paper"},
-    "continuum": {"parameters": "paper", "runs": [{"scene": "mk_n1", "e_n": 0.5, "angles": [28]}]},
-}
 #: Two DEM cases with their analysis (SLURM jobs), a case figure and a continuum run (local).
 TARGETS = [
     *(f"results/analysis/en0.5/tiny/theta{theta}/steady.csv" for theta in (20, 26)),
@@ -45,9 +34,10 @@ TARGETS = [
 ]
 COMPARED = ("*.csv", "*.dat", "*.lammpstrj")
 
-pytestmark = pytest.mark.skipif(
+QUICK_TIER_NONE = "its one test starts a SLURM cluster and runs the DAG through it (~1 min)"
+pytestmark = [slow, pytest.mark.skipif(
     importlib.util.find_spec("snakemake_executor_plugin_slurm") is None,
-    reason="snakemake-executor-plugin-slurm not installed (pip install -e '.[cluster]')")
+    reason="snakemake-executor-plugin-slurm not installed (pip install -e '.[cluster]')")]
 
 
 @pytest.fixture(scope="module")
@@ -70,7 +60,7 @@ def _workdir(parent: Path, name: str) -> Path:
     shutil.copy(REPO / "Snakefile", work / "Snakefile")
     shutil.copytree(REPO / "workflow", work / "workflow")
     shutil.copytree(REPO / "config", work / "config")
-    (work / "config" / "config.yaml").write_text(yaml.safe_dump(CONFIG))
+    (work / "config" / "config.yaml").write_text(yaml.safe_dump(TINY))
     return work
 
 
@@ -95,26 +85,18 @@ def _outputs(work: Path) -> dict[str, bytes]:
 
 
 @pytest.mark.timeout(900)
-def test_tiny_workflow_on_slurm_equals_local_run(tmp_path, slurm):
-    # the local reference runs on one core beside the SLURM run (whose jobs mostly wait)
-    local_env = dict(os.environ, PATH=f"{BIN}{os.pathsep}{os.environ.get('PATH', '')}")
-    local = _snakemake(_workdir(tmp_path, "local"), local_env, "--cores", "1")
-
+def test_tiny_workflow_on_slurm_equals_local_run(tmp_path, slurm, tiny_workflow):
     # jobs run the rules' shell commands on this machine: the venv first on their PATH too
     env = slurm.client_env()
     env["PATH"] = f"{slurm.bin}{os.pathsep}{BIN}{os.pathsep}{env['PATH']}"
     work = _workdir(tmp_path, "slurm")
     start = time.monotonic()
-    try:
-        code, log = _finish(_snakemake(
-            work, env, "--workflow-profile", "workflow/profiles/slurm",
-            # plugin 2.8.0 accepts --slurm-no-account but guesses the account with sacct
-            # anyway, and goes on without one when it cannot (here: no accounting storage)
-            "--slurm-no-account", "--slurm-init-seconds-before-status-checks", "2"))
-        wall = time.monotonic() - start
-    finally:
-        local_code, local_log = _finish(local)
-    assert local_code == 0, local_log[-4000:]
+    code, log = _finish(_snakemake(
+        work, env, "--workflow-profile", "workflow/profiles/slurm",
+        # plugin 2.8.0 accepts --slurm-no-account but guesses the account with sacct
+        # anyway, and goes on without one when it cannot (here: no accounting storage)
+        "--slurm-no-account", "--slurm-init-seconds-before-status-checks", "2"))
+    wall = time.monotonic() - start
     assert code == 0, f"{log[-4000:]}\n{slurm.logs()}"
 
     # one SLURM job for the bed, one per case (chute + analysis); the rest ran locally
@@ -127,13 +109,14 @@ def test_tiny_workflow_on_slurm_equals_local_run(tmp_path, slurm):
     assert "localrule analysis_case_figure:" in log and "localrule continuum_run:" in log
     assert log.count("Group job dem_case") == 2
 
-    expected, got = _outputs(tmp_path / "local"), _outputs(work)
+    # the local reference: the shared tiny run (the same config, every target and more)
+    expected, got = _outputs(tiny_workflow.work), _outputs(work)
     for name in ("analysis/en0.5/tiny/theta26/steady.csv", "dem/en0.5/tiny/theta20/series.dat",
                  "dem/en0.5/tiny/theta20/dumps/window_t12.lammpstrj",
                  "continuum/mk_n1/en0.5/theta28/timeseries.csv"):
-        assert name in expected, sorted(expected)
-    assert sorted(got) == sorted(expected)
-    differing = [name for name in expected if got[name] != expected[name]]
+        assert name in got, sorted(got)
+    assert set(got) <= set(expected), sorted(set(got) - set(expected))
+    differing = [name for name in got if got[name] != expected[name]]
     assert not differing, differing
     print(f"\nSLURM: {len(submitted)} jobs submitted, wall {wall:.1f} s, "
-          f"{len(expected)} files identical to the local run")
+          f"{len(got)} files identical to the local run")

@@ -8,19 +8,18 @@ import json
 import pandas as pd
 import pytest
 import yaml
-from workflow_helpers import TINY, make_workdir, planned_jobs, snakemake
+from tiers import slow
+from workflow_helpers import TINY, copy_workflow, make_workdir, planned_jobs, snakemake
 
 from analysis.case import LAYER_BLANKS, STEADY_BLANKS
 from analysis.fits import check_admissible
 
 
 @pytest.mark.timeout(900)
-def test_tiny_workflow_end_to_end_then_noop(tmp_path):
-    # its own copy of the packages: the no-op check below must not see edits made meanwhile
-    work = make_workdir(tmp_path, TINY, packages=True)
-    run = snakemake(work)
-    assert run.returncode == 0, run.stderr[-4000:]
-    results = work / "results"
+def test_tiny_workflow_end_to_end_then_noop(tiny_workflow, tmp_path):
+    # the shared run has its own copy of the packages: the no-op check below must not see
+    # edits made meanwhile
+    results = tiny_workflow.work / "results"
     for theta in (20, 23, 26, 29, 32):
         case = results / "analysis" / "en0.5" / "tiny" / f"theta{theta}"
         for name in ("profiles", "timeseries", "spectrum", "steady", "layer"):
@@ -56,10 +55,10 @@ def test_tiny_workflow_end_to_end_then_noop(tmp_path):
     assert scene["angle"] == 26
     assert 5 < scene["bed"]["h_min"] < 15
     # The settle step runs once for all five angles.
-    assert run.stderr.count("rule dem_settle:") == 1
-    assert run.stderr.count("rule dem_chute:") == 5
+    assert tiny_workflow.log.count("rule dem_settle:") == 1
+    assert tiny_workflow.log.count("rule dem_chute:") == 5
 
-    again = snakemake(work, "-n")
+    again = snakemake(copy_workflow(tiny_workflow, tmp_path), "-n")
     assert again.returncode == 0
     assert "Nothing to be done" in again.stdout + again.stderr
 
@@ -75,8 +74,10 @@ def _auto_tiny(t_final: float) -> dict:
     return config
 
 
+@slow
 @pytest.mark.timeout(900)
-def test_t_final_auto_runs_the_plan_then_noop_and_reruns_only_a_new_plan(tmp_path):
+def test_t_final_auto_runs_the_plan_then_noop_and_reruns_only_a_new_plan(tmp_path,
+                                                                        compiled_kernels):
     work = make_workdir(tmp_path, _auto_tiny(12), packages=True)
     steady = "results/analysis/en0.5/tiny/theta26/steady.csv"
     run = snakemake(work, steady)
@@ -85,7 +86,7 @@ def test_t_final_auto_runs_the_plan_then_noop_and_reruns_only_a_new_plan(tmp_pat
     ran = json.loads((case / "run.json").read_text())
     assert ran["t_final"] == 12.0 and ran["report_times"] == [6.0, 12.0]
     # The chute's t_final comes from a checkpoint: the second invocation must still find
-    # the case and everything after it up to date (it used to rerun every downstream job).
+    # the case and everything after it up to date.
     assert planned_jobs(work, steady) == {}
     # A plan that says something new reruns the case, with the new plan's times.
     (work / "config" / "config.yaml").write_text(yaml.safe_dump(_auto_tiny(14)))
@@ -95,25 +96,3 @@ def test_t_final_auto_runs_the_plan_then_noop_and_reruns_only_a_new_plan(tmp_pat
     ran = json.loads((case / "run.json").read_text())
     assert ran["t_final"] == 14.0 and ran["report_times"] == [7.0, 14.0]
     assert planned_jobs(work, steady) == {}
-
-
-@pytest.mark.parametrize(
-    ("path", "value", "message"),
-    [
-        (("dem", "cases", 0, "e_n"), 1.5, "e_n"),
-        (("continuum", "runs", 0, "angles", 0), 95, "angles"),
-        (("dem", "report_times", 0), 40, "report_times"),
-        (("continuum", "runs", 0, "scene"), "nonsense", "unknown scene 'nonsense'"),
-    ],
-)
-def test_bad_config_fails_before_any_job(tmp_path, path, value, message):
-    config = json.loads(json.dumps(TINY))
-    node = config
-    for key in path[:-1]:
-        node = node[key]
-    node[path[-1]] = value
-    work = make_workdir(tmp_path, config)
-    run = snakemake(work)
-    assert run.returncode != 0
-    assert message in run.stderr
-    assert not (work / "results").exists()

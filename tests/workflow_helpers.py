@@ -7,6 +7,7 @@ import re
 import shutil
 import subprocess
 import sys
+from dataclasses import dataclass
 from pathlib import Path
 
 import yaml
@@ -45,7 +46,30 @@ def make_workdir(tmp_path: Path, config: dict, packages: bool = False) -> Path:
     (work / "config" / "config.yaml").write_text(yaml.safe_dump(config))
     if packages:
         for name in PACKAGES:
-            shutil.copytree(REPO / name, work / name, ignore=shutil.ignore_patterns("__pycache__"))
+            shutil.copytree(REPO / name, work / name, ignore=_keep_numba_cache)
+    return work
+
+
+def _keep_numba_cache(folder: str, names: list[str]) -> set[str]:
+    """Leave out byte code, but keep numba's cache (``*.nbi``, ``*.nbc``): copied with their
+    sources' modification times, the compiled kernels stay valid in the copy."""
+    if Path(folder).name != "__pycache__":
+        return set()
+    return {name for name in names if not name.endswith((".nbi", ".nbc"))}
+
+
+@dataclass(frozen=True)
+class FinishedWorkflow:
+    """A workflow run to the end: its work folder (read-only) and what Snakemake printed."""
+
+    work: Path
+    log: str
+
+
+def copy_workflow(finished: FinishedWorkflow, tmp_path: Path) -> Path:
+    """A copy of the finished work folder that a test may run Snakemake in and change."""
+    work = tmp_path / "work"
+    shutil.copytree(finished.work, work, symlinks=True)
     return work
 
 
