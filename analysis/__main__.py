@@ -18,13 +18,13 @@ from pathlib import Path
 import yaml
 
 from chuteflow.atomic_io import write_text_atomic
-from chuteflow.cli import command_parser, run_command
+from chuteflow.cli import command_parser, parse_e_n, run_command
 from chuteflow.definitions import BULK_BAND, SNAPSHOTS_PER_WINDOW
 from chuteflow.figures import add_figure_commands, draw_figure
 
 from .case import CaseSettings, analyse_case, write_case
+from .case_files import read_steady_files
 from .fits import fit_rheology
-from .readers import parse_e_n, read_steady_files
 from .series import REST_KE
 
 

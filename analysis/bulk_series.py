@@ -25,9 +25,10 @@ from pathlib import Path
 
 import numpy as np
 
+from chuteflow.dem_files import DENSITY_SERIES
+
 from .layer import BULK_RANGE, check_bulk_range
 
-DENSITY_FILE = "density_series.dat"
 MAX_ITERATIONS = 50
 MAX_PERIOD = 10  # longest cycle of bands looked for (each step of the map is exact in floats)
 
@@ -182,7 +183,7 @@ def h_bulk_series(case_dir: str | Path, area_per_length: float, h_start: np.ndar
 
     ``n_rows`` is the length of series.dat: the two files must hold the same times.
     """
-    path = Path(case_dir) / DENSITY_FILE
+    path = Path(case_dir) / DENSITY_SERIES
     if not path.is_file():
         return None
     prof = read_density_series(path)

@@ -9,9 +9,7 @@ computed, and every file goes through ``write_csv_atomic``.
 
 from __future__ import annotations
 
-import json
 import math
-import re
 import sys
 from collections.abc import Callable
 from dataclasses import dataclass
@@ -22,18 +20,18 @@ import pandas as pd
 
 from chuteflow.atomic_io import blank_undefined, csv_text, write_files_atomic
 from chuteflow.definitions import SNAPSHOTS_PER_WINDOW
+from chuteflow.dem_files import DENSITY_SERIES, RUN_INFO, SERIES, read_chute
 from chuteflow.dumps import REQUIRED_COLUMNS, STRESS_COLUMNS, DumpError, read_dump
 from chuteflow.observables import analysis_columns
+from chuteflow.readers import first_number
 
 from . import bulk_series, chunks, layer, series
-from .profiles import n_strips_for, strip_profile
-from .readers import first_number
+from .profiles import PROFILE_COLUMNS, n_strips_for, strip_profile
 from .reynolds import reynolds_number
 
 #: the series.dat columns the analysis reads, and those it copies to timeseries.csv
 SERIES_COLUMNS = analysis_columns("required")
 PASSED_COLUMNS = analysis_columns("passed")
-_WINDOW = re.compile(r"^window_t(?P<t>[0-9.eE+-]+)\.lammpstrj(\.gz)?$")
 FLOWING_TYPE = 1
 
 
@@ -65,23 +63,6 @@ class CaseTables:
     chunk_check: pd.DataFrame | None = None  # only when the case has chunks.dat
 
 
-def _run_info(case_dir: Path) -> dict:
-    """run.json of the case as a mapping ({} if the folder has none: flags give the knobs)."""
-    path = case_dir / "run.json"
-    if not path.exists():
-        return {}
-    try:
-        info = json.loads(path.read_text())
-    except UnicodeDecodeError:
-        raise ValueError(f"{path}: not a text file (binary?)") from None
-    except json.JSONDecodeError as exc:
-        raise ValueError(f"{path}: not valid JSON ({exc})") from None
-    if not isinstance(info, dict):
-        raise ValueError(f"{path}: top level must be a JSON object (mapping), got "
-                         f"{type(info).__name__}")
-    return info
-
-
 def _check_finite(name: str, value: float | None, allow_none: bool = True) -> None:
     if value is None and allow_none:
         return
@@ -103,8 +84,8 @@ def resolve_settings(case_dir: Path, settings: CaseSettings) -> CaseSettings:
     case_dir = Path(case_dir)
     if not case_dir.is_dir():
         raise FileNotFoundError(f"case folder not found: {case_dir}")
-    run_json = case_dir / "run.json"
-    info = _run_info(case_dir)
+    run_json = case_dir / RUN_INFO
+    info = read_chute(case_dir, missing_ok=True).info
     where = str(run_json)
     s = CaseSettings(**vars(settings))
     if s.theta_deg is None:
@@ -140,55 +121,6 @@ def resolve_settings(case_dir: Path, settings: CaseSettings) -> CaseSettings:
     layer.check_bulk_range(*s.bulk)
     series.check_steady_knobs(s.steady_block, s.steady_tol, s.rest_ke)
     return s
-
-
-def window_files(case_dir: Path, info: dict | None = None) -> list[tuple[float, Path]]:
-    """All ``dumps/window_t<T>.lammpstrj[.gz]`` sorted by report time T.
-
-    When run.json lists the windows (``dumps`` {"T": path}, else ``report_times``), the
-    folder must hold exactly those: a listed window that is missing, or a window on disk
-    that run.json does not list, is an error.
-    """
-    folder = case_dir / "dumps"
-    found: dict[float, Path] = {}
-    if folder.is_dir():
-        for path in folder.iterdir():
-            match = _WINDOW.match(path.name)
-            if match:
-                t = float(match["t"])
-                if t in found:
-                    raise DumpError(f"{folder}: two dump files for t = {t:g}: "
-                                    f"{found[t].name}, {path.name}")
-                found[t] = path
-    listed = _listed_windows(case_dir, info or {})
-    if listed is not None:
-        missing = [f"t = {t:g} ({rel})" for t, rel in sorted(listed.items()) if t not in found]
-        if missing:
-            raise FileNotFoundError(f"{case_dir / 'run.json'} lists dump window(s) missing "
-                                    f"from {folder}: {', '.join(missing)}")
-        extra = sorted(t for t in found if t not in listed)
-        if extra:
-            raise DumpError(f"{folder}: window(s) t = {', '.join(f'{t:g}' for t in extra)} "
-                            f"not listed in {case_dir / 'run.json'} (from another run?)")
-    if not found:
-        raise FileNotFoundError(f"{folder}: no window_t<T>.lammpstrj[.gz] dump files")
-    return sorted(found.items())
-
-
-def _listed_windows(case_dir: Path, info: dict) -> dict[float, str] | None:
-    """{T: relative path} of the windows run.json lists, or None if it lists none."""
-    where = case_dir / "run.json"
-    dumps, times = info.get("dumps"), info.get("report_times")
-    try:
-        if isinstance(dumps, dict) and dumps:
-            return {float(t): str(rel) for t, rel in dumps.items()}
-        if isinstance(times, list) and times:
-            return {float(t): f"dumps/window_t{float(t):g}.lammpstrj" for t in times}
-    except (TypeError, ValueError):
-        raise ValueError(f"{where}: 'dumps' / 'report_times' must hold numbers (times)") from None
-    if dumps not in (None, {}) or times not in (None, []):
-        raise ValueError(f"{where}: 'dumps' must be a mapping and 'report_times' a list")
-    return None
 
 
 def _check_window_times(dump, path: Path, report_time: float, s: CaseSettings) -> None:
@@ -307,11 +239,11 @@ def _dense_series(case_dir: Path, frame: pd.DataFrame, area_per_length: float,
         dense = bulk_series.h_bulk_series(case_dir, area_per_length, two_com_y, len(frame), bulk)
         why = ""
     except bulk_series.BulkSeriesUndefined as exc:  # valid physics: a band with no disk
-        dense, why = None, f" ({bulk_series.DENSITY_FILE}: {exc})"
+        dense, why = None, f" ({DENSITY_SERIES}: {exc})"
     if dense is not None:
         out["h_bulk"] = dense.h_bulk
         out["phi_bulk"] = dense.phi_bulk
-        source = bulk_series.DENSITY_FILE
+        source = DENSITY_SERIES
     else:  # old case folders: no dense profile, the proxy (com/h_bulk ratio 1/2 by design)
         out["h_bulk"] = two_com_y
         source = "2*com_y" + why
@@ -328,6 +260,30 @@ def _dense_series(case_dir: Path, frame: pd.DataFrame, area_per_length: float,
     return out
 
 
+#: the columns of each table this module writes (analysis/OUTPUTS.md), in their order;
+#: ``write_case`` refuses a table that differs, so readers can rely on them
+PROFILES_COLUMNS = ("t", *PROFILE_COLUMNS)
+LAYER_COLUMNS = ("t", "h_max", "h_bulk", "v_avg", "v_slip", "phi_bulk", "I_bulk", "mu_bulk",
+                 "P_bulk", "N1_over_P_bulk", "eta_bulk", "Re_hmax", "Re_hbulk",
+                 "n_bulk_strips", "bulk_defined", "has_contact_stress")
+#: timeseries.csv: always these, then (when the case has them) phi_bulk from the density
+#: series and the series.dat columns passed through
+TIMESERIES_COLUMNS = ("t", *(c for c in SERIES_COLUMNS if c != "time"), "h_bulk")
+TIMESERIES_OPTIONAL = ("phi_bulk", *PASSED_COLUMNS)
+#: the series whose amplitude spectra spectrum.csv holds (A_<quantity>) and steady.csv rates
+SPECTRUM_QUANTITIES = ("com_y", "h_bulk", "ke")
+SPECTRUM_COLUMNS = ("f", *(f"A_{q}" for q in SPECTRUM_QUANTITIES))
+PEAK_COLUMNS = tuple(f"{q}_{k}" for q in SPECTRUM_QUANTITIES
+                     for k in ("verdict", "f_peak", "A_peak", "peak_power_ratio"))
+STEADY_COLUMNS = (
+    "theta_deg", "e_n", "is_steady", "at_rest", "t_steady", "steady_reason", "n_windows",
+    "ke_steady", "ke_drift", "ke_drift_err", "bulk_defined", "I_bulk", "I_bulk_err", "mu_bulk",
+    "mu_bulk_err", "N1_over_P_bulk", "N1_over_P_bulk_err", "phi_bulk", "phi_bulk_err",
+    "mu_bulk_I_cov", "phi_bulk_I_cov", "N1_over_P_bulk_I_cov", "P_bulk", "eta_bulk", "h_bulk",
+    "Re_hmax", "Re_hbulk", "v_avg", "h_max", "v_slip", "v_ss", "v_ss_err", "t_s", "t_s_err",
+    "v_ss_t_s_corr", "slip_scatter", "slip_fit_ok", "slip_fit_reason", "slip_fit_source",
+    "spectrum_t_start", "h_bulk_series_source", "delta_h_bulk", *PEAK_COLUMNS,
+)  # fmt: skip
 #: layer.csv / steady.csv columns that are empty (undefined) where ``bulk_defined = 0``
 BULK_COLUMNS = ("h_bulk", "I_bulk", "mu_bulk", "P_bulk", "N1_over_P_bulk", "eta_bulk",
                 "Re_hmax", "Re_hbulk")
@@ -438,7 +394,7 @@ def _spectra(window: pd.DataFrame, dt_series: float, at_rest: bool
     """Amplitude spectra and dominant peaks of com_y, h_bulk and KE over ``window``."""
     spectrum = {}
     peaks = {}
-    for name in ("com_y", "h_bulk", "ke"):
+    for name in SPECTRUM_QUANTITIES:
         freq, amp = series.amplitude_spectrum(window[name].to_numpy(), dt_series)
         spectrum["f"] = freq
         spectrum[f"A_{name}"] = amp
@@ -484,8 +440,8 @@ def analyse_case(
     case_dir = Path(case_dir)
     say = progress or (lambda msg: print(msg, file=sys.stderr, flush=True))
     s = resolve_settings(case_dir, settings)
-    windows = window_files(case_dir, _run_info(case_dir))
-    frame = series.read_series(case_dir / "series.dat", SERIES_COLUMNS)
+    windows = read_chute(case_dir, missing_ok=True).windows()
+    frame = series.read_series(case_dir / SERIES, SERIES_COLUMNS)
     profiles, measures, checks = _window_tables(case_dir, s, windows, say)
     area_per_length = measures[0]["area_per_length"]
     for meas in measures:
@@ -536,6 +492,21 @@ def unflagged_gaps(name: str, frame: pd.DataFrame) -> list[str]:
     return [str(c) for c in frame.columns if (frame[c].isna() & ~allowed[c]).any()]
 
 
+#: the written columns of each case table: (always, when the case has them)
+WRITTEN_COLUMNS = {"profiles": (PROFILES_COLUMNS, ()), "layer": (LAYER_COLUMNS, ()),
+                   "timeseries": (TIMESERIES_COLUMNS, TIMESERIES_OPTIONAL),
+                   "spectrum": (SPECTRUM_COLUMNS, ()), "steady": (STEADY_COLUMNS, ())}
+
+
+def check_written_columns(name: str, columns: list[str]) -> None:
+    """Refuse a case table whose columns are not the declared ones (a bug of this module)."""
+    always, optional = WRITTEN_COLUMNS[name]
+    extra = [c for c in columns[len(always):] if c not in optional]
+    if columns[:len(always)] != list(always) or extra:
+        raise AssertionError(f"{name}.csv: columns {columns}, declared {list(always)}"
+                             + (f" then some of {list(optional)}" if optional else ""))
+
+
 def write_case(tables: CaseTables, out_dir: str | Path) -> list[Path]:
     """Write the five CSVs (and chunk_check.csv when there is one) into out_dir, all or none.
 
@@ -547,6 +518,8 @@ def write_case(tables: CaseTables, out_dir: str | Path) -> list[Path]:
     out_dir = Path(out_dir)
     names = list(CASE_TABLES) + (["chunk_check"] if tables.chunk_check is not None else [])
     blanks = {"layer": LAYER_BLANKS, "steady": STEADY_BLANKS}
+    for name in CASE_TABLES:
+        check_written_columns(name, list(getattr(tables, name).columns))
     texts = {}
     for name in names:
         path = out_dir / f"{name}.csv"

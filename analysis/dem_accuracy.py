@@ -21,7 +21,6 @@ it is not resolved.
 from __future__ import annotations
 
 import argparse
-import json
 import math
 import statistics
 import subprocess
@@ -29,6 +28,8 @@ import sys
 import tempfile
 from dataclasses import dataclass, field
 from pathlib import Path
+
+from chuteflow.dem_files import read_run_info
 
 QUANTITIES = ("I_bulk", "phi_bulk", "v_avg", "frequency")
 COLUMNS = ("scene", "family", "setting", "dt", "k_n", "L", "n_flow", "n_snap", "seed",
@@ -122,7 +123,7 @@ def _run_dem(args: list[str], knobs: dict, out: Path) -> dict:
                            "--out", str(out)], capture_output=True, text=True, check=False)
     if done.returncode != 0:
         raise RuntimeError(f"python -m lammps_inputs {args[0]} failed: {done.stderr.strip()}")
-    return json.loads((out / "run.json").read_text())
+    return read_run_info(out)
 
 
 def execute(settings: dict, work: Path, say=None) -> list[dict]:

@@ -18,8 +18,7 @@ import matplotlib.pyplot as plt  # noqa: E402
 from matplotlib.figure import Figure  # noqa: E402
 
 from chuteflow.figure_io import save_figure  # noqa: E402
-
-from .readers import read_csv_checked, read_json_checked, require_columns  # noqa: E402
+from chuteflow.readers import read_csv_checked, read_json_checked, require_columns  # noqa: E402
 
 __all__ = ["Figure", "plt", "read_csv_checked", "read_json_checked", "require_columns",
            "save_figure", "artists_by_gid"]

@@ -16,15 +16,18 @@ import pandas as pd
 
 from chuteflow.figures import Tables, figure
 
+from .case import PEAK_COLUMNS, SPECTRUM_COLUMNS, SPECTRUM_QUANTITIES
+from .case_files import read_case
 from .figures import Figure, plt, require_columns
 
-PROFILE_COLUMNS = ("t", "y_mid", "n_disks", "vx", "phi", "I", "mu", "rheology_defined")
-LAYER_COLUMNS = ("t", "v_avg")
-SERIES_COLUMNS = ("t", "ke", "com_y")
-SPECTRUM_QUANTITIES = ("com_y", "h_bulk", "ke")
-STEADY_COLUMNS = ("theta_deg", "e_n", "is_steady", "t_steady", "spectrum_t_start") + tuple(
-    f"{q}_{k}" for q in SPECTRUM_QUANTITIES for k in ("verdict", "f_peak", "A_peak",
-                                                       "peak_power_ratio"))
+#: the columns of each table of the case that the figure draws (analysis/case_files.py)
+NEEDED = {
+    "profiles": ("t", "y_mid", "n_disks", "vx", "phi", "I", "mu", "rheology_defined"),
+    "layer": ("t", "v_avg"),
+    "timeseries": ("t", "ke", "com_y"),
+    "spectrum": SPECTRUM_COLUMNS,
+    "steady": ("theta_deg", "e_n", "is_steady", "t_steady", "spectrum_t_start", *PEAK_COLUMNS),
+}
 #: profile panels: column, axis label, rows used (all strips with disks, or rheology defined)
 PROFILE_PANELS = (
     ("vx", "v_x / sqrt(g d)", "n_disks"),
@@ -171,14 +174,14 @@ def _spectrum_row(axes, spectrum: pd.DataFrame, steady: Mapping) -> None:
     ax_info.text(0.0, 1.0, "\n".join(lines), va="top", fontsize=8, family="monospace")
 
 
-def read_case(analysis_dir: Path) -> dict:
+def read_case_tables(analysis_dir: Path) -> dict:
     """The five tables of one analysed case as :func:`plot_case`'s keyword arguments."""
-    from .figures_io import read_case_tables
+    tables = {name: columns for name, columns in NEEDED.items() if name != "steady"}
+    case = read_case(analysis_dir, NEEDED["steady"], **tables)
+    return {**case.tables, "steady": case.steady}
 
-    return vars(read_case_tables(analysis_dir))
 
-
-@figure("case", Tables("analysis_dir", read_case, spread=True,
+@figure("case", Tables("analysis_dir", read_case_tables, spread=True,
                        help="output folder of `analysis case`"),
         help="one DEM case: profiles, series, spectra")
 def plot_case(
@@ -192,11 +195,10 @@ def plot_case(
     ``peak:<q>`` (only for a dominant peak), ``verdict:<q>``, ``mark:t_steady``,
     ``mark:spectrum_t_start``.
     """
-    require_columns(profiles, PROFILE_COLUMNS, "profiles")
-    require_columns(layer, LAYER_COLUMNS, "layer")
-    require_columns(timeseries, SERIES_COLUMNS, "timeseries")
-    require_columns(spectrum, ("f",) + tuple(f"A_{q}" for q in SPECTRUM_QUANTITIES), "spectrum")
-    missing = [c for c in STEADY_COLUMNS if c not in steady]
+    for name, table in (("profiles", profiles), ("layer", layer), ("timeseries", timeseries),
+                        ("spectrum", spectrum)):
+        require_columns(table, NEEDED[name], name)
+    missing = [c for c in NEEDED["steady"] if c not in steady]
     if missing:
         raise ValueError(f"steady: missing column(s) {', '.join(missing)}")
     fig, axes = plt.subplots(3, 4, figsize=(16, 11))

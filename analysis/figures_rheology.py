@@ -16,13 +16,14 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 
+from chuteflow.cli import parse_e_n
 from chuteflow.figures import Tables, figure
 from continuum.laws import LAWS, law_names
 from continuum.parameters import ParameterError, ParameterTable
 
+from .case_files import read_steady_files
 from .figures import Figure, plt, require_columns
-from .figures_io import check_fit_e_n, read_paper, read_rheology_yaml
-from .readers import parse_e_n, read_steady_files
+from .fit_files import FitFile, read_fit, read_paper
 
 STEADY_COLUMNS = ("theta_deg", "I_bulk", "mu_bulk", "phi_bulk", "N1_over_P_bulk")
 #: curve style per source: fit solid, paper dashed (colours: the law registry's)
@@ -149,13 +150,12 @@ def _rheology_options(parser: argparse.ArgumentParser) -> None:
 
 @figure("rheology",
         Tables("steady", read_steady_files, many=True, help="steady.csv files, one per angle"),
-        Tables("fit", lambda path: {"fit": read_rheology_yaml(path), "fit_path": path},
-               flag="--fit", optional=True, spread=True,
+        Tables("fit", read_fit, flag="--fit", optional=True,
                help="fit_en<e>.yaml of `analysis fit`"),
         options=_rheology_options,
         help="mu, phi, N1/P vs I: DEM points against fitted and paper laws (one e_n)")
-def rheology_figure(steady: pd.DataFrame, fit: dict | None, e_n: str, no_paper: bool,
-                    fit_path: Path | None = None) -> Figure:
+def rheology_figure(steady: pd.DataFrame, fit: FitFile | None, e_n: str,
+                    no_paper: bool) -> Figure:
     """The rheology figure of the CLI: the steady rows that have bulk values (the others
     named on stderr and under the title), the fit file checked for its e_n."""
     value = parse_e_n(e_n)
@@ -165,8 +165,8 @@ def rheology_figure(steady: pd.DataFrame, fit: dict | None, e_n: str, no_paper: 
         print(f"[analysis] figure rheology: not plotted: {line}", file=sys.stderr)
     steady = steady[steady["left_out"] == ""]
     if fit is not None:
-        check_fit_e_n(fit, fit_path, value)
-    paper = None if no_paper else read_paper()
+        fit.require_e_n(value, "the figure (--e-n)")
+    paper = None if no_paper else read_paper().rheology
     note = f"not plotted: {'; '.join(left_out)}" if left_out else ""
-    return plot_rheology(steady, value, fit["rheology"] if fit is not None else None, paper,
-                         fit_name=fit_path.name if fit_path else "no fit", note=note[:300])
+    return plot_rheology(steady, value, fit.rheology if fit is not None else None, paper,
+                         fit_name=fit.name if fit is not None else "no fit", note=note[:300])

@@ -22,6 +22,8 @@ from chuteflow.atomic_io import write_text_atomic
 from continuum.laws import LAWS
 from continuum.parameters import ParameterError, load_parameters
 
+from .fit_files import read_fit
+
 STYLE = ("body{font-family:sans-serif;font-size:14px;margin:1em}"
          "table{border-collapse:collapse;margin:0.5em 0 1.5em}"
          "th,td{border:1px solid #bbb;padding:3px 8px;text-align:left}"
@@ -117,12 +119,10 @@ def main(argv: list[str] | None = None) -> int:
     args = parser.parse_args(argv)
     try:
         if args.command == "fit":
-            if not args.fit.is_file():
-                raise ReportInputError(f"{args.fit}: no such fit file")
-            page = fit_table_html(yaml.safe_load(args.fit.read_text()) or {}, str(args.fit))
+            page = fit_table_html(read_fit(args.fit).data, str(args.fit))
         else:
             page = config_html(json.loads(args.json), args.source)
-    except (ReportInputError, json.JSONDecodeError, yaml.YAMLError) as err:
+    except (ValueError, OSError) as err:  # ReportInputError, JSONDecodeError among them
         print(f"error: {err}", file=sys.stderr)
         return 2
     write_text_atomic(args.out, page)

@@ -41,3 +41,14 @@ def run_command(args: argparse.Namespace, command: Callable[[argparse.Namespace]
     except EXPECTED_ERRORS as exc:
         print(f"error: {error_message(exc)}", file=sys.stderr)
         return 2
+
+
+def parse_e_n(text: str) -> float:
+    """--e-n as a restitution coefficient in (0, 1]."""
+    try:
+        value = float(text)
+    except ValueError:
+        raise ValueError(f"--e-n must be a number in (0, 1], got {text!r}") from None
+    if not 0.0 < value <= 1.0:
+        raise ValueError(f"--e-n must be in (0, 1], got {text}")
+    return value

@@ -265,6 +265,34 @@ def read_dump(
     )
 
 
+@dataclass(frozen=True)
+class Snapshot:
+    """The disks of one dump snapshot: type 2 = frozen base, type 1 = flowing."""
+
+    source: Path
+    time: float
+    x: np.ndarray
+    y: np.ndarray
+    radius: np.ndarray
+    kind: np.ndarray
+    box: np.ndarray  # [[xlo, xhi], [ylo, yhi]]
+
+    @property
+    def n_base(self) -> int:
+        return int(np.sum(self.kind == 2))
+
+
+def read_last_snapshot(path: str | Path) -> Snapshot:
+    """The last snapshot of a dump file (plain or .gz); its time from ``ITEM: TIME``."""
+    window = read_dump(path, required=("type", "radius", "x", "y"))
+    if window.times is None:
+        raise ValueError(f"{path}: no 'ITEM: TIME' in the dump (the time of the snapshot)")
+    last = window.n_snapshots - 1
+    return Snapshot(Path(path), float(window.times[last]), window.column("x")[last].copy(),
+                    window.column("y")[last].copy(), window.column("radius")[last].copy(),
+                    window.column("type")[last].astype(int), window.box[last].copy())
+
+
 def write_dump(
     path: str | Path,
     timesteps: Sequence[int],

@@ -51,15 +51,16 @@ import numpy as np
 import pandas as pd
 import yaml
 
-from analysis.readers import first_number, read_csv_checked, read_yaml_checked
+from analysis.case_files import read_case
+from analysis.fit_files import read_fit
 from chuteflow.atomic_io import csv_text, write_files_atomic
+from chuteflow.readers import read_yaml_checked
 from continuum.laws import LawDomainError, get_law
 from continuum.parameters import ParameterError, load_parameters
 from continuum.scene import Scene, SceneError, required_laws, validate_scene
 
-QUANTITIES = ("v_avg", "I_bulk", "phi_bulk", "h", "v_slip")
-#: column suffix -> probability
-QUANTILES = {"q025": 0.025, "q16": 0.16, "q50": 0.5, "q84": 0.84, "q975": 0.975}
+from .band_files import BAND_COLUMNS, QUANTILES, QUANTITIES
+
 Z95 = 1.959963984540054  # |u| < Z95 sigma for 95 % of a normal deviation
 MAX_DRAWS_PER_SAMPLE = 20
 PSD_TOL = 1e-9  # relative to the largest eigenvalue: rounding in fit.yaml, not a real defect
@@ -166,18 +167,14 @@ def _same_number(key: object, value: float) -> bool:
         return False
 
 
-def read_fit(fit: str | Path, e_n: float) -> dict:
+def _fit_data(fit: str | Path, e_n: float) -> dict:
     """The fit file ({} for ``none``), its fit_info.e_n checked against the scene's."""
     if str(fit) == "none":
         return {}
     path = Path(fit)
     if not path.is_file():
         raise FileNotFoundError(f"{fit}: fit file not found (or pass --fit none)")
-    data = read_yaml_checked(path, "fit file")
-    fit_e_n = first_number(data.get("fit_info") or {}, ("e_n",), f"{fit}: fit_info")
-    if fit_e_n is not None and not math.isclose(fit_e_n, e_n, abs_tol=1e-9):
-        raise ValueError(f"{fit}: fit_info.e_n = {fit_e_n:g} but the scene has e_n = {e_n:g}")
-    return data
+    return read_fit(path, e_n, where="the scene").data
 
 
 def read_slip(steady: str | Path, scene: Scene) -> tuple[SlipUncertainty | None, str]:
@@ -185,16 +182,13 @@ def read_slip(steady: str | Path, scene: Scene) -> tuple[SlipUncertainty | None,
     if scene.slip.kind != "exponential":
         return None, f"not sampled: the scene's slip is {scene.slip.kind}"
     columns = ("v_ss", "t_s", "v_ss_err", "t_s_err", "slip_scatter")
-    frame = read_csv_checked(steady, columns)
-    if len(frame) != 1:
-        raise ValueError(f"{steady}: expected one row (one case), got {len(frame)}")
-    row = frame.iloc[0]
+    row = read_case(steady, columns).steady
     values = {k: float(row[k]) for k in columns}
     bad = [k for k, v in values.items() if not (math.isfinite(v) and v >= 0)]
     if bad:
         raise ValueError(f"{steady}: {', '.join(bad)} must be finite numbers >= 0 for a scene "
                          "with exponential slip")
-    corr = float(row[CORRELATION]) if CORRELATION in frame.columns else None
+    corr = float(row[CORRELATION]) if CORRELATION in row.index else None
     if corr is not None and not (math.isfinite(corr) and -1 <= corr <= 1):
         raise ValueError(f"{steady}: {CORRELATION} = {corr:g}: must be a number in [-1, 1]")
     for key, mine in (("v_ss", scene.slip.v_ss), ("t_s", scene.slip.t_s)):
@@ -222,7 +216,7 @@ def plan_band(scene_path: str | Path, fit: str | Path, steady: str | Path | None
         rows = {law: table.law(law, scene.e_n) for law in required_laws(raw)}
     except (SceneError, ParameterError) as exc:
         raise ValueError(f"scene {scene_path}: {exc}") from None
-    fit_data = read_fit(fit, scene.e_n)
+    fit_data = _fit_data(fit, scene.e_n)
     notes: dict[str, str] = {}
     laws = []
     for law, row in rows.items():
@@ -357,8 +351,7 @@ def band_frame(frames: list[pd.DataFrame], times: list[float]) -> pd.DataFrame:
             for suffix, p in QUANTILES.items():
                 row[f"{q}_{suffix}"] = float(np.quantile(data, p))
         rows.append(row)
-    return pd.DataFrame(rows, columns=["t", "n_samples", *[f"{q}_{s}" for q in QUANTITIES
-                                                           for s in QUANTILES]])
+    return pd.DataFrame(rows, columns=list(BAND_COLUMNS))
 
 
 def band_label(plan: BandPlan) -> str:

@@ -21,14 +21,16 @@ from __future__ import annotations
 
 import math
 import sys
-from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
-import pandas as pd
 
+from analysis.case_files import AnalysedCase, read_case
 from analysis.figures import Figure, plt, require_columns
 from chuteflow.figures import Tables, figure
+from continuum.run_files import RunFiles, read_run
+
+from .band_files import Band, read_band
 
 DEM_COLUMNS = ("t", "v_avg", "I_bulk", "phi_bulk", "h_bulk", "h_max")
 CONTINUUM_COLUMNS = ("t", "v_avg", "I_bulk", "phi_bulk", "h")
@@ -51,41 +53,7 @@ NOTES = (
 )
 
 
-@dataclass
-class DemCase:
-    """One analysed DEM case: its (e_n, theta) and layer.csv."""
-
-    source: str
-    theta: float
-    e_n: float
-    layer: pd.DataFrame
-
-
-@dataclass
-class ContinuumRun:
-    """One continuum run: its (e_n, angle), scene name and timeseries.csv."""
-
-    source: str
-    theta: float
-    e_n: float
-    scene: str
-    timeseries: pd.DataFrame
-
-
-@dataclass
-class Band:
-    """One uncertainty band: its (e_n, angle), scene name, band.csv and band.json's label."""
-
-    source: str
-    theta: float
-    e_n: float
-    scene: str
-    table: pd.DataFrame
-    label: str  # what was sampled (band.json "what")
-    runs: int  # sampled runs the quantiles are over (band.json "samples_used")
-
-
-def match_bands(pairs: list[tuple[DemCase, list[ContinuumRun]]], bands: list[Band]
+def match_bands(pairs: list[tuple[AnalysedCase, list[RunFiles]]], bands: list[Band]
                 ) -> tuple[dict[int, Band], list[Band]]:
     """The band of each continuum run (by id) with the same e_n, theta and scene, and the
     bands left without a run."""
@@ -122,8 +90,8 @@ def _band_notes(bands: dict[int, Band]) -> list[str]:
 
 
 def match_cases(
-    dem: list[DemCase], runs: list[ContinuumRun]
-) -> tuple[list[tuple[DemCase, list[ContinuumRun]]], list[ContinuumRun]]:
+    dem: list[AnalysedCase], runs: list[RunFiles]
+) -> tuple[list[tuple[AnalysedCase, list[RunFiles]]], list[RunFiles]]:
     """Pair every DEM case with the continuum runs of the same (e_n, theta).
 
     Returns the pairs (sorted by e_n, theta) and the continuum runs left without a DEM case.
@@ -154,7 +122,7 @@ def _key(theta: float, e_n: float) -> str:
     return f"theta{theta:g}:en{e_n:g}"
 
 
-def plot_compare(pairs: list[tuple[DemCase, list[ContinuumRun]]],
+def plot_compare(pairs: list[tuple[AnalysedCase, list[RunFiles]]],
                  bands: dict[int, Band] | None = None) -> Figure:
     """Panels v_avg, I_bulk, phi_bulk, h (and v_slip) against t; DEM symbols, continuum lines.
 
@@ -235,21 +203,15 @@ def plot_compare(pairs: list[tuple[DemCase, list[ContinuumRun]]],
     return fig
 
 
-def _read_dem_cases(paths: list[Path]) -> list[DemCase]:
-    from .readers import read_dem_case
-
-    return [read_dem_case(p) for p in paths]
+def _read_dem_cases(paths: list[Path]) -> list[AnalysedCase]:
+    return [read_case(p, layer=DEM_COLUMNS) for p in paths]
 
 
-def _read_continuum_runs(paths: list[Path]) -> list[ContinuumRun]:
-    from .readers import read_continuum_run
-
-    return [read_continuum_run(p) for p in paths]
+def _read_continuum_runs(paths: list[Path]) -> list[RunFiles]:
+    return [read_run(p) for p in paths]
 
 
 def _read_bands(paths: list[Path]) -> list[Band]:
-    from .readers import read_band
-
     return [read_band(p) for p in paths]
 
 
@@ -261,7 +223,7 @@ def _read_bands(paths: list[Path]) -> list[Band]:
         Tables("band", _read_bands, many=True, flag="--band", optional=True,
                help="band.csv files of `compare band` (band.json beside each)"),
         help="DEM against continuum v_avg, I, phi, h vs t")
-def compare_figure(dem: list[DemCase], continuum: list[ContinuumRun],
+def compare_figure(dem: list[AnalysedCase], continuum: list[RunFiles],
                    band: list[Band] | None = None) -> Figure:
     """The comparison figure of matched cases; a continuum run without a DEM case, or a band
     without a continuum run, is left out with a warning on stderr."""

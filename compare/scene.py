@@ -51,14 +51,12 @@ import numpy as np
 import pandas as pd
 import yaml
 
+from analysis.case_files import AnalysedCase, read_case
+from analysis.fit_files import read_fit
 from analysis.layer import slip_undetermined_reason
-from analysis.readers import (
-    first_number,
-    read_csv_checked,
-    read_json_checked,
-    read_yaml_checked,
-)
 from chuteflow.atomic_io import write_text_atomic
+from chuteflow.dem_files import ChuteCase, read_bed, read_chute
+from chuteflow.readers import read_yaml_checked
 from continuum.parameters import ParameterError, load_parameters
 from continuum.scene import Scene, SceneError, load_scene, required_laws, validate_scene
 from continuum.slip import read_series_file
@@ -80,13 +78,6 @@ class BridgeResult:
     text: str
     scene: Scene
     warnings: list[str] = field(default_factory=list)
-
-
-def _required_number(info: dict, keys: tuple[str, ...], where: str) -> float:
-    value = first_number(info, keys, where)
-    if value is None:
-        raise ValueError(f"{where}: missing key {' or '.join(keys)}")
-    return value
 
 
 def mass_per_width(layer: pd.DataFrame, where: str = "layer.csv") -> float:
@@ -138,22 +129,6 @@ def slip_problem(row: pd.Series, t_last: float) -> str | None:
     return None
 
 
-def settled_height(run: dict, case_dir: Path) -> float:
-    """settled.h_max of the bed this case was tilted from (bed run.json)."""
-    if not run.get("bed"):
-        raise ValueError(f"{case_dir / 'run.json'}: no 'bed' key (needed for --h-min settled)")
-    bed = Path(str(run["bed"]))
-    candidates = [bed] if bed.is_absolute() else [bed, case_dir.parent / bed.name]
-    for folder in candidates:
-        if (folder / "run.json").is_file():
-            info = read_json_checked(folder / "run.json")
-            settled = info.get("settled") or {}
-            if settled.get("h_max") is None:
-                raise ValueError(f"{folder / 'run.json'}: missing settled.h_max")
-            return float(settled["h_max"])
-    raise FileNotFoundError(f"bed run.json not found (tried {', '.join(map(str, candidates))})")
-
-
 def report_times(dem_times: list[float], t_final: float, n_dense: int) -> list[float]:
     """DEM report times plus n_dense evenly spaced times in (0, t_final], sorted, unique."""
     dense = [t_final * k / n_dense for k in range(1, n_dense + 1)] if n_dense > 0 else []
@@ -178,17 +153,30 @@ def _missing_laws(source: str, needed: list[str], e_n: float, fit: dict) -> list
 class DemCaseInputs:
     """What the scene takes from one DEM case: its run.json and its analysis tables."""
 
-    folder: Path
-    run: dict
+    chute: ChuteCase
     theta: float
     e_n: float
     t_final: float
     report_times: list[float]
-    steady_path: Path
-    steady: pd.Series  # the one row of steady.csv
-    timeseries_path: Path  # the analysis' timeseries.csv (read only for slip "series")
-    layer: pd.DataFrame
+    analysis: AnalysedCase  # steady.csv's row, layer.csv
     mass: float  # h_bulk phi_bulk of layer.csv
+
+    @property
+    def steady(self) -> pd.Series:
+        return self.analysis.steady
+
+    @property
+    def steady_path(self) -> Path:
+        return self.analysis.folder / "steady.csv"
+
+    @property
+    def layer(self) -> pd.DataFrame:
+        return self.analysis.layer
+
+    @property
+    def timeseries_path(self) -> Path:
+        """The analysis' timeseries.csv (read only for slip "series")."""
+        return self.analysis.folder / TIMESERIES
 
 
 def _check_options(fallback: str, h_min: str, slip: str, n_dense: int) -> None:
@@ -214,31 +202,18 @@ def _read_template(template: Path) -> dict:
 
 def read_case_inputs(dem_case: Path, analysis: Path) -> DemCaseInputs:
     """run.json of the chute case and its analysis' steady.csv and layer.csv, cross-checked."""
-    run = read_json_checked(dem_case / "run.json")
-    where = str(dem_case / "run.json")
-    if run.get("kind", "chute") != "chute":
-        raise ValueError(f"{where}: kind = {run['kind']!r}, expected a chute case (not the bed)")
-    theta = _required_number(run, ("theta", "theta_deg"), where)
-    e_n = _required_number(run, ("e_n",), where)
-    t_final = _required_number(run, ("t_final",), where)
-    try:
-        dem_times = [float(t) for t in run.get("report_times") or []]
-    except (TypeError, ValueError):
-        raise ValueError(f"{where}: report_times must be a list of numbers") from None
-    steady_path = analysis / "steady.csv"
-    steady = read_csv_checked(steady_path, ("theta_deg", "e_n", "slip_fit_ok", "v_ss", "t_s"))
-    if len(steady) != 1:
-        raise ValueError(f"{steady_path}: expected one row (one case), got {len(steady)}")
-    row = steady.iloc[0]
-    if not math.isclose(float(row["theta_deg"]), theta, abs_tol=1e-6):
-        raise ValueError(f"{steady_path}: theta_deg = {row['theta_deg']:g} but {where} has "
+    chute = read_chute(dem_case)
+    theta, e_n, t_final = chute.theta, chute.e_n, chute.t_final
+    case = read_case(analysis, ("slip_fit_ok", "v_ss", "t_s"), layer=("t", "h_bulk", "phi_bulk"))
+    steady_path = case.folder / "steady.csv"
+    if not math.isclose(case.theta, theta, abs_tol=1e-6):
+        raise ValueError(f"{steady_path}: theta_deg = {case.theta:g} but {chute.where} has "
                          f"theta = {theta:g}: analysis of another case?")
-    if not math.isclose(float(row["e_n"]), e_n, abs_tol=1e-9):
-        raise ValueError(f"{steady_path}: e_n = {row['e_n']:g} but {where} has e_n = {e_n:g}")
-    layer = read_csv_checked(analysis / "layer.csv", ("t", "h_bulk", "phi_bulk"))
-    mass = mass_per_width(layer, str(analysis / "layer.csv"))
-    return DemCaseInputs(dem_case, run, theta, e_n, t_final, dem_times, steady_path, row,
-                         analysis / TIMESERIES, layer, mass)
+    if not math.isclose(case.e_n, e_n, abs_tol=1e-9):
+        raise ValueError(f"{steady_path}: e_n = {case.e_n:g} but {chute.where} has "
+                         f"e_n = {e_n:g}")
+    mass = mass_per_width(case.layer, str(case.folder / "layer.csv"))
+    return DemCaseInputs(chute, theta, e_n, t_final, chute.report_times, case, mass)
 
 
 def _read_fit(fit: Path, e_n: float) -> dict:
@@ -247,16 +222,7 @@ def _read_fit(fit: Path, e_n: float) -> dict:
         return {}
     if not fit.is_file():
         raise FileNotFoundError(f"{fit}: fit file not found (or pass --fit paper)")
-    fit_data = read_yaml_checked(fit, "fit file")
-    if not isinstance(fit_data.get("rheology"), dict):
-        raise ValueError(f"{fit}: no 'rheology:' mapping (schema of paper_values.yaml)")
-    fit_info = fit_data.get("fit_info") or {}
-    if not isinstance(fit_info, dict):
-        raise ValueError(f"{fit}: fit_info must be a mapping")
-    fit_e_n = first_number(fit_info, ("e_n",), f"{fit}: fit_info")
-    if fit_e_n is not None and abs(fit_e_n - e_n) > 1e-9:
-        raise ValueError(f"{fit}: fit_info.e_n = {fit_e_n} but the DEM case has e_n = {e_n:g}")
-    return fit_data
+    return read_fit(fit, e_n, where="the DEM case").data
 
 
 def _parameter_source(raw: dict, template: Path, fit: Path, fit_data: dict, fallback: str,
@@ -320,7 +286,7 @@ def _bed_height(raw: dict, case: DemCaseInputs, h_min: str) -> tuple[float, str]
     if h_min == "mass":
         return case.mass / phi_max, (f"mass-equivalent: h_bulk*phi_bulk = {case.mass:.6g} "
                                      f"(layer.csv) / phi_max = {phi_max:.6g}")
-    return settled_height(case.run, case.folder), (
+    return read_bed(case.chute.bed_folder()).settled_height, (
         f"settled.h_max of the bed (run.json); mass / phi_max would be "
         f"{case.mass / phi_max:.6g}")
 

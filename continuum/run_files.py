@@ -36,6 +36,58 @@ class RunFiles:
     timeseries: pd.DataFrame
     profiles: pd.DataFrame | None
 
+    @property
+    def source(self) -> str:
+        return str(self.folder)
+
+    @property
+    def theta(self) -> float:
+        """The inclination (summary.json ``angle``), in degrees."""
+        return float(self.summary["angle"])
+
+    @property
+    def e_n(self) -> float:
+        return float(self.summary["e_n"])
+
+    @property
+    def scene(self) -> str:
+        return str(self.summary["scene"])
+
+    @property
+    def model(self) -> str:
+        """Short name of the run's model from summary.json ``effects`` (e.g. 'MK + N1')."""
+        return model_label(self.summary.get("effects") or {})
+
+    @property
+    def ended_early(self) -> str:
+        """'model limit (<kind>) at t = T' for a run the model ended (continuum/limits.py),
+        '' for one that reached its steady state or t_final."""
+        if self.summary.get("stop") != "model limit":
+            return ""
+        limit = self.summary.get("model_limit") or {}
+        t_end = self.summary.get("t_end", limit.get("t"))
+        when = f" at t = {float(t_end):.4g}" if isinstance(t_end, (int, float)) else ""
+        return f"model limit ({limit.get('kind', 'unknown')}){when}"
+
+    def require_profiles(self) -> pd.DataFrame:
+        """profiles.csv, which this reader of the run needs (``outputs.profiles: true``)."""
+        if self.profiles is None:
+            raise RunFileError(f"{self.folder / 'profiles.csv'}: not found (the run was made "
+                               "with outputs.profiles: false?)")
+        return self.profiles
+
+
+def model_label(effects: dict) -> str:
+    """Short name of a continuum model from summary.json ``effects`` (e.g. 'MK + N1')."""
+    label = str(effects.get("rheology", "?")).upper()
+    if effects.get("n1"):
+        label += " + N1"
+    elif label == "MK":
+        label += ", no N1"
+    if effects.get("dilation") is False:
+        label += ", constant h"
+    return label
+
 
 def run_folder(path: str | Path) -> Path:
     """The run folder named by ``path`` (the folder itself or a file inside it)."""

@@ -5,9 +5,11 @@ and are meant to be edited; ``python -m lammps_inputs --help`` runs them.  Outpu
 ``OUTPUTS.md`` in this folder.
 """
 
+from chuteflow.dem_files import read_run_info
+
 from .lmp import LammpsNotFoundError, LammpsRunError
 from .params import SIZES, DeckInputError
-from .runner import chute, collide, read_run_info, settle
+from .runner import chute, collide, settle
 
 __all__ = ["SIZES", "DeckInputError", "LammpsNotFoundError", "LammpsRunError", "chute",
            "collide", "read_run_info", "settle"]

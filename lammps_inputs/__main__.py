@@ -12,6 +12,8 @@ import json
 import signal
 import sys
 
+from chuteflow.dem_files import DemFolderError
+
 from . import contact
 from .engines import DEFAULT_ENGINE, ENGINES
 from .lmp import LammpsRunError
@@ -126,7 +128,7 @@ def main(argv: list[str] | None = None) -> int:
                               "min": e.min(), "max": e.max()}))
         else:
             print(repr(gamma_n(args.e_n, args.dt, args.k_n)))
-    except DeckInputError as err:
+    except (DeckInputError, DemFolderError) as err:
         print(f"error: {err}", file=sys.stderr)
         return 2
     except (LammpsRunError, OSError) as err:

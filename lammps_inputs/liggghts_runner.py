@@ -16,12 +16,13 @@ from __future__ import annotations
 
 import json
 import tempfile
-from collections.abc import Mapping
+from collections.abc import Callable, Mapping
 from pathlib import Path
 
 import numpy as np
 
 from chuteflow.atomic_io import write_text_atomic
+from chuteflow.dem_files import read_run_info
 from chuteflow.dumps import read_dump
 
 from . import contact, liggghts_io
@@ -35,8 +36,7 @@ from .params import (
     check_value,
     deck_knobs,
 )
-from .runner import _run_into, _settled_line, check_out, read_run_info
-from .runner import settle as settle_lammps
+from .run_folders import check_out, run_into, settled_line
 
 #: The LAMMPS bed a LIGGGHTS bed was settled from, kept inside it (when the runner made it).
 LAMMPS_BED = "lammps_bed"
@@ -79,10 +79,12 @@ def _check_source(from_bed: Path, e_n: float, size: str, seed: int) -> dict:
 
 def settle(out: str | Path, e_n: float, size: str = "small", seed: int = 1, *, ranks: int = 1,
            overrides: Mapping[str, object] | None = None, progress: bool = True,
-           from_bed: str | Path | None = None) -> dict:
+           from_bed: str | Path | None = None,
+           settle_lammps: Callable[..., dict] | None = None) -> dict:
     """The bed of (e_n, size, seed) settled by LIGGGHTS; writes ``out/`` = bed.restart
     (LIGGGHTS restart), bed.dump, bed.data, log.lammps, run.json and, unless ``from_bed`` (an
-    existing LAMMPS bed of the same e_n, size, seed) is given, lammps_bed/ (LAMMPS's settle).
+    existing LAMMPS bed of the same e_n, size, seed) is given, lammps_bed/ (LAMMPS's settle,
+    made by ``settle_lammps``: ``runner.settle``, which calls this function).
 
     ``overrides`` are the knobs of ../settle.in (all go to the LAMMPS bed; those that
     liggghts/settle.in also has, such as dt, ke_settle and the contact knobs, to LIGGGHTS too).
@@ -99,6 +101,9 @@ def settle(out: str | Path, e_n: float, size: str = "small", seed: int = 1, *, r
         _check_source(source, e_n, size, seed)
         if overrides:
             raise DeckInputError("--var with from_bed: the bed's knobs are already fixed")
+    if source is None and settle_lammps is None:
+        raise DeckInputError("a LIGGGHTS bed starts from a LAMMPS bed: give from_bed or "
+                             "settle_lammps")
     own_knobs = deck_knobs(engine.deck_key("settle.in"))
 
     def run(tmp: Path) -> dict:
@@ -119,7 +124,7 @@ def settle(out: str | Path, e_n: float, size: str = "small", seed: int = 1, *, r
                                   launcher=launcher)
         require_outputs([tmp / "bed.restart", tmp / "bed.dump"], "settle (liggghts)",
                         tmp / "log.lammps")
-        settled = _settled_line(lines)
+        settled = settled_line(lines)
         if int(settled.get("n_flow", -1)) != bed_info["n_flow"]:
             raise LammpsRunError(f"settle (liggghts): expected {bed_info['n_flow']} flowing "
                                  f"disks, LIGGGHTS reports {settled.get('n_flow')}")
@@ -140,7 +145,7 @@ def settle(out: str | Path, e_n: float, size: str = "small", seed: int = 1, *, r
         write_text_atomic(tmp / "run.json", json.dumps(info, indent=2, sort_keys=True) + "\n")
         return info
 
-    return _run_into(out, run)  # the runner's atomic folder + failed log
+    return run_into(out, run)  # the runner's atomic folder + failed log
 
 
 def _run_collide(variables: dict[str, object], tmp: str) -> list[str]:

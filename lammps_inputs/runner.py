@@ -15,22 +15,19 @@ LAMMPS starts; a bad one raises :class:`DeckInputError` naming it.
 
 from __future__ import annotations
 
-import contextlib
-import json
 import math
 import os
-import shutil
 import tempfile
-from collections.abc import Callable, Iterable, Mapping, Sequence
+from collections.abc import Iterable, Mapping
 from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
 
-from chuteflow.atomic_io import atomic_directory, write_text_atomic
+from chuteflow.dem_files import DENSITY_SERIES, RUN_INFO, SERIES, read_run_info
 from chuteflow.observables import SERIES_COLUMNS
 
-from . import contact
+from . import contact, liggghts_runner
 from .engines import ENGINES, get_engine
 from .lmp import DECK_DIR, LammpsRunError, RunStats, require_outputs, run_lammps
 from .params import (
@@ -47,10 +44,8 @@ from .params import (
     format_time,
     is_multiple,
 )
+from .run_folders import check_out, run_into, settled_line, write_json
 
-RUN_INFO = "run.json"
-#: Solids-fraction profile every series_dt (density_series.in), written with series.dat.
-DENSITY_SERIES = "density_series.dat"
 #: Profiles start at y = 0, the top of the base, in the dumps' own coordinates.
 Y_ORIGIN = 0.0
 Y_ORIGIN_DEFINITION = "top of the base: base disk centres on y = -d_base/2, radius d_base/2"
@@ -71,92 +66,6 @@ def _check_ranks(ranks: int) -> int:
 
 def _knob(values: Mapping[str, object], defaults: Mapping[str, str], key: str) -> float:
     return check_value(key, values.get(key, defaults[key]))
-
-
-def _write_json(path: Path, info: Mapping[str, object]) -> None:
-    write_text_atomic(path, json.dumps(info, indent=2, sort_keys=True) + "\n")
-
-
-def failed_log_path(out: Path) -> Path:
-    """Where a failed run of ``out`` keeps its LAMMPS log."""
-    return out.with_name(f"{out.name}.failed.log")
-
-
-def _keep_failed_log(tmp: Path, out: Path) -> Path | None:
-    """Copy the failed run's log beside ``out`` (atomically); drop an older failure's log."""
-    log, kept = tmp / "log.lammps", failed_log_path(out)
-    if not log.is_file():
-        kept.unlink(missing_ok=True)
-        return None
-    copy = kept.with_name(f".{kept.name}.tmp")
-    shutil.copyfile(log, copy)
-    os.replace(copy, kept)
-    return kept
-
-
-def check_out(out: str | Path, kind: str) -> Path:
-    """The output folder of a ``kind`` run as an absolute path, refused unless it can be
-    written and replacing it loses nothing: it must be new, an empty folder, or an earlier
-    ``kind`` output (its run.json says so)."""
-    given = out
-    out = Path(os.path.abspath(check_path(Path(out), "out")))
-    real, here = out.resolve(), Path.cwd().resolve()
-    if out == out.parent or real == here or real in here.parents:
-        raise DeckInputError(f"out = {given}: would replace the current folder or one above it")
-    if out.exists():
-        if not out.is_dir():
-            raise DeckInputError(f"out = {given} exists and is not a folder")
-        if any(out.iterdir()) and _output_kind(out) != kind:
-            raise DeckInputError(
-                f"out = {given} exists and is not a {kind} output folder (no run.json of kind "
-                f"{kind!r}): refusing to replace it; remove it or choose another --out")
-    ancestor = out.parent
-    while not ancestor.exists():
-        ancestor = ancestor.parent
-    if not ancestor.is_dir():
-        raise DeckInputError(f"out = {given}: {ancestor} is a file, not a folder")
-    if not os.access(ancestor, os.W_OK | os.X_OK):
-        raise DeckInputError(f"cannot write the output folder {given}: no permission to write "
-                             f"in {ancestor}")
-    return out
-
-
-def _output_kind(folder: Path) -> object:
-    try:
-        info = json.loads((folder / RUN_INFO).read_text())
-    except (OSError, ValueError):
-        return None
-    return info.get("kind") if isinstance(info, dict) else None
-
-
-def _run_into(out: Path, run: Callable[[Path], dict]) -> dict:
-    """Call ``run(tmp)`` inside an atomic directory for ``out`` (from :func:`check_out`); keep
-    the log if it fails, remove an earlier failure's log if it succeeds."""
-    with contextlib.ExitStack() as stack:
-        try:
-            tmp = stack.enter_context(atomic_directory(out))
-        except OSError as err:
-            raise DeckInputError(f"cannot write the output folder {out}: "
-                                 f"{err.strerror or err}") from None
-        try:
-            info = run(tmp)
-        except LammpsRunError as err:
-            kept = _keep_failed_log(tmp, out)
-            note = f"\n(full log kept in {kept})" if kept else ""
-            raise LammpsRunError(f"{err}{note}") from None
-    failed_log_path(out).unlink(missing_ok=True)
-    return info
-
-
-def _settled_line(lines: Sequence[str]) -> dict[str, float]:
-    for line in reversed(lines):
-        if line.startswith("SETTLED "):
-            words = line.split()[1:]
-            try:
-                return {words[i]: float(words[i + 1]) for i in range(0, len(words) - 1, 2)}
-            except ValueError:
-                raise LammpsRunError(f"settle: unreadable line {line!r}") from None
-    return {}
 
 
 @dataclass
@@ -247,10 +156,9 @@ def settle(out: str | Path, e_n: float, size: str = "small", seed: int = 1, *, r
     = an existing LAMMPS bed to start from).
     """
     if get_engine(engine).name == "liggghts":
-        from .liggghts_runner import settle as settle_liggghts  # it calls this function
-
-        return settle_liggghts(out, e_n, size, seed, ranks=ranks, overrides=overrides,
-                               progress=progress, from_bed=from_bed)
+        return liggghts_runner.settle(out, e_n, size, seed, ranks=ranks, overrides=overrides,
+                                      progress=progress, from_bed=from_bed,
+                                      settle_lammps=settle)
     if from_bed is not None:
         raise DeckInputError("from_bed is for engine = 'liggghts' (LAMMPS builds its own bed)")
     ranks = _check_ranks(ranks)
@@ -264,38 +172,15 @@ def settle(out: str | Path, e_n: float, size: str = "small", seed: int = 1, *, r
         stats, lines = run_lammps(DECK_DIR / "settle.in", variables, tmp, ranks=ranks,
                                   label=f"settle {out.name}", progress=progress)
         require_outputs([tmp / "bed.restart", tmp / "bed.dump"], "settle", tmp / "log.lammps")
-        settled = _settled_line(lines)
+        settled = settled_line(lines)
         if int(settled.get("n_flow", -1)) != n_flow:
             raise LammpsRunError(f"settle: expected {n_flow} flowing disks, LAMMPS reports "
                                  f"{settled.get('n_flow')}\n" + "\n".join(lines[-20:]))
         info = _settle_info(plan, e_n, size, settled, stats)
-        _write_json(tmp / RUN_INFO, info)
+        write_json(tmp / RUN_INFO, info)
         return info
 
-    return _run_into(out, run)
-
-
-def read_run_info(folder: str | Path, kind: str | None = None) -> dict:
-    """The run.json of a settle or chute output folder (of ``kind``, if given)."""
-    folder = Path(folder)
-    what = f"{kind} output" if kind else "settle/chute output"
-    if not folder.exists():
-        raise DeckInputError(f"{folder} not found")
-    if not folder.is_dir():
-        raise DeckInputError(f"{folder} is not a folder (a {what} folder is expected)")
-    path = folder / RUN_INFO
-    if not path.is_file():
-        raise DeckInputError(f"{path} not found: is {folder} a finished {what}?")
-    try:
-        info = json.loads(path.read_text())
-    except (OSError, ValueError) as err:  # unreadable, not UTF-8, not JSON
-        raise DeckInputError(f"{path} is not readable JSON: {err}") from None
-    if not isinstance(info, dict):
-        raise DeckInputError(f"{path} holds a JSON {type(info).__name__}, not a mapping")
-    if kind is not None and info.get("kind") != kind:
-        raise DeckInputError(f"{folder} is not a {what} folder: {path} has kind = "
-                             f"{info.get('kind')!r}")
-    return info
+    return run_into(out, run)
 
 
 def read_bed(bed: Path) -> dict:
@@ -462,14 +347,14 @@ def _plan_chute(eng, bed: Path, theta: float, t_final: float, report_times: Iter
 def _check_chute_outputs(tmp: Path, plan: ChutePlan, t_final: float, chunks: bool) -> None:
     """Every documented output is there and complete (series rows, all disks, snapshots)."""
     n_flow = plan.bed_info["n_flow"]
-    expected = [tmp / "series.dat", *(tmp / p for p in plan.dumps.values())]
+    expected = [tmp / SERIES, *(tmp / p for p in plan.dumps.values())]
     if plan.density:
         expected.append(tmp / DENSITY_SERIES)
     if chunks:
         expected.append(tmp / "chunks.dat")
     if plan.outputs:  # outputs = 0 is the bare baseline of benchmarks/dem_cost.py
         require_outputs(expected, "chute", tmp / "log.lammps")
-        _check_series(tmp / "series.dat", t_final, plan.series_dt, n_flow)
+        _check_series(tmp / SERIES, t_final, plan.series_dt, n_flow)
         if plan.density:
             _check_density_series(tmp / DENSITY_SERIES, t_final, plan.series_dt, n_flow)
     for name, rel in plan.dumps.items():
@@ -549,10 +434,10 @@ def chute(out: str | Path, bed: str | Path, theta: float, t_final: float,
                          chunk_dy=plan.knob("chunk_dy"), chunk_ymax=plan.knob("chunk_ymax"))
         _check_chute_outputs(tmp, plan, t_final, chunks)
         info = _chute_info(eng.name, plan, bed, theta, t_final, stress, chunks, stats)
-        _write_json(tmp / RUN_INFO, info)
+        write_json(tmp / RUN_INFO, info)
         return info
 
-    return _run_into(out, run)
+    return run_into(out, run)
 
 
 def gamma_n(e_n: float, dt: float = 1e-4, k_n: float = contact.K_N_PAPER) -> float:
@@ -572,9 +457,8 @@ def collide(e_n: float, partner: str = "mobile", *, dt: float = 1e-4,
     if int(n_pairs) != n_pairs or n_pairs < 1:
         raise DeckInputError(f"n_pairs = {n_pairs} must be a whole number >= 1")
     if get_engine(engine).name == "liggghts":
-        from .liggghts_runner import collide as collide_liggghts
-
-        return collide_liggghts(e_n, partner, dt=dt, k_n=k_n, n_pairs=n_pairs, gamma_n=gamma_n)
+        return liggghts_runner.collide(e_n, partner, dt=dt, k_n=k_n, n_pairs=n_pairs,
+                                       gamma_n=gamma_n)
     contact_vars = _contact_vars(e_n, dt, k_n=k_n)
     if gamma_n is not None:
         if not (math.isfinite(gamma_n) and gamma_n >= 0):

@@ -41,13 +41,14 @@ def _figure(args: argparse.Namespace) -> int:
 
 
 def _table(args: argparse.Namespace) -> int:
-    from analysis.readers import read_steady_files
+    from analysis.case_files import read_steady_files
+    from analysis.fit_files import read_fit
     from chuteflow.atomic_io import csv_text, write_files_atomic
 
-    from .comparison import comparison_table, read_fit_file
+    from .against_paper import comparison_table
     from .steady_bulk import steady_bulk_table
 
-    fits = [read_fit_file(path) for path in args.fit]
+    fits = [read_fit(path, need_e_n=True) for path in args.fit]
     steady = read_steady_files(args.steady)
     if not Path(args.scene).is_file():
         raise ValueError(f"--scene {args.scene}: no such file")
@@ -62,10 +63,10 @@ def _table(args: argparse.Namespace) -> int:
 
 
 def _table_html(args: argparse.Namespace) -> int:
-    from analysis.readers import read_csv_checked
     from chuteflow.atomic_io import write_text_atomic
+    from chuteflow.readers import read_csv_checked
 
-    from .comparison import COLUMNS, table_html
+    from .against_paper import COLUMNS, table_html
 
     frame = read_csv_checked(args.table, COLUMNS)
     frame = frame.astype(object).where(frame.notna(), "")
@@ -75,9 +76,10 @@ def _table_html(args: argparse.Namespace) -> int:
 
 def _fit_design(args: argparse.Namespace) -> int:
     from analysis.fit_design import forecast
+    from analysis.fit_files import read_fit
     from analysis.fits import KIND_COLUMNS
-    from analysis.readers import parse_e_n, read_yaml_checked
     from chuteflow.atomic_io import write_csv_atomic
+    from chuteflow.cli import parse_e_n
 
     from .fit_forecast import (
         NO_SIGMA,
@@ -94,7 +96,7 @@ def _fit_design(args: argparse.Namespace) -> int:
     given = parse_sigmas(args.sigma)
     if not args.angles or any(not 0 < a < 90 for a in args.angles):
         raise ValueError(f"--angles must be inclinations in (0, 90) deg, got {args.angles}")
-    fit = read_yaml_checked(args.fit, "fit file") if args.fit else None
+    fit = read_fit(args.fit, e_n, where="--e-n").data if args.fit else None
     measured, source = None, "given (--sigma)"
     if args.measured:
         measured, source = choose_sigmas(args.measured, e_n, args.unsteady_fallback)

@@ -12,18 +12,19 @@ from collections.abc import Sequence
 
 import numpy as np
 
+from continuum.run_files import RunFiles
+
 from .cmp_cases import angles_text, same
 from .cmp_profiles import FIELDS, continuum_at
-from .cmp_readers import ContinuumTables
 from .cmp_style import LINESTYLES, T_LABEL, angle_colour, empty_panel, time_style
 
 
-def run_at(runs: Sequence[ContinuumTables] | None, theta: float) -> ContinuumTables | None:
+def run_at(runs: Sequence[RunFiles] | None, theta: float) -> RunFiles | None:
     match = [r for r in runs or [] if same(r.theta, theta)]
     return match[0] if match else None
 
 
-def relative_velocity(run: ContinuumTables) -> tuple[np.ndarray, np.ndarray]:
+def relative_velocity(run: RunFiles) -> tuple[np.ndarray, np.ndarray]:
     """(t, v_avg - v_slip) of a run, sorted by t (the paper's Figs. 13, 15 quantity)."""
     ts = run.timeseries.sort_values("t")
     return ts["t"].to_numpy(float), (ts["v_avg"] - ts["v_slip"]).to_numpy(float)
@@ -44,7 +45,7 @@ def nice_ceil(x: float) -> float:
     return float(next(m * k for m in (1, 2, 5, 10) if m * k >= x * (1 - 1e-12)))
 
 
-def draw_pairs(ax, angles: Sequence[float], lines: dict[str, Sequence[ContinuumTables] | None],
+def draw_pairs(ax, angles: Sequence[float], lines: dict[str, Sequence[RunFiles] | None],
                t_max: float | None = None) -> list[str]:
     """v_avg - v_slip against t at each angle: the solid and the dashed model, up to
     ``t_max`` (default: twice the time the slowest run takes to settle within 2 %); notes on
@@ -82,7 +83,7 @@ def draw_pairs(ax, angles: Sequence[float], lines: dict[str, Sequence[ContinuumT
 
 
 def draw_ablation_profiles(axes: Sequence, fields: Sequence[str], times: Sequence[float],
-                           lines: dict[str, ContinuumTables | None]) -> list[str]:
+                           lines: dict[str, RunFiles | None]) -> list[str]:
     """Profiles of ``fields`` against y at ``times``, solid and dashed model; notes on what
     is missing."""
     notes = [f"{kind} lines: no run at this angle in this config"

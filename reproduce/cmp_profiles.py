@@ -11,10 +11,11 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from analysis.case_files import AnalysedCase
 from analysis.figures_case import profile_rows
+from continuum.run_files import RunFiles
 
 from .cmp_cases import partners
-from .cmp_readers import ContinuumTables, DemTables
 from .cmp_style import LINESTYLES, clip_dilute, empty_panel, time_style
 
 
@@ -41,13 +42,13 @@ FIELDS = {
 }
 
 
-def continuum_at(run: ContinuumTables, t: float):
+def continuum_at(run: RunFiles, t: float):
     """The run's profile at time ``t`` (sorted by y), or None if it reports no such time."""
     rows = run.profiles[np.isclose(run.profiles["t"], t, rtol=0.0, atol=1e-6)]
     return rows.sort_values("y") if len(rows) else None
 
 
-def report_times(dem: DemTables) -> list[float]:
+def report_times(dem: AnalysedCase) -> list[float]:
     return sorted(float(t) for t in dem.profiles["t"].unique())
 
 
@@ -59,8 +60,8 @@ def nearest_times(times: Sequence[float], wanted: Sequence[float] | None) -> lis
     return sorted({min(times, key=lambda t: (abs(t - w), t)) for w in wanted})
 
 
-def draw_profiles(axes: Sequence, fields: Sequence[str], dem: DemTables | None,
-                  lines: dict[str, list[ContinuumTables]],
+def draw_profiles(axes: Sequence, fields: Sequence[str], dem: AnalysedCase | None,
+                  lines: dict[str, list[RunFiles]],
                   times: Sequence[float] | None = None) -> list[str]:
     """One panel per field: DEM symbols at the report ``times`` (default: all), continuum
     lines (``lines``: 'solid' and 'dashed' runs at the DEM case's angle) at the same times.
@@ -97,10 +98,10 @@ def draw_profiles(axes: Sequence, fields: Sequence[str], dem: DemTables | None,
     return notes
 
 
-def twin_lines(dem: DemTables | None, solid: Sequence[ContinuumTables] | None,
-               dashed: Sequence[ContinuumTables] | None) -> tuple[dict, list[str]]:
+def twin_lines(dem: AnalysedCase | None, solid: Sequence[RunFiles] | None,
+               dashed: Sequence[RunFiles] | None) -> tuple[dict, list[str]]:
     """The continuum runs at the DEM case's angle and e_n, and notes for a missing twin."""
-    lines: dict[str, list[ContinuumTables]] = {"solid": [], "dashed": []}
+    lines: dict[str, list[RunFiles]] = {"solid": [], "dashed": []}
     notes = []
     if dem is None:
         return lines, notes

@@ -12,8 +12,10 @@ from __future__ import annotations
 
 from collections.abc import Sequence
 
+from analysis.case_files import AnalysedCase
+from continuum.run_files import RunFiles
+
 from .cmp_cases import partners, sorted_cases
-from .cmp_readers import ContinuumTables, DemTables
 from .cmp_style import LINESTYLES, T_LABEL, angle_colour, angle_marker, empty_panel, thinned
 
 QUANTITIES = {
@@ -24,8 +26,8 @@ QUANTITIES = {
 }
 
 
-def draw_series(ax, quantity: str, dem: Sequence[DemTables] | None,
-                lines: dict[str, Sequence[ContinuumTables] | None], *,
+def draw_series(ax, quantity: str, dem: Sequence[AnalysedCase] | None,
+                lines: dict[str, Sequence[RunFiles] | None], *,
                 with_lines: bool = True, legend: bool = False) -> list[str]:
     """One panel of ``quantity`` against t for every DEM case given and the continuum runs
     at its angle; returns notes on missing partners."""
@@ -66,7 +68,7 @@ def draw_series(ax, quantity: str, dem: Sequence[DemTables] | None,
     return notes
 
 
-def model_names(lines: dict[str, Sequence[ContinuumTables] | None]) -> str:
+def model_names(lines: dict[str, Sequence[RunFiles] | None]) -> str:
     """'lines: MK + N1 (solid), JFP (dashed)' from the runs given."""
     parts = []
     for kind, runs in lines.items():
@@ -76,7 +78,7 @@ def model_names(lines: dict[str, Sequence[ContinuumTables] | None]) -> str:
     return "lines: " + ", ".join(parts) if parts else "no continuum run given"
 
 
-def split_at(cases: Sequence[DemTables] | None, theta: float) -> tuple[list, list]:
+def split_at(cases: Sequence[AnalysedCase] | None, theta: float) -> tuple[list, list]:
     """Cases with theta >= ``theta`` (main panel) and with theta <= ``theta`` (inset)."""
     cases = sorted_cases(cases)
     return ([c for c in cases if c.theta >= theta - 1e-9],

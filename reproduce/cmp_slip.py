@@ -15,7 +15,8 @@ import math
 
 import numpy as np
 
-from .cmp_readers import DemTables
+from analysis.case_files import AnalysedCase
+
 from .cmp_style import T_LABEL, empty_panel
 
 FIT_COLOUR = "red"
@@ -37,7 +38,7 @@ def slip_fit(steady: dict) -> tuple[float, float, float] | str:
     return values
 
 
-def dem_slip_points(case: DemTables) -> tuple[np.ndarray, np.ndarray, str]:
+def dem_slip_points(case: AnalysedCase) -> tuple[np.ndarray, np.ndarray, str]:
     """(t, v_slip, 'dense' | 'report'): the dense series where the analysis writes it."""
     dense = case.timeseries
     if dense is not None and "v_slip" in dense.columns:
@@ -47,7 +48,7 @@ def dem_slip_points(case: DemTables) -> tuple[np.ndarray, np.ndarray, str]:
     return rows["t"].to_numpy(float), rows["v_slip"].to_numpy(float), "report"
 
 
-def draw_slip(ax, case: DemTables | None, title: str) -> list[str]:
+def draw_slip(ax, case: AnalysedCase | None, title: str) -> list[str]:
     """The slip panel of one case; returns notes (which DEM points, a missing fit)."""
     ax.set(xlabel=T_LABEL, ylabel="v_slip / sqrt(g d)", title=title)
     if case is None:
@@ -61,7 +62,7 @@ def draw_slip(ax, case: DemTables | None, title: str) -> list[str]:
     art.set_gid(f"dem:v_slip:{key}")
     notes = [] if kind == "dense" else [
         "DEM slip at the report times only (timeseries.csv has no v_slip column yet)"]
-    fit = slip_fit(case.steady or {})
+    fit = slip_fit(case.steady)
     if isinstance(fit, str):
         empty_panel(ax, f"no exponential fit: {fit}", corner=True)
         notes.append(f"{case.theta:g} deg, e_n {case.e_n:g}: {fit}")

@@ -9,13 +9,13 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 
-from analysis.figures_io import read_paper
+from analysis.case_files import AnalysedCase, case_reader, flag
 from analysis.figures_rheology import PANELS, laws_for
+from analysis.fit_files import read_paper
 from chuteflow.figure_io import pyplot
 from chuteflow.figures import Tables, figure
 from continuum.laws import LAWS, law_names
 
-from .dem_io import DemCase, case_reader, flag
 from .dem_select import add_note, legend
 
 if TYPE_CHECKING:
@@ -30,7 +30,7 @@ def _e_n_style(e_n: float) -> tuple[str, str]:
     return E_N_STYLE.get(round(e_n, 6), (":", "^"))
 
 
-def _dem_points(axes, cases: Sequence[DemCase]) -> list[str]:
+def _dem_points(axes, cases: Sequence[AnalysedCase]) -> list[str]:
     """Steady bulk points per e_n (open: not steady); returns why cases were left out."""
     left_out = []
     for e_n in sorted({c.e_n for c in cases}, reverse=True):
@@ -74,7 +74,7 @@ def _law_curves(axes, paper: dict, grid: np.ndarray) -> None:
                  transform=axes[1].transAxes, color=LAWS["jfp"].colour)
 
 
-def plot_laws(cases: Sequence[DemCase], paper: dict, n_curve: int = 400) -> Figure:
+def plot_laws(cases: Sequence[AnalysedCase], paper: dict, n_curve: int = 400) -> Figure:
     """Three panels (mu, phi, N1/P against I), paper's laws for e_n = 0.5 and 0.1 and the
     DEM's steady bulk points. gids: ``paper:<law>:en<e>``, ``paper:jfp_n1``,
     ``dem:<column>:en<e>[:not_steady]``, ``note``."""
@@ -103,6 +103,6 @@ def plot_laws(cases: Sequence[DemCase], paper: dict, n_curve: int = 400) -> Figu
                many=True, flag="--cases", optional=True,
                help="steady.csv of the DEM cases (any e_n)"),
         help="Fig. 1: mu, phi, N1/P laws of the paper (both e_n) with DEM points")
-def fig01_rheology_laws(cases: list[DemCase] | None) -> Figure:
+def fig01_rheology_laws(cases: list[AnalysedCase] | None) -> Figure:
     """The figure of the CLI: the paper's table from chuteflow/data/paper_values.yaml."""
-    return plot_laws(cases or [], read_paper())
+    return plot_laws(cases or [], read_paper().rheology)

@@ -8,19 +8,18 @@ from __future__ import annotations
 import argparse
 import math
 from collections.abc import Sequence
-from pathlib import Path
 from typing import TYPE_CHECKING
 
 import numpy as np
 
-from analysis.figures_io import check_fit_e_n, read_paper, read_rheology_yaml
+from analysis.case_files import AnalysedCase, case_reader, flag, number, only_e_n
 from analysis.figures_rheology import laws_for
+from analysis.fit_files import FitFile, read_fit, read_paper
 from chuteflow.figure_io import pyplot
 from chuteflow.figures import Tables, figure
 from continuum.laws import LAWS
 from continuum.parez import paper_t1, parez_one_term_v_avg
 
-from .dem_io import DemCase, case_reader, flag, number, only_e_n
 from .dem_select import add_note, legend
 
 if TYPE_CHECKING:
@@ -42,21 +41,21 @@ def one_term_inertial_number(t: np.ndarray, theta_deg: float, tan_theta_r: float
     return delta / b * (1.0 - np.exp(-np.asarray(t, dtype=float) / t1))
 
 
-def linear_parameters(fit: dict | None, fit_name: str, e_n: float) -> tuple[dict, str, str]:
+def linear_parameters(fit: FitFile | None, e_n: float) -> tuple[dict, str, str]:
     """(tan_theta_r, b), where they come from, and why not the fit's (if not): the paper
     has its linear law for e_n = 0.5 only."""
     if fit is not None:
-        found = laws_for(fit["rheology"], e_n, fit_name, strict=True)
+        found = laws_for(fit.rheology, e_n, fit.name, strict=True)
         if "linear" in found:
-            return found["linear"], fit_name, ""
-        info = (fit.get("fit_info") or {}).get("linear") or {}
-        why = f"{fit_name} has no linear law ({info.get('skipped', 'not fitted')})"
+            return found["linear"], fit.name, ""
+        why = f"{fit.name} has no linear law ({fit.skipped('linear') or 'not fitted'})"
     else:
         why = "no fit file given"
-    return laws_for(read_paper(), 0.5, "paper", strict=False)["linear"], "paper (Fig. 3a)", why
+    paper = read_paper().rheology
+    return laws_for(paper, 0.5, "paper", strict=False)["linear"], "paper (Fig. 3a)", why
 
 
-def _mu_panel(ax, cases: Sequence[DemCase], params: dict, source: str) -> list[DemCase]:
+def _mu_panel(ax, cases: Sequence[AnalysedCase], params: dict, source: str) -> list[AnalysedCase]:
     used = [c for c in cases if c.theta <= MAX_THETA + 1e-9 and not flag(c.steady, "at_rest")
             and flag(c.steady, "bulk_defined")]
     x = np.array([float(c.steady["I_bulk"]) for c in used])
@@ -69,7 +68,7 @@ def _mu_panel(ax, cases: Sequence[DemCase], params: dict, source: str) -> list[D
                       label=f"mu = {params['b']:.3g} I + {params['tan_theta_r']:.3g} ({source})")
     line.set_gid("law:linear")
     if not source.startswith("paper"):
-        paper = laws_for(read_paper(), 0.5, "paper", strict=False)["linear"]
+        paper = laws_for(read_paper().rheology, 0.5, "paper", strict=False)["linear"]
         (line,) = ax.plot(grid, LINEAR.curve(grid, paper), "--", color="0.5",
                           label=f"paper: mu = {paper['b']:g} I + {paper['tan_theta_r']:g}")
         line.set_gid("paper:linear")
@@ -78,7 +77,7 @@ def _mu_panel(ax, cases: Sequence[DemCase], params: dict, source: str) -> list[D
     return used
 
 
-def _series_panels(axes, cases: Sequence[DemCase], params: dict) -> list[str]:
+def _series_panels(axes, cases: Sequence[AnalysedCase], params: dict) -> list[str]:
     """DEM symbols and the one-term lines of every case; returns the cases without a line."""
     plt = pyplot()
     colours = plt.cm.viridis(np.linspace(0.0, 0.85, len(cases)))
@@ -111,7 +110,7 @@ def _series_panels(axes, cases: Sequence[DemCase], params: dict) -> list[str]:
     return no_line
 
 
-def plot_linear(cases: Sequence[DemCase], params: dict, source: str, why_not_fit: str,
+def plot_linear(cases: Sequence[AnalysedCase], params: dict, source: str, why_not_fit: str,
                 e_n: float = 0.5) -> Figure:
     """2 x 2 panels (a) mu(I) with the linear law, (b-d) v_avg, I_bulk, phi_bulk vs t.
     gids: ``dem:mu_bulk``, ``law:linear``, ``dem:<col>:theta<a>``, ``parez:<col>:theta<a>``."""
@@ -135,10 +134,6 @@ def plot_linear(cases: Sequence[DemCase], params: dict, source: str, why_not_fit
     return fig
 
 
-def _read_fit(path: Path) -> dict:
-    return {"fit": read_rheology_yaml(path), "fit_path": path}
-
-
 def _options(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--e-n", type=float, default=0.5, dest="e_n")
 
@@ -148,13 +143,13 @@ def _options(parser: argparse.ArgumentParser) -> None:
                                     layer=("t", "v_avg", "I_bulk", "phi_bulk")),
                many=True, flag="--cases", optional=True,
                help="steady.csv of the DEM cases of one e_n (layer.csv beside each)"),
-        Tables("fit", _read_fit, flag="--fit", optional=True, spread=True,
+        Tables("fit", read_fit, flag="--fit", optional=True,
                help="the workflow's fit file of that e_n (its linear law)"),
         options=_options, help="Fig. 3: linear mu(I) fit, Parez one-term solution vs DEM")
-def fig03_linear_rheology(cases: list[DemCase] | None, fit: dict | None, e_n: float,
-                          fit_path: Path | None = None) -> Figure:
+def fig03_linear_rheology(cases: list[AnalysedCase] | None, fit: FitFile | None,
+                          e_n: float) -> Figure:
     cases = only_e_n(cases or [], e_n)
     if fit is not None:
-        check_fit_e_n(fit, fit_path, e_n)
-    params, source, why = linear_parameters(fit, fit_path.name if fit_path else "fit", e_n)
+        fit.require_e_n(e_n, "the figure (--e-n)")
+    params, source, why = linear_parameters(fit, e_n)
     return plot_linear(cases, params, source, why, e_n)

@@ -15,10 +15,11 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 
+from analysis.case_files import AnalysedCase, case_reader, flag, number, only_e_n
+from chuteflow.dem_files import read_bed
 from chuteflow.figure_io import pyplot
 from chuteflow.figures import Tables, figure
 
-from .dem_io import DemCase, case_reader, flag, number, only_e_n, settled_height
 from .dem_select import add_note, legend
 
 if TYPE_CHECKING:
@@ -27,7 +28,7 @@ if TYPE_CHECKING:
 FIG17_PANELS = (("h_bulk", "h_bulk / d"), ("com_y", "y_com / d"))
 
 
-def steady_start(case: DemCase) -> float:
+def steady_start(case: AnalysedCase) -> float:
     """t_0 of Fig. 17: the start of the steady window (not steady: the spectra's window)."""
     key = "t_steady" if flag(case.steady, "is_steady") else "spectrum_t_start"
     value = number(case.steady, key)
@@ -36,7 +37,7 @@ def steady_start(case: DemCase) -> float:
     return value
 
 
-def plot_oscillations(cases: Sequence[DemCase], span: float, e_n: float) -> Figure:
+def plot_oscillations(cases: Sequence[AnalysedCase], span: float, e_n: float) -> Figure:
     """Fig. 17, two panels against t - t_0. gids: ``<column>:theta<a>``, ``note``."""
     plt = pyplot()
     fig, axes = plt.subplots(1, 2, figsize=(12, 4.8))
@@ -85,18 +86,18 @@ def _fig17_options(parser: argparse.ArgumentParser) -> None:
                many=True, flag="--cases", optional=True,
                help="steady.csv of the DEM cases of one e_n (timeseries.csv beside each)"),
         options=_fig17_options, help="Fig. 17: steady h_bulk(t) and y_com(t) oscillations")
-def fig17_oscillations(cases: list[DemCase] | None, e_n: float, span: float) -> Figure:
+def fig17_oscillations(cases: list[AnalysedCase] | None, e_n: float, span: float) -> Figure:
     if not (math.isfinite(span) and span > 0):
         raise ValueError(f"--span must be a positive number, got {span}")
     return plot_oscillations(only_e_n(cases or [], e_n), span, e_n)
 
 
-def _bulk_cases(cases: Sequence[DemCase]) -> tuple[list[DemCase], list[str]]:
+def _bulk_cases(cases: Sequence[AnalysedCase]) -> tuple[list[AnalysedCase], list[str]]:
     usable = [c for c in cases if flag(c.steady, "bulk_defined") and not flag(c.steady, "at_rest")]
     return usable, [c.label for c in cases if c not in usable]
 
 
-def _reynolds_panel(ax, cases: Sequence[DemCase]) -> None:
+def _reynolds_panel(ax, cases: Sequence[AnalysedCase]) -> None:
     inset = ax.inset_axes((0.1, 0.5, 0.38, 0.42))
     x = [float(c.steady["I_bulk"]) for c in cases]
     for column, style, label in (("Re_hmax", dict(marker="o", color="k"), "h = h_max"),
@@ -117,7 +118,7 @@ def _reynolds_panel(ax, cases: Sequence[DemCase]) -> None:
     legend(ax, fontsize=8, loc="lower right")
 
 
-def _slip_panel(ax, cases: Sequence[DemCase], h_min: float) -> None:
+def _slip_panel(ax, cases: Sequence[AnalysedCase], h_min: float) -> None:
     x = [float(c.steady["I_bulk"]) for c in cases]
     slip = [float(c.steady["v_slip"]) / math.sqrt(h_min) for c in cases]
     (line,) = ax.plot(x, slip, "o", color="k", ls="none", ms=7, label="v_slip / sqrt(g h_min)")
@@ -132,7 +133,7 @@ def _slip_panel(ax, cases: Sequence[DemCase], h_min: float) -> None:
     legend(ax, handles=[line, dh], fontsize=8, loc="upper left")
 
 
-def plot_reynolds(cases: Sequence[DemCase], h_min: float | None, e_n: float) -> Figure:
+def plot_reynolds(cases: Sequence[AnalysedCase], h_min: float | None, e_n: float) -> Figure:
     """Fig. 18, two panels. gids: ``dem:Re_hmax``, ``dem:Re_hbulk``, ``inset:<same>``,
     ``dem:v_slip_scaled``, ``dem:delta_h_bulk``, ``note``."""
     plt = pyplot()
@@ -167,6 +168,6 @@ def _fig18_options(parser: argparse.ArgumentParser) -> None:
         Tables("bed", Path, flag="--bed", optional=True,
                help="the settled bed's folder (run.json: settled.h_max = h_min)"),
         options=_fig18_options, help="Fig. 18: Re, v_slip / sqrt(g h_min), Delta h_bulk vs I")
-def fig18_reynolds(cases: list[DemCase] | None, bed: Path | None, e_n: float) -> Figure:
-    h_min = settled_height(bed) if bed is not None else None
+def fig18_reynolds(cases: list[AnalysedCase] | None, bed: Path | None, e_n: float) -> Figure:
+    h_min = read_bed(bed).settled_height if bed is not None else None
     return plot_reynolds(only_e_n(cases or [], e_n), h_min, e_n)

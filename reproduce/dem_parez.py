@@ -12,8 +12,8 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 
-from analysis.figures_io import read_paper, read_rheology_yaml
 from analysis.figures_rheology import laws_for
+from analysis.fit_files import read_fit, read_paper
 from chuteflow.figure_io import pyplot
 from chuteflow.figures import Tables, figure
 from continuum.parez import paper_t1, parez_one_term_v_avg, parez_one_term_velocity, parez_velocity
@@ -37,7 +37,7 @@ def run_physics(run: RunFiles) -> dict:
         raise ValueError(f"{where}: rheology is {summary.get('effects', {}).get('rheology')!r}, "
                          "Fig. 4 needs runs of the linear law (scene 'linear')")
     source = str(summary.get("parameters", "paper"))
-    rheology = read_paper() if source == "paper" else read_rheology_yaml(source)["rheology"]
+    rheology = (read_paper() if source == "paper" else read_fit(source)).rheology
     found = laws_for(rheology, float(summary["e_n"]), source, strict=False)
     if "linear" not in found:
         raise ValueError(f"{where}: its parameter source {source} has no linear law for "

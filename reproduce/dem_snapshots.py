@@ -13,10 +13,11 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 
+from chuteflow.dem_files import read_bed, read_chute
+from chuteflow.dumps import Snapshot, read_last_snapshot
 from chuteflow.figure_io import pyplot
 from chuteflow.figures import Tables, figure
 
-from .dem_io import Snapshot, bed_snapshot, case_angle, case_dumps, read_last_snapshot
 from .dem_select import add_note, stand_in
 
 if TYPE_CHECKING:
@@ -118,8 +119,9 @@ def plot_snapshots(snaps: Sequence[Snapshot], theta: float, e_n: float,
 
 
 def _case(path: Path) -> dict:
-    theta, e_n = case_angle(path)
-    return {"case": Path(path), "theta": theta, "e_n": e_n, "dumps": case_dumps(path)}
+    chute = read_chute(path)
+    return {"case": Path(path), "theta": chute.theta, "e_n": chute.e_n,
+            "dumps": dict(chute.windows())}
 
 
 def _snapshot_options(parser: argparse.ArgumentParser) -> None:
@@ -151,6 +153,6 @@ def _snapshots_options(parser: argparse.ArgumentParser) -> None:
         options=_snapshots_options, help="Fig. 16: the bed at several times")
 def fig16_bed_snapshots(case: dict, bed: Path | None, paper_angle: float,
                         paper_times: list[float]) -> Figure:
-    snaps = [bed_snapshot(bed)] if bed is not None else []
+    snaps = [read_bed(bed).snapshot()] if bed is not None else []
     snaps += [read_last_snapshot(path) for path in case["dumps"].values()]
     return plot_snapshots(snaps, case["theta"], case["e_n"], paper_angle, paper_times)

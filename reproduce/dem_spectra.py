@@ -11,11 +11,11 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 
+from analysis.case_files import AnalysedCase, case_reader, only_e_n
 from chuteflow.figure_io import pyplot
 from chuteflow.figures import Tables, figure
 from chuteflow.paper import paper_values
 
-from .dem_io import DemCase, case_reader, only_e_n
 from .dem_select import add_note, legend, missing_panel, nearest, stand_in
 
 if TYPE_CHECKING:
@@ -36,7 +36,7 @@ def paper_frequencies() -> dict[float, float]:
     return {float(key.removeprefix("theta")): float(value) for key, value in table.items()}
 
 
-def dominant(case: DemCase, quantity: str) -> bool:
+def dominant(case: AnalysedCase, quantity: str) -> bool:
     return str(case.steady[f"{quantity}_verdict"]) == "dominant peak"
 
 
@@ -51,12 +51,12 @@ def _paper_lines(ax, e_n: float, angle: float | None = None) -> None:
             line.set_gid(f"paper:f:theta{theta:g}")
 
 
-def _positive(case: DemCase, f_max: float):
+def _positive(case: AnalysedCase, f_max: float):
     spectrum = case.tables["spectrum"]
     return spectrum[(spectrum["f"] > 0) & (spectrum["f"] <= f_max)]
 
 
-def plot_spectra(cases: Sequence[DemCase], e_n: float, f_max: float) -> Figure:
+def plot_spectra(cases: Sequence[AnalysedCase], e_n: float, f_max: float) -> Figure:
     """Fig. 19: A(y_com) against f, one line per angle, log amplitude; dominant peaks marked.
     gids: ``spectrum:com_y:theta<a>``, ``peak:com_y:theta<a>``, ``paper:f:theta<a>``."""
     plt = pyplot()
@@ -83,7 +83,7 @@ def plot_spectra(cases: Sequence[DemCase], e_n: float, f_max: float) -> Figure:
     return fig
 
 
-def _three_spectra(ax, case: DemCase, e_n: float, f_max: float, wanted: float,
+def _three_spectra(ax, case: AnalysedCase, e_n: float, f_max: float, wanted: float,
                    letter: str) -> None:
     rows = _positive(case, f_max)
     right = ax.twinx()
@@ -102,14 +102,14 @@ def _three_spectra(ax, case: DemCase, e_n: float, f_max: float, wanted: float,
                  loc="left")
 
 
-def plot_spectra_three(cases: Sequence[DemCase], e_n: float, f_max: float,
+def plot_spectra_three(cases: Sequence[AnalysedCase], e_n: float, f_max: float,
                        angles: Sequence[float] = FIG20_ANGLES) -> Figure:
     """Fig. 20: y_com (black), h_bulk (red) and KE (blue, right ordinate) spectra at the
     paper's angles, or the config's nearest within 3 deg not shown already, else a panel
     that says so. gids: ``spectrum:<q>:theta<a>``, ``missing``, ``note``."""
     plt = pyplot()
     fig, axes = plt.subplots(len(angles), 1, figsize=(8, 3.0 * len(angles)), squeeze=False)
-    shown: list[DemCase] = []
+    shown: list[AnalysedCase] = []
     notes = []
     for k, (ax, wanted) in enumerate(zip(axes[:, 0], angles, strict=True)):
         case = nearest(cases, lambda c: c.theta, wanted, STAND_IN_TOLERANCE, exclude=shown)
@@ -128,7 +128,7 @@ def plot_spectra_three(cases: Sequence[DemCase], e_n: float, f_max: float,
     return fig
 
 
-def _peak_points(ax, cases: Sequence[DemCase], quantity: str, column: str) -> None:
+def _peak_points(ax, cases: Sequence[AnalysedCase], quantity: str, column: str) -> None:
     colour, marker, label = QUANTITIES[quantity]
     for is_dominant in (True, False):
         pick = [c for c in cases if dominant(c, quantity) == is_dominant]
@@ -141,7 +141,7 @@ def _peak_points(ax, cases: Sequence[DemCase], quantity: str, column: str) -> No
         line.set_gid(f"{column}:{quantity}" + ("" if is_dominant else ":not_dominant"))
 
 
-def plot_peaks(cases: Sequence[DemCase], e_n: float) -> Figure:
+def plot_peaks(cases: Sequence[AnalysedCase], e_n: float) -> Figure:
     """Fig. 21: (a) the peak frequency and (b) its amplitude against theta for y_com,
     h_bulk and KE (KE's amplitude on the right ordinate); open symbols: no dominant peak
     (the largest peak only). gids: ``f_peak:<q>[:not_dominant]``,
@@ -200,14 +200,14 @@ def _f_max(value: float) -> float:
 @figure("fig19_spectra", Tables("cases", _SPECTRUM, many=True, flag="--cases", optional=True,
                                 help=_HELP),
         options=_f_options, help="Fig. 19: spectra of the centre of mass over angles")
-def fig19_spectra(cases: list[DemCase] | None, e_n: float, f_max: float) -> Figure:
+def fig19_spectra(cases: list[AnalysedCase] | None, e_n: float, f_max: float) -> Figure:
     return plot_spectra(only_e_n(cases or [], e_n), e_n, _f_max(f_max))
 
 
 @figure("fig20_spectra_angles", Tables("cases", _SPECTRUM, many=True, flag="--cases",
                                        optional=True, help=_HELP),
         options=_f_options, help="Fig. 20: spectra of y_com, h_bulk, KE at 30, 36, 42 deg")
-def fig20_spectra_angles(cases: list[DemCase] | None, e_n: float, f_max: float) -> Figure:
+def fig20_spectra_angles(cases: list[AnalysedCase] | None, e_n: float, f_max: float) -> Figure:
     return plot_spectra_three(only_e_n(cases or [], e_n), e_n, _f_max(f_max))
 
 
@@ -215,5 +215,5 @@ def fig20_spectra_angles(cases: list[DemCase] | None, e_n: float, f_max: float) 
         Tables("cases", case_reader(steady=PEAK_COLUMNS), many=True, flag="--cases",
                optional=True, help="steady.csv of the DEM cases of one e_n"),
         options=_options, help="Fig. 21: dominant frequency and amplitude against angle")
-def fig21_dominant_peaks(cases: list[DemCase] | None, e_n: float) -> Figure:
+def fig21_dominant_peaks(cases: list[AnalysedCase] | None, e_n: float) -> Figure:
     return plot_peaks(only_e_n(cases or [], e_n), e_n)

@@ -13,23 +13,50 @@ from __future__ import annotations
 
 import argparse
 from collections.abc import Sequence
+from pathlib import Path
 
+from analysis.case_files import AnalysedCase, read_case
 from chuteflow.figures import Tables, figure
+from continuum.run_files import RunFiles, read_run
 
 from .cmp_ablation import draw_ablation_profiles, draw_pairs, run_at
 from .cmp_cases import angles_text, missing_note, stand_in
 from .cmp_profiles import draw_profiles, nearest_times, report_times, twin_lines
-from .cmp_readers import read_continuum_tables, read_dem_tables, read_many
 from .cmp_series import draw_series, model_names, split_at
 from .cmp_slip import draw_slip
 from .cmp_style import finish, legend, new_figure, panel_letters
 
+#: what the figures read of each DEM case: the slip fit (Fig. 8) of steady.csv, layer.csv,
+#: the dense timeseries.csv and profiles.csv (analysis/OUTPUTS.md)
+DEM_TABLES = {
+    "steady": ("slip_fit_ok", "slip_fit_reason", "v_ss", "t_s", "slip_scatter"),
+    "layer": ("t", "v_avg", "I_bulk", "phi_bulk", "h_bulk", "h_max", "v_slip"),
+    "timeseries": ("t",),
+    "profiles": ("t", "y_mid", "n_disks", "vx", "gdot", "I", "phi", "tau_yx", "P", "eta",
+                 "rheology_defined"),
+}
+
+
+def read_dem(paths: list[Path] | None) -> list[AnalysedCase]:
+    """The DEM cases of a figure, every table it draws checked (analysis.case_files)."""
+    tables = {name: columns for name, columns in DEM_TABLES.items() if name != "steady"}
+    return [read_case(path, DEM_TABLES["steady"], **tables) for path in paths or ()]
+
+
+def read_runs(paths: list[Path] | None) -> list[RunFiles]:
+    """The continuum runs of a figure, their profiles.csv too (continuum.run_files)."""
+    runs = [read_run(path) for path in paths or ()]
+    for run in runs:
+        run.require_profiles()
+    return runs
+
+
 INPUTS = (
-    Tables("dem", read_many(read_dem_tables), many=True, flag="--dem", optional=True,
+    Tables("dem", read_dem, many=True, flag="--dem", optional=True,
            help="DEM analysis folders (or files in them): steady, layer, timeseries, profiles"),
-    Tables("solid", read_many(read_continuum_tables), many=True, flag="--solid",
+    Tables("solid", read_runs, many=True, flag="--solid",
            optional=True, help="continuum runs drawn as solid lines (the figure's model)"),
-    Tables("dashed", read_many(read_continuum_tables), many=True, flag="--dashed",
+    Tables("dashed", read_runs, many=True, flag="--dashed",
            optional=True, help="continuum runs drawn as dashed lines (the model compared)"),
 )
 SERIES = ("v_avg", "I_bulk", "phi_bulk", "v_slip")

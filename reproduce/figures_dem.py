@@ -10,7 +10,8 @@ in its own module:
 * ``dem_oscillations``: Figs. 17 and 18, steady oscillations, Re and slip against I;
 * ``dem_spectra``: Figs. 19-21, spectra, dominant frequencies and amplitudes over angles.
 
-Readers are in ``dem_io``, the choice of stand-in cases and the notes in ``dem_select``.
+The cases are read by ``analysis.case_files`` (and the beds and dumps by
+``chuteflow.dem_files``), the stand-in cases and their notes chosen in ``dem_select``.
 """
 
 from __future__ import annotations

@@ -15,8 +15,8 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 
+from analysis.case_files import read_steady_files
 from analysis.fits import KIND_COLUMNS, KIND_COVARIANCES
-from analysis.readers import read_steady_files
 from continuum.laws import LAWS
 
 from .steady_bulk import paper_steady

@@ -59,7 +59,7 @@ def balance_row(case: pd.Series) -> dict:
     """mu_bulk against the momentum balance at the case's angle and N1/P, with the deviation
     in units of its 1-sigma (mu_bulk_err and N1_over_P_bulk_err, independent; an empty error
     counts as 0); {} when the case has no finite N1/P."""
-    from reproduce.dem_io import number
+    from analysis.case_files import number
 
     n1 = number(case, "N1_over_P_bulk")
     if n1 is None:
@@ -133,7 +133,7 @@ def steady_bulk_table(steady: pd.DataFrame, scene_path: str | Path) -> pd.DataFr
 
 def read_steady_bulk(path: Path) -> pd.DataFrame:
     """steady_bulk.csv, checked for its columns (empty cells read as NaN)."""
-    from analysis.readers import read_csv_checked
+    from chuteflow.readers import read_csv_checked
 
     return read_csv_checked(path, COLUMNS)
 

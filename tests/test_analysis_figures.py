@@ -19,8 +19,8 @@ from analysis.__main__ import main
 from analysis.case import CaseSettings, analyse_case, write_case
 from analysis.figures import artists_by_gid, plt
 from analysis.figures_case import plot_case, profile_rows
-from analysis.figures_io import read_paper
 from analysis.figures_rheology import plot_rheology
+from analysis.fit_files import read_paper
 from analysis.fits import fit_rheology
 
 PAPER_MK_05 = (0.24, 0.68, 0.22, 0.39)
@@ -49,7 +49,7 @@ def test_rheology_points_and_errors_are_the_steady_data():
     frame = steady_frame()
     frame.loc[2, "is_steady"] = 0
     fit = fit_rheology(frame, "0.5")["rheology"]
-    fig = plot_rheology(frame.sample(frac=1.0, random_state=0), 0.5, fit, read_paper())
+    fig = plot_rheology(frame.sample(frac=1.0, random_state=0), 0.5, fit, read_paper().rheology)
     good, bad = frame[frame["is_steady"] == 1], frame[frame["is_steady"] == 0]
     for column in ("mu_bulk", "phi_bulk", "N1_over_P_bulk"):
         x, y = xy(fig, f"dem:{column}")
@@ -69,7 +69,7 @@ def test_rheology_points_and_errors_are_the_steady_data():
 def test_rheology_curves_are_the_fitted_and_the_paper_laws():
     frame = steady_frame()
     fit = fit_rheology(frame, "0.5")["rheology"]
-    fig = plot_rheology(frame, 0.5, fit, read_paper())
+    fig = plot_rheology(frame, 0.5, fit, read_paper().rheology)
     x, y = xy(fig, "fit:mk")
     p = fit["mk"]["0.5"]
     np.testing.assert_allclose(y, laws.mu_mk(x, p["mu_s"], p["c1"], p["c2"], p["I0"]))
@@ -101,7 +101,7 @@ def test_rheology_draws_only_the_laws_present_for_that_e_n():
     frame = steady_frame(e_n=0.1)
     partial = fit_rheology(frame, "0.1", partial=True)["rheology"]
     partial.pop("jfp")
-    fig = plot_rheology(frame, 0.1, partial, read_paper())
+    fig = plot_rheology(frame, 0.1, partial, read_paper().rheology)
     assert not artists_by_gid(fig, "fit:jfp") and artists_by_gid(fig, "fit:mk")
     # the paper tabulates linear and JFP for e_n = 0.5 only, MK for both
     assert not artists_by_gid(fig, "paper:linear") and not artists_by_gid(fig, "paper:jfp")
@@ -138,7 +138,7 @@ def test_rheology_cli_writes_a_png_and_refuses_bad_input(tmp_path, capsys):
     bad = tmp_path / "bad.png"
     assert main(["figure", "rheology", "--e-n", "0.1", "--fit", str(fit), "--out", str(bad),
                  *map(str, paths)]) == 2
-    assert "fit_info.e_n = 0.5, expected e_n = 0.1" in capsys.readouterr().err
+    assert "fit_info.e_n = 0.5 but the figure (--e-n) has e_n = 0.1" in capsys.readouterr().err
     assert main(["figure", "rheology", "--e-n", "0.5", "--out", str(bad),
                  str(tmp_path / "nope.csv")]) == 2
     assert "nope.csv: file not found" in capsys.readouterr().err

@@ -16,6 +16,7 @@ import pandas as pd
 import pytest
 import yaml
 from figure_helpers import is_png
+from records import analysed_case, continuum_run, write_run_folder
 from tiers import slow
 from workflow_helpers import TINY, copy_workflow, planned_jobs, snakemake
 
@@ -23,6 +24,7 @@ from analysis import laws
 from analysis.figures import plt
 from analysis.fits import fit_rheology
 from compare.__main__ import main
+from compare.band_files import Band
 from compare.bands import (
     QUANTILES,
     QUANTITIES,
@@ -33,7 +35,7 @@ from compare.bands import (
     make_band,
     plan_band,
 )
-from compare.figure import Band, ContinuumRun, DemCase, match_bands, match_cases, plot_compare
+from compare.figure import match_bands, match_cases, plot_compare
 from continuum.laws import LAWS
 from continuum.references import exact_steady
 from continuum.scene import validate_scene
@@ -356,23 +358,23 @@ def test_a_fit_without_the_scenes_law_gives_a_rheology_free_band_and_says_so(tmp
 
 # --- the figure (compare/figure.py) ----------------------------------------------------------
 
-def _dem() -> DemCase:
+def _dem():
     t = np.array([100.0, 200.0, 300.0])
     layer = pd.DataFrame({"t": t, "v_avg": [1.0, 2.0, 2.5], "I_bulk": [0.1, 0.2, 0.25],
                           "phi_bulk": [0.8, 0.75, 0.74], "h_bulk": [25.0, 26, 26.5],
                           "h_max": [27.0, 28, 28.5], "v_slip": [0.1, 0.2, 0.3]})
-    return DemCase(source="dem28", theta=28.0, e_n=0.5, layer=layer)
+    return analysed_case(28.0, 0.5, "dem28", layer=layer)
 
 
-def _run(scene: str = "mk_n1_dem_en0.5_theta28") -> ContinuumRun:
+def _run(scene: str = "mk_n1_dem_en0.5_theta28"):
     t = np.linspace(3.0, 300.0, 12)
     ts = pd.DataFrame({"t": t, "v_avg": np.sqrt(t) / 6, "I_bulk": 0.3 * (1 - np.exp(-t / 80)),
                        "phi_bulk": 0.82 - 0.08 * t / 300, "h": 24 + 2 * t / 300,
                        "v_slip": 0.3 * (1 - np.exp(-t / 60))})
-    return ContinuumRun(source=scene, theta=28.0, e_n=0.5, scene=scene, timeseries=ts)
+    return continuum_run(28.0, 0.5, scene, ts)
 
 
-def _band_table(run: ContinuumRun) -> pd.DataFrame:
+def _band_table(run) -> pd.DataFrame:
     table = pd.DataFrame({"t": run.timeseries["t"], "n_samples": 64})
     widths = {"q025": -2.0, "q16": -1.0, "q50": 0.0, "q84": 1.0, "q975": 2.0}
     for q in QUANTITIES:
@@ -381,7 +383,7 @@ def _band_table(run: ContinuumRun) -> pd.DataFrame:
     return table
 
 
-def write_band_files(folder: Path, run: ContinuumRun) -> Path:
+def write_band_files(folder: Path, run) -> Path:
     folder.mkdir(parents=True)
     _band_table(run).to_csv(folder / "band.csv", index=False)
     (folder / "band.json").write_text(json.dumps({
@@ -427,22 +429,13 @@ def test_figure_shades_each_band_around_its_run_and_its_legend_says_what_it_is()
     plt.close(fig)
 
 
-def _write_run(folder: Path, run) -> Path:
-    """A continuum run folder at 28 deg, e_n = 0.5 as the figure command reads it."""
-    folder.mkdir()
-    run.timeseries.to_csv(folder / "timeseries.csv", index=False)
-    (folder / "summary.json").write_text(json.dumps({"angle": 28.0, "e_n": 0.5,
-                                                     "scene": run.scene}))
-    return folder
-
-
 def test_figure_command_draws_with_and_without_band_files(tmp_path, capsys):
     dem, run = _dem(), _run()
     dem_dir = tmp_path / "dem"
     dem_dir.mkdir()
     dem.layer.to_csv(dem_dir / "layer.csv", index=False)
     pd.DataFrame({"theta_deg": [28.0], "e_n": [0.5]}).to_csv(dem_dir / "steady.csv", index=False)
-    run_dir = _write_run(tmp_path / "run", run)
+    run_dir = write_run_folder(tmp_path / "run", run)
     band = write_band_files(tmp_path / "band", run)
     base = ["figure", "--dem", str(dem_dir), "--continuum", str(run_dir)]
     assert main([*base, "--band", str(band), "--out", str(tmp_path / "with.png")]) == 0
@@ -450,7 +443,7 @@ def test_figure_command_draws_with_and_without_band_files(tmp_path, capsys):
     assert is_png(tmp_path / "with.png") and is_png(tmp_path / "without.png")
     # several bands after one --band (as the rule passes them): each reaches the figure
     other = _run("jfp_dem_en0.5_theta28")
-    other_dir = _write_run(tmp_path / "other", other)
+    other_dir = write_run_folder(tmp_path / "other", other)
     second = write_band_files(tmp_path / "band2", other)
     from chuteflow.figures import draw_figure
     from compare.__main__ import build_parser

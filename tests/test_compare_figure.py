@@ -3,42 +3,39 @@ by theta and e_n, each plotting exactly its input (moved from test_analysis_figu
 
 from __future__ import annotations
 
-import json
-from pathlib import Path
-
 import numpy as np
 import pandas as pd
 import pytest
 from figure_helpers import is_png, one, xy
+from records import analysed_case, continuum_run, write_case_folder, write_run_folder
 
 from analysis.figures import plt
 from compare.__main__ import main
-from compare.figure import ContinuumRun, DemCase, match_cases, plot_compare
+from compare.figure import match_cases, plot_compare
 
 
-def dem_case(theta: float, e_n: float = 0.5, seed: int = 0) -> DemCase:
+def dem_case(theta: float, e_n: float = 0.5, seed: int = 0):
     rng = np.random.default_rng(seed)
     t = np.array([50.0, 100.0, 200.0])
     layer = pd.DataFrame({"t": t, "v_avg": theta * t / 100 + rng.normal(0, 0.1, 3),
                           "I_bulk": rng.uniform(0.1, 0.5, 3), "phi_bulk": rng.uniform(0.6, 0.8, 3),
                           "h_bulk": rng.uniform(20, 30, 3), "h_max": rng.uniform(30, 35, 3),
                           "v_slip": rng.uniform(0, 1, 3)})
-    return DemCase(source=f"dem{theta:g}", theta=theta, e_n=e_n, layer=layer)
+    return analysed_case(theta, e_n, f"dem{theta:g}", layer=layer)
 
 
-def continuum_run(theta: float, scene: str = "mk_n1", e_n: float = 0.5) -> ContinuumRun:
+def run_of(theta: float, scene: str = "mk_n1", e_n: float = 0.5):
     t = np.linspace(0.0, 200.0, 41)
     ts = pd.DataFrame({"t": t, "v_avg": np.sqrt(t) * theta / 10, "I_bulk": 1 - np.exp(-t / 50),
                        "phi_bulk": 0.82 - 0.1 * t / 200, "h": 25 + t / 100,
                        "v_slip": 0.5 * (1 - np.exp(-t / 40))})
-    return ContinuumRun(source=f"{scene}{theta:g}", theta=theta, e_n=e_n, scene=scene,
-                        timeseries=ts)
+    return continuum_run(theta, e_n, scene, ts, source=f"{scene}{theta:g}")
 
 
 def test_compare_matches_by_theta_and_plots_both_exactly():
     dem = [dem_case(36.0, seed=1), dem_case(28.0, seed=2)]
-    runs = [continuum_run(28.0), continuum_run(36.0), continuum_run(28.0, "jfp"),
-            continuum_run(40.0), continuum_run(28.0, e_n=0.1)]
+    runs = [run_of(28.0), run_of(36.0), run_of(28.0, "jfp"),
+            run_of(40.0), run_of(28.0, e_n=0.1)]
     pairs, unmatched = match_cases(dem, runs)
     assert [(c.theta, sorted(r.scene for r in rs)) for c, rs in pairs] == [
         (28.0, ["jfp", "mk_n1"]), (36.0, ["mk_n1"])]
@@ -65,31 +62,15 @@ def test_compare_matches_by_theta_and_plots_both_exactly():
 def test_compare_without_a_partner_names_the_theta():
     with pytest.raises(ValueError, match=r"theta = 32 deg, e_n = 0.5 \(dem32\) has no "
                                          r"continuum run"):
-        match_cases([dem_case(28.0), dem_case(32.0)], [continuum_run(28.0)])
+        match_cases([dem_case(28.0), dem_case(32.0)], [run_of(28.0)])
     with pytest.raises(ValueError, match="theta = 28 deg, e_n = 0.5"):
-        match_cases([dem_case(28.0)], [continuum_run(28.0, e_n=0.1)])  # same angle, other e_n
-
-
-def write_dem_dir(folder: Path, case: DemCase) -> Path:
-    folder.mkdir(parents=True)
-    case.layer.to_csv(folder / "layer.csv", index=False)
-    pd.DataFrame({"theta_deg": [case.theta], "e_n": [case.e_n]}).to_csv(
-        folder / "steady.csv", index=False)
-    return folder
-
-
-def write_run_dir(folder: Path, run: ContinuumRun) -> Path:
-    folder.mkdir(parents=True)
-    run.timeseries.to_csv(folder / "timeseries.csv", index=False)
-    (folder / "summary.json").write_text(json.dumps(
-        {"scene": run.scene, "angle": run.theta, "e_n": run.e_n}))
-    return folder
+        match_cases([dem_case(28.0)], [run_of(28.0, e_n=0.1)])  # same angle, other e_n
 
 
 def test_compare_cli_png_missing_partner_and_missing_column(tmp_path, capsys):
-    d28 = write_dem_dir(tmp_path / "dem28", dem_case(28.0))
-    d32 = write_dem_dir(tmp_path / "dem32", dem_case(32.0))
-    r28 = write_run_dir(tmp_path / "run28", continuum_run(28.0))
+    d28 = write_case_folder(tmp_path / "dem28", dem_case(28.0))
+    d32 = write_case_folder(tmp_path / "dem32", dem_case(32.0))
+    r28 = write_run_folder(tmp_path / "run28", run_of(28.0))
     out = tmp_path / "compare.png"
     assert main(["figure", "--dem", str(d28), "--continuum",
                  str(r28 / "timeseries.csv"), "--out", str(out)]) == 0  # a file inside works
@@ -104,7 +85,7 @@ def test_compare_cli_png_missing_partner_and_missing_column(tmp_path, capsys):
                                                                      index=False)
     assert main(["figure", "--dem", str(d28), "--continuum", str(r28),
                  "--out", str(bad)]) == 2
-    assert "missing column(s) h" in capsys.readouterr().err
+    assert "timeseries.csv: lacks column(s) h" in capsys.readouterr().err
     assert main(["figure", "--dem", str(d28), "--continuum", str(r28),
                  "--out", str(tmp_path / "fig.pdf")]) == 2
     assert not bad.exists()

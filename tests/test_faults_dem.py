@@ -212,8 +212,8 @@ def _bed_json(bed: Path, change) -> bytes:
 
 
 BAD_RUN_JSON = {
-    "not_json": (lambda bed: b'{"kind": "settle", ', "is not readable JSON"),
-    "binary": (lambda bed: bytes(range(256)), "is not readable JSON"),
+    "not_json": (lambda bed: b'{"kind": "settle", ', "run.json: not valid JSON"),
+    "binary": (lambda bed: bytes(range(256)), "run.json: not a text file (binary?)"),
     "a_list": (lambda bed: b"[1, 2, 3]", "holds a JSON list, not a mapping"),
     "lacks_keys": (lambda bed: b'{"kind": "settle", "e_n": 0.5}',
                    "lacks contact, n_flow, L, n_base, d_base, rho_p"),

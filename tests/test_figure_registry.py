@@ -15,9 +15,9 @@ from figure_helpers import is_png, xy
 
 from analysis.__main__ import main
 from analysis.figures import plt
-from analysis.readers import read_csv_checked
 from chuteflow import figures
 from chuteflow.figures import Tables, figure, with_default_figure
+from chuteflow.readers import read_csv_checked
 
 ROOT = Path(__file__).resolve().parents[1]
 

@@ -16,10 +16,10 @@ from tiers import slow
 
 from analysis.figures import artists_by_gid, plt
 from chuteflow.figures import draw_figure
+from continuum.run_files import model_label
 from reproduce.__main__ import build_parser, main
 from reproduce.cmp_ablation import nice_ceil, settle_time
 from reproduce.cmp_profiles import nearest_times
-from reproduce.cmp_readers import model_label
 from reproduce.cmp_slip import exponential_slip
 
 REPO = Path(__file__).resolve().parents[1]
@@ -78,7 +78,9 @@ def write_run(folder: Path, theta: float, e_n: float = 0.5, rheology: str = "mk"
     scale = 1.0 if rheology == "mk" else 1.3
     pd.DataFrame({"t": t, "h": 25.0, "v_avg": scale * theta * t / 100, "v_surface": 1.0,
                   "v_slip": 0.02 * t, "I_bulk": 0.01 * theta * t / 100,
-                  "phi_bulk": 0.8 - t / 3e3}).to_csv(folder / "timeseries.csv", index=False)
+                  "phi_bulk": 0.8 - t / 3e3, "steps": np.arange(t.size) + 10,
+                  "newton_iterations": 3 * np.arange(t.size) + 30}
+                 ).to_csv(folder / "timeseries.csv", index=False)
     y = np.linspace(0.5, 20.0, 10)
     pd.DataFrame([{"t": tt, "y": yy, "v": scale * theta * tt / 1e3 * yy, "gdot": 1.0,
                    "I": 0.3, "phi": 0.7, "tau": 10 - yy / 2, "P": 20 - yy, "eta": 3.0}
@@ -234,7 +236,7 @@ def test_bad_input_exits_2_naming_the_file(cases, capsys):
     pd.read_csv(prof).drop(columns=["tau"]).to_csv(prof, index=False)
     assert main(["figure", "fig09_profiles_28deg", "--solid", str(cases["mk"][24.0]),
                  "--out", str(cases["tmp"] / "b.png")]) == 2
-    assert "missing column(s) tau" in capsys.readouterr().err
+    assert "profiles.csv: lacks column(s) tau" in capsys.readouterr().err
     assert not (cases["tmp"] / "b.png").exists()
 
 

@@ -44,7 +44,7 @@ def rp():
     module = SimpleNamespace(main=importlib.import_module("reproduce.__main__"),
                              linear=importlib.import_module("reproduce.dem_linear"),
                              snapshots=importlib.import_module("reproduce.dem_snapshots"),
-                             io=importlib.import_module("reproduce.dem_io"))
+                             io=importlib.import_module("chuteflow.dumps"))
     module.main.build_parser()  # registers the figures
     yield module
     for name in [n for n, entry in figures.FIGURES.items() if entry.package == "reproduce"]:
@@ -250,6 +250,7 @@ def test_fig02_and_fig16_draw_every_disk_base_black(rp, tmp_path):
     snaps[0, :, 3] = np.r_[np.full(4, -1.0), np.arange(bed.n_flow) // 8 + 0.5]
     write_dump(tmp_path / "bed" / "bed.dump", [5], [0.5], ((0, 8), (-2, 10)),
                ("type", "radius", "x", "y"), snaps)
+    (tmp_path / "bed" / "run.json").write_text('{"kind": "settle"}')
     argv = ["figure", "fig16_bed_snapshots", str(case), "--bed", str(tmp_path / "bed")]
     fig = figure_of(rp, argv)
     assert [ax.get_title() for ax in fig.axes] == [

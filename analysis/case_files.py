@@ -1,0 +1,229 @@
+"""The folder of one analysed DEM case (``python -m analysis case``): its one record type and
+its one reader, which every consumer uses (the analysis' own figures and fits, compare,
+reproduce).
+
+The folder holds profiles.csv, layer.csv, timeseries.csv, spectrum.csv and steady.csv (one
+row); their columns are those :mod:`analysis.case` declares and writes (``WRITTEN_COLUMNS``,
+documented in analysis/OUTPUTS.md). A consumer names the tables and the columns it needs;
+each named column must be one the writer writes (a typo or a renamed column fails at once),
+and every file is checked (exists, text, parses, has those columns) before anything is
+computed or drawn: a problem is a ValueError or FileNotFoundError naming the file.
+
+:func:`read_steady_files` reads the steady.csv of many cases as one table for the fits.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Callable, Iterable, Mapping, Sequence
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import numpy as np
+import pandas as pd
+
+from chuteflow.readers import read_csv_checked
+
+from .case import CASE_TABLES, WRITTEN_COLUMNS
+
+#: what a steady.csv row must give a rheology fit
+STEADY_NEEDED = ("theta_deg", "I_bulk", "mu_bulk", "phi_bulk", "N1_over_P_bulk")
+#: steady.csv columns that, when present, must be numbers too (the fits' errors and flags)
+STEADY_OPTIONAL = ("e_n", "is_steady", "at_rest", "bulk_defined", "I_bulk_err", "mu_bulk_err",
+                   "phi_bulk_err", "N1_over_P_bulk_err", "mu_bulk_I_cov", "phi_bulk_I_cov",
+                   "N1_over_P_bulk_I_cov")
+FLAGS = ("is_steady", "at_rest", "bulk_defined")
+
+
+def folder_of(path: str | Path) -> Path:
+    """The analysis folder named by ``path``: the folder itself or a file inside it
+    (Snakemake passes files)."""
+    p = Path(path)
+    return p.parent if p.is_file() else p
+
+
+@dataclass(frozen=True)
+class AnalysedCase:
+    """One analysed DEM case: its angle, e_n, steady.csv row and the tables read with it."""
+
+    folder: Path
+    theta: float
+    e_n: float
+    steady: pd.Series
+    tables: Mapping[str, pd.DataFrame] = field(default_factory=dict)
+
+    @property
+    def source(self) -> str:
+        return str(self.folder)
+
+    @property
+    def label(self) -> str:
+        return f"{self.theta:g} deg"
+
+    def table(self, name: str) -> pd.DataFrame:
+        """A table read with the case (``read_case(..., name=columns)``)."""
+        if name not in self.tables:
+            raise ValueError(f"{self.folder}: {name}.csv was not read for this figure "
+                             f"(read: {', '.join(sorted(self.tables)) or 'steady.csv only'})")
+        return self.tables[name]
+
+    @property
+    def profiles(self) -> pd.DataFrame:
+        return self.table("profiles")
+
+    @property
+    def layer(self) -> pd.DataFrame:
+        return self.table("layer")
+
+    @property
+    def timeseries(self) -> pd.DataFrame:
+        return self.table("timeseries")
+
+    @property
+    def spectrum(self) -> pd.DataFrame:
+        return self.table("spectrum")
+
+
+def _declared(name: str, columns: Sequence[str]) -> tuple[str, ...]:
+    """``columns`` of table ``name``, each one the writer declares."""
+    if name not in WRITTEN_COLUMNS:
+        raise ValueError(f"no table {name!r} in an analysis folder ({', '.join(CASE_TABLES)})")
+    always, optional = WRITTEN_COLUMNS[name]
+    unknown = [c for c in columns if c not in always and c not in optional]
+    if unknown:
+        raise ValueError(f"{name}.csv has no column(s) {', '.join(unknown)} "
+                         "(analysis/case.py WRITTEN_COLUMNS)")
+    return tuple(columns)
+
+
+def _steady_row(path: Path, columns: Sequence[str]) -> pd.Series:
+    frame = read_csv_checked(path, _declared("steady", ("theta_deg", "e_n", *columns)))
+    if len(frame) != 1:
+        raise ValueError(f"{path}: expected one row (one case), got {len(frame)}")
+    row = frame.iloc[0]
+    for key in ("theta_deg", "e_n"):
+        value = pd.to_numeric(row[key], errors="coerce")
+        if not math.isfinite(value):
+            raise ValueError(f"{path}: {key} = {row[key]!r} is not a number")
+    return row
+
+
+def read_case(path: str | Path, steady: Sequence[str] = (),
+              **tables: Sequence[str]) -> AnalysedCase:
+    """The case of an analysis folder (or a file in it): steady.csv (its angle, e_n and the
+    ``steady`` columns; a file named instead of the folder, other than the case's other
+    tables, is read as the steady table)
+    and each table of ``tables`` (name -> the columns needed), e.g.
+    ``read_case(folder, layer=("t", "v_avg"))``."""
+    folder = folder_of(path)
+    if not folder.exists():
+        raise FileNotFoundError(f"{folder}: not found (an analysis folder or its steady.csv)")
+    named = Path(path)
+    others = {f"{name}.csv" for name in CASE_TABLES if name != "steady"}
+    row = _steady_row(named if named.is_file() and named.name not in others else
+                      folder / "steady.csv", steady)
+    read = {name: read_csv_checked(folder / f"{name}.csv", _declared(name, columns))
+            for name, columns in tables.items()}
+    return AnalysedCase(folder, float(row["theta_deg"]), float(row["e_n"]), row, read)
+
+
+def read_cases(paths: Iterable[str | Path], steady: Sequence[str] = (),
+               **tables: Sequence[str]) -> list[AnalysedCase]:
+    """:func:`read_case` of every path, sorted by e_n and angle; two folders of one
+    (e_n, angle) are an error."""
+    cases: dict[tuple[float, float], AnalysedCase] = {}
+    for path in paths:
+        case = read_case(path, steady, **tables)
+        key = (case.e_n, case.theta)
+        if key in cases:
+            raise ValueError(f"{case.folder}: a second case of e_n = {case.e_n:g}, theta = "
+                             f"{case.theta:g} deg (also {cases[key].folder})")
+        cases[key] = case
+    return [cases[key] for key in sorted(cases)]
+
+
+def case_reader(steady: Sequence[str] = (), **tables: Sequence[str]
+                ) -> Callable[[list[Path] | None], list[AnalysedCase]]:
+    """A figure's ``Tables`` reader: :func:`read_cases` with these columns (no files: no
+    cases)."""
+    for name, columns in {"steady": steady, **tables}.items():
+        _declared(name, columns)  # a wrong column fails when the figure is registered
+    return lambda paths: read_cases(paths or (), steady, **tables)
+
+
+def only_e_n(cases: Sequence[AnalysedCase], e_n: float) -> list[AnalysedCase]:
+    """The cases, refused if one is of another e_n (the figure is for one e_n)."""
+    other = [c for c in cases if abs(c.e_n - e_n) > 1e-9]
+    if other:
+        raise ValueError(f"{other[0].folder}: e_n = {other[0].e_n:g}, the figure is for "
+                         f"e_n = {e_n:g} only")
+    return list(cases)
+
+
+def flag(row: pd.Series, name: str) -> bool:
+    """A 0/1 column of steady.csv as a bool (absent: False)."""
+    value = pd.to_numeric(row.get(name, 0), errors="coerce")
+    return bool(value == 1)
+
+
+def number(row: pd.Series, name: str) -> float | None:
+    """A steady.csv value as a float; None for an empty cell (undefined, see its flag)."""
+    value = pd.to_numeric(row.get(name), errors="coerce")
+    return float(value) if value is not None and math.isfinite(value) else None
+
+
+def _numeric(frame: pd.DataFrame, path: Path) -> pd.DataFrame:
+    """The fit's columns as numbers; an unexpected gap or text is an error naming the cell."""
+    out = frame.copy()
+    for name in [c for c in (*STEADY_NEEDED, *STEADY_OPTIONAL) if c in out.columns]:
+        values = pd.to_numeric(out[name], errors="coerce")
+        text = values.isna() & out[name].notna()
+        if text.any():
+            row = int(np.argmax(text.to_numpy()))
+            raise ValueError(f"{path}: row {row + 1}: {name} = {out[name].iloc[row]!r} is not "
+                             "a number")
+        if not np.isfinite(values.dropna().to_numpy(dtype=float)).all():
+            raise ValueError(f"{path}: {name} holds an infinite value")
+        out[name] = values
+    for name in [f for f in FLAGS if f in out.columns]:
+        bad = ~out[name].isin([0, 1])
+        if bad.any():
+            raise ValueError(f"{path}: {name} must be 0 or 1, got {out[name][bad].iloc[0]!r}")
+    return out
+
+
+def why_left_out(row: pd.Series) -> str | None:
+    """Why a steady.csv row has no bulk rheology to fit (flags), or None if it has."""
+    if "at_rest" in row and row["at_rest"] == 1:
+        return "at rest: the flow stopped (not on the flowing branch of mu(I))"
+    if "bulk_defined" in row and row["bulk_defined"] == 0:
+        return "bulk undefined: no disk or no defined strip in the bulk band"
+    return None
+
+
+def read_steady_files(paths: Iterable[str | Path]) -> pd.DataFrame:
+    """All rows of the steady.csv files, checked, with ``source`` and ``left_out`` columns.
+
+    ``left_out`` is "" for a row a fit can use, else the reason it has no bulk rheology
+    (:func:`why_left_out`). A value the fit needs that is empty or not a number in a row whose
+    flags do not explain it is an error naming the file, row and column (a corrupt or
+    truncated file).
+    """
+    frames = []
+    for path in map(Path, paths):
+        frame = _numeric(read_csv_checked(path, STEADY_NEEDED), path)
+        frame["source"] = str(path)
+        reasons = []
+        for k, row in frame.iterrows():
+            reason = why_left_out(row)
+            gaps = [c for c in (*STEADY_NEEDED, *STEADY_OPTIONAL)
+                    if c in frame.columns and pd.isna(row[c])]
+            if reason is None and gaps:
+                raise ValueError(f"{path}: row {int(k) + 1}: {', '.join(gaps)} empty or NaN "
+                                 "(a corrupt or truncated steady.csv?)")
+            reasons.append(reason or "")
+        frame["left_out"] = reasons
+        frames.append(frame)
+    if not frames:
+        raise ValueError("no steady.csv given")
+    return pd.concat(frames, ignore_index=True)
