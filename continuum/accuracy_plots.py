@@ -12,8 +12,6 @@ from pathlib import Path
 
 import numpy as np
 
-from .accuracy import DEFAULT
-
 MARKERS = {"bdf3": "o", "bdf5": "^", "ivp": "s", "be0.1": "*"}
 
 
@@ -23,7 +21,7 @@ def read_tables(paths) -> list:
     frames = []
     for path in paths:
         frame = pd.read_csv(path)
-        missing = {"scene", "method", "elements", "wall_s", "error_v_avg", "pareto",
+        missing = {"scene", "method", "elements", "rtol", "wall_s", "error_v_avg", "pareto",
                    "default"} - set(frame.columns)
         if missing:
             raise ValueError(f"{path}: not an accuracy table (missing {sorted(missing)})")
@@ -52,9 +50,10 @@ def figure_continuum(paths, out: str | os.PathLike) -> Path:
         ax.step(front["wall_s"], front["error_v_avg"], where="post", color="grey", lw=2,
                 alpha=0.6, label="Pareto front")
         default = frame[frame["default"] == 1]
+        what = ", ".join(sorted({f"{r.method}, N={r.elements}, rtol {r.rtol:g}"
+                                 for r in default.itertuples()}))
         ax.plot(default["wall_s"], default["error_v_avg"], "o", ms=16, mfc="none", mec="red",
-                mew=2, label=f"default ({DEFAULT['method']}, N={DEFAULT['elements']}, "
-                f"rtol {DEFAULT['rtol']:g})")
+                mew=2, label=f"default ({what})")
         row = frame.iloc[0]
         ax.set(xscale="log", yscale="log", xlabel="wall time per run (s)",
                ylabel="max relative error of v_avg(t)",

@@ -43,7 +43,7 @@ import yaml
 from .laws import law_names
 from .parameters import ParameterError, load_parameters
 from .rheology import n1_switch_point
-from .slip import bin_series, read_series_file
+from .slip import Slip, bin_series, read_series_file
 from .yaml_files import read_mapping
 
 TOP_KEYS = ("angle", "e_n", "parameters", "bed", "effects", "numerics", "outputs", "name")
@@ -80,22 +80,6 @@ BED_DEFAULTS = {"h_min": 25.0, "phi": None}
 
 class SceneError(ValueError):
     """Invalid scene: the message names the key and the allowed range."""
-
-
-@dataclass(frozen=True)
-class Slip:
-    """Base slip v(0, t): ``kind`` none | exponential (v_ss, t_s) | series (t, v).
-
-    A series read from a file keeps its path and bin width (``file``, ``bin``) and holds the
-    binned table in ``t``, ``v``."""
-
-    kind: str = "none"
-    v_ss: float = 0.0
-    t_s: float = 1.0
-    t: tuple[float, ...] = ()
-    v: tuple[float, ...] = ()
-    file: str = ""
-    bin: float = 0.0
 
 
 @dataclass(frozen=True)

@@ -10,16 +10,29 @@ from __future__ import annotations
 
 import csv
 import math
+from dataclasses import dataclass
 from pathlib import Path
-from typing import TYPE_CHECKING
 
 import numpy as np
 
-if TYPE_CHECKING:
-    from .scene import Slip
-
 #: columns a slip series file must have (``n_slip``, when present, marks rows without a disk)
 SERIES_FILE_COLUMNS = ("t", "v_slip")
+
+
+@dataclass(frozen=True)
+class Slip:
+    """Base slip v(0, t): ``kind`` none | exponential (v_ss, t_s) | series (t, v).
+
+    A series read from a file keeps its path and bin width (``file``, ``bin``) and holds the
+    binned table in ``t``, ``v``."""
+
+    kind: str = "none"
+    v_ss: float = 0.0
+    t_s: float = 1.0
+    t: tuple[float, ...] = ()
+    v: tuple[float, ...] = ()
+    file: str = ""
+    bin: float = 0.0
 
 
 def slip_velocity(slip: Slip, t: float) -> float:

@@ -16,10 +16,11 @@ from collections.abc import Callable, Mapping
 import numpy as np
 import pandas as pd
 
+from analysis.fit_files import FitFile
 from chuteflow.paper import paper_values
 from continuum.laws import LAWS
 
-from .comparison import FitFile, row
+from .against_paper_rows import row
 
 #: relative tolerance for the paper's approximate ("~") numbers
 APPROX = 0.20

@@ -15,7 +15,7 @@ import yaml
 from continuum.laws import LAWS
 from continuum.parameters import load_parameters
 from reproduce import reported
-from reproduce.comparison import COLUMNS, parameter_verdict
+from reproduce.against_paper_rows import COLUMNS, parameter_verdict
 
 REPO = Path(__file__).resolve().parents[1]
 PAPER = load_parameters("paper")
