@@ -20,6 +20,7 @@ import yaml
 from chuteflow.atomic_io import write_text_atomic
 from chuteflow.cli import command_parser, parse_e_n, run_command
 from chuteflow.definitions import BULK_BAND, SNAPSHOTS_PER_WINDOW
+from chuteflow.figure_io import save_figure
 from chuteflow.figures import add_figure_commands, draw_figure
 
 from .case import CaseSettings, analyse_case, write_case
@@ -126,8 +127,6 @@ def _fill_from_all_cases(result: dict, everything, e_n: float, n_steady: int,
 
 
 def _figure(args: argparse.Namespace) -> int:
-    from chuteflow.figure_io import save_figure
-
     print(f"[analysis] wrote {save_figure(draw_figure(args), args.out)}", file=sys.stderr)
     return 0
 
@@ -171,7 +170,7 @@ def build_parser(figures: bool = True) -> argparse.ArgumentParser:
     figure = sub.add_parser("figure", help="PNG figures of DEM analyses and continuum runs")
     kinds = figure.add_subparsers(dest="figure", required=True)
     if figures:
-        from . import figures_case, figures_rheology  # noqa: F401 (they register the figures)
+        from . import figures_case, figures_rheology  # noqa: F401  lazy: matplotlib, registers
     add_figure_commands(kinds, "analysis")
     figure.set_defaults(func=_figure)
     return parser

@@ -26,7 +26,8 @@ from chuteflow.observables import analysis_columns
 from chuteflow.readers import first_number
 
 from . import bulk_series, chunks, layer, series
-from .profiles import PROFILE_COLUMNS, n_strips_for, strip_profile
+from .case_files import CASE_TABLES, SPECTRUM_QUANTITIES, check_written_columns
+from .profiles import n_strips_for, strip_profile
 from .reynolds import reynolds_number
 
 #: the series.dat columns the analysis reads, and those it copies to timeseries.csv
@@ -260,30 +261,6 @@ def _dense_series(case_dir: Path, frame: pd.DataFrame, area_per_length: float,
     return out
 
 
-#: the columns of each table this module writes (analysis/OUTPUTS.md), in their order;
-#: ``write_case`` refuses a table that differs, so readers can rely on them
-PROFILES_COLUMNS = ("t", *PROFILE_COLUMNS)
-LAYER_COLUMNS = ("t", "h_max", "h_bulk", "v_avg", "v_slip", "phi_bulk", "I_bulk", "mu_bulk",
-                 "P_bulk", "N1_over_P_bulk", "eta_bulk", "Re_hmax", "Re_hbulk",
-                 "n_bulk_strips", "bulk_defined", "has_contact_stress")
-#: timeseries.csv: always these, then (when the case has them) phi_bulk from the density
-#: series and the series.dat columns passed through
-TIMESERIES_COLUMNS = ("t", *(c for c in SERIES_COLUMNS if c != "time"), "h_bulk")
-TIMESERIES_OPTIONAL = ("phi_bulk", *PASSED_COLUMNS)
-#: the series whose amplitude spectra spectrum.csv holds (A_<quantity>) and steady.csv rates
-SPECTRUM_QUANTITIES = ("com_y", "h_bulk", "ke")
-SPECTRUM_COLUMNS = ("f", *(f"A_{q}" for q in SPECTRUM_QUANTITIES))
-PEAK_COLUMNS = tuple(f"{q}_{k}" for q in SPECTRUM_QUANTITIES
-                     for k in ("verdict", "f_peak", "A_peak", "peak_power_ratio"))
-STEADY_COLUMNS = (
-    "theta_deg", "e_n", "is_steady", "at_rest", "t_steady", "steady_reason", "n_windows",
-    "ke_steady", "ke_drift", "ke_drift_err", "bulk_defined", "I_bulk", "I_bulk_err", "mu_bulk",
-    "mu_bulk_err", "N1_over_P_bulk", "N1_over_P_bulk_err", "phi_bulk", "phi_bulk_err",
-    "mu_bulk_I_cov", "phi_bulk_I_cov", "N1_over_P_bulk_I_cov", "P_bulk", "eta_bulk", "h_bulk",
-    "Re_hmax", "Re_hbulk", "v_avg", "h_max", "v_slip", "v_ss", "v_ss_err", "t_s", "t_s_err",
-    "v_ss_t_s_corr", "slip_scatter", "slip_fit_ok", "slip_fit_reason", "slip_fit_source",
-    "spectrum_t_start", "h_bulk_series_source", "delta_h_bulk", *PEAK_COLUMNS,
-)  # fmt: skip
 #: layer.csv / steady.csv columns that are empty (undefined) where ``bulk_defined = 0``
 BULK_COLUMNS = ("h_bulk", "I_bulk", "mu_bulk", "P_bulk", "N1_over_P_bulk", "eta_bulk",
                 "Re_hmax", "Re_hbulk")
@@ -295,7 +272,6 @@ COV_COLUMNS = {c: f"{c}_I_cov" for c in ("mu_bulk", "phi_bulk", "N1_over_P_bulk"
 LAYER_BLANKS = {"bulk_defined": BULK_COLUMNS}
 STEADY_BLANKS = {"bulk_defined": BULK_COLUMNS + _ERR_COLUMNS + tuple(COV_COLUMNS.values()),
                  "slip_fit_ok": SLIP_COLUMNS}
-CASE_TABLES = ("profiles", "layer", "timeseries", "spectrum", "steady")
 
 
 def _mean_err(values: pd.Series) -> tuple[float, float]:
@@ -490,21 +466,6 @@ def unflagged_gaps(name: str, frame: pd.DataFrame) -> list[str]:
             for column in (c for c in columns if c in frame.columns):
                 allowed[column] |= frame[flag] == 0
     return [str(c) for c in frame.columns if (frame[c].isna() & ~allowed[c]).any()]
-
-
-#: the written columns of each case table: (always, when the case has them)
-WRITTEN_COLUMNS = {"profiles": (PROFILES_COLUMNS, ()), "layer": (LAYER_COLUMNS, ()),
-                   "timeseries": (TIMESERIES_COLUMNS, TIMESERIES_OPTIONAL),
-                   "spectrum": (SPECTRUM_COLUMNS, ()), "steady": (STEADY_COLUMNS, ())}
-
-
-def check_written_columns(name: str, columns: list[str]) -> None:
-    """Refuse a case table whose columns are not the declared ones (a bug of this module)."""
-    always, optional = WRITTEN_COLUMNS[name]
-    extra = [c for c in columns[len(always):] if c not in optional]
-    if columns[:len(always)] != list(always) or extra:
-        raise AssertionError(f"{name}.csv: columns {columns}, declared {list(always)}"
-                             + (f" then some of {list(optional)}" if optional else ""))
 
 
 def write_case(tables: CaseTables, out_dir: str | Path) -> list[Path]:

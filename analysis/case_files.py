@@ -1,13 +1,14 @@
-"""The folder of one analysed DEM case (``python -m analysis case``): its one record type and
-its one reader, which every consumer uses (the analysis' own figures and fits, compare,
-reproduce).
+"""The folder of one analysed DEM case (``python -m analysis case``): its contract, its one
+record type and its one reader, which every consumer uses (the analysis' own figures and
+fits, compare, reproduce).
 
 The folder holds profiles.csv, layer.csv, timeseries.csv, spectrum.csv and steady.csv (one
-row); their columns are those :mod:`analysis.case` declares and writes (``WRITTEN_COLUMNS``,
-documented in analysis/OUTPUTS.md). A consumer names the tables and the columns it needs;
-each named column must be one the writer writes (a typo or a renamed column fails at once),
-and every file is checked (exists, text, parses, has those columns) before anything is
-computed or drawn: a problem is a ValueError or FileNotFoundError naming the file.
+row); their columns are declared here (``WRITTEN_COLUMNS``, documented in
+analysis/OUTPUTS.md) and :mod:`analysis.case` writes exactly those. A consumer names the
+tables and the columns it needs; each named column must be a declared one (a typo or a
+renamed column fails at once), and every file is checked (exists, text, parses, has those
+columns) before anything is computed or drawn: a problem is a ValueError or
+FileNotFoundError naming the file.
 
 :func:`read_steady_files` reads the steady.csv of many cases as one table for the fits.
 """
@@ -22,9 +23,57 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 
+from chuteflow.observables import analysis_columns
 from chuteflow.readers import read_csv_checked
 
-from .case import CASE_TABLES, WRITTEN_COLUMNS
+#: the tables of an analysis folder (<name>.csv)
+CASE_TABLES = ("profiles", "layer", "timeseries", "spectrum", "steady")
+# The columns of each table analysis/case.py writes (analysis/OUTPUTS.md), in their order;
+# its ``write_case`` refuses a table that differs, so readers can rely on them.
+#: a strip profile of one window (analysis/profiles.py), and profiles.csv: one per report time
+PROFILE_COLUMNS = (
+    "strip", "y_lo", "y_mid", "phi", "n_disks", "vx", "vy", "gdot",
+    "sigma_xx_contact", "sigma_yy_contact", "tau_yx_contact",
+    "sigma_xx_kinetic", "sigma_yy_kinetic", "tau_yx_kinetic",
+    "sigma_xx", "sigma_yy", "tau_yx", "P", "N1", "mu", "I", "eta", "rheology_defined",
+)  # fmt: skip
+PROFILES_COLUMNS = ("t", *PROFILE_COLUMNS)
+LAYER_COLUMNS = ("t", "h_max", "h_bulk", "v_avg", "v_slip", "phi_bulk", "I_bulk", "mu_bulk",
+                 "P_bulk", "N1_over_P_bulk", "eta_bulk", "Re_hmax", "Re_hbulk",
+                 "n_bulk_strips", "bulk_defined", "has_contact_stress")
+#: timeseries.csv: always these, then (when the case has them) phi_bulk from the density
+#: series and the series.dat columns passed through
+TIMESERIES_COLUMNS = ("t", *(c for c in analysis_columns("required") if c != "time"),
+                      "h_bulk")
+TIMESERIES_OPTIONAL = ("phi_bulk", *analysis_columns("passed"))
+#: the series whose amplitude spectra spectrum.csv holds (A_<quantity>) and steady.csv rates
+SPECTRUM_QUANTITIES = ("com_y", "h_bulk", "ke")
+SPECTRUM_COLUMNS = ("f", *(f"A_{q}" for q in SPECTRUM_QUANTITIES))
+PEAK_COLUMNS = tuple(f"{q}_{k}" for q in SPECTRUM_QUANTITIES
+                     for k in ("verdict", "f_peak", "A_peak", "peak_power_ratio"))
+STEADY_COLUMNS = (
+    "theta_deg", "e_n", "is_steady", "at_rest", "t_steady", "steady_reason", "n_windows",
+    "ke_steady", "ke_drift", "ke_drift_err", "bulk_defined", "I_bulk", "I_bulk_err", "mu_bulk",
+    "mu_bulk_err", "N1_over_P_bulk", "N1_over_P_bulk_err", "phi_bulk", "phi_bulk_err",
+    "mu_bulk_I_cov", "phi_bulk_I_cov", "N1_over_P_bulk_I_cov", "P_bulk", "eta_bulk", "h_bulk",
+    "Re_hmax", "Re_hbulk", "v_avg", "h_max", "v_slip", "v_ss", "v_ss_err", "t_s", "t_s_err",
+    "v_ss_t_s_corr", "slip_scatter", "slip_fit_ok", "slip_fit_reason", "slip_fit_source",
+    "spectrum_t_start", "h_bulk_series_source", "delta_h_bulk", *PEAK_COLUMNS,
+)  # fmt: skip
+#: the written columns of each case table: (always, when the case has them)
+WRITTEN_COLUMNS = {"profiles": (PROFILES_COLUMNS, ()), "layer": (LAYER_COLUMNS, ()),
+                   "timeseries": (TIMESERIES_COLUMNS, TIMESERIES_OPTIONAL),
+                   "spectrum": (SPECTRUM_COLUMNS, ()), "steady": (STEADY_COLUMNS, ())}
+
+
+def check_written_columns(name: str, columns: list[str]) -> None:
+    """Refuse a case table whose columns are not the declared ones (a bug of this module)."""
+    always, optional = WRITTEN_COLUMNS[name]
+    extra = [c for c in columns[len(always):] if c not in optional]
+    if columns[:len(always)] != list(always) or extra:
+        raise AssertionError(f"{name}.csv: columns {columns}, declared {list(always)}"
+                             + (f" then some of {list(optional)}" if optional else ""))
+
 
 #: what a steady.csv row must give a rheology fit
 STEADY_NEEDED = ("theta_deg", "I_bulk", "mu_bulk", "phi_bulk", "N1_over_P_bulk")

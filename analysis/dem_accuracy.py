@@ -29,7 +29,12 @@ import tempfile
 from dataclasses import dataclass, field
 from pathlib import Path
 
+import pandas as pd
+
+from chuteflow.atomic_io import check_output_target, write_text_atomic
 from chuteflow.dem_files import read_run_info
+from chuteflow.figure_io import save_figure
+from chuteflow.yaml_text import settings_block
 
 QUANTITIES = ("I_bulk", "phi_bulk", "v_avg", "frequency")
 COLUMNS = ("scene", "family", "setting", "dt", "k_n", "L", "n_flow", "n_snap", "seed",
@@ -69,8 +74,6 @@ class Run:
 
 def read_settings(path: str | Path) -> dict:
     """The ``dem:`` block of the settings file, checked, with defaults."""
-    from chuteflow.yaml_text import settings_block
-
     block = settings_block(path, "dem", SETTINGS_KEYS)
     base = {"dt": 1e-4, "k_n": 2e5, "L": 10, "n_flow": 100, "n_snap": 60, "seed": 1}
     base.update(block.get("base", {}))
@@ -128,7 +131,10 @@ def _run_dem(args: list[str], knobs: dict, out: Path) -> dict:
 
 def execute(settings: dict, work: Path, say=None) -> list[dict]:
     """Run every planned case (one settled bed per bed key), analyse its last window."""
-    from .case import CaseSettings, analyse_case
+    from .case import (  # lazy: numba and scipy, only when runs are measured
+        CaseSettings,
+        analyse_case,
+    )
 
     say = say or (lambda msg: print(msg, file=sys.stderr, flush=True))
     beds: dict[tuple, tuple[Path, float]] = {}
@@ -203,9 +209,6 @@ def errors(rows: list[dict], scene: str) -> list[dict]:
 def write_table(rows: list[dict], path: Path) -> None:
     """CSV (atomic); undefined values (a frequency without a peak, a zero reference) are
     written as empty cells."""
-    import pandas as pd
-
-    from chuteflow.atomic_io import write_text_atomic
 
     frame = pd.DataFrame(rows, columns=list(COLUMNS))
     write_text_atomic(path, frame.to_csv(index=False, na_rep=""))
@@ -213,11 +216,10 @@ def write_table(rows: list[dict], path: Path) -> None:
 
 def figure(path: str | Path, out: str | Path) -> Path:
     """Error of I_bulk and v_avg against core-seconds per family, the noise floor as a band."""
-    import matplotlib
+    import matplotlib  # lazy: matplotlib, only when the figure is drawn
 
     matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-    import pandas as pd
+    import matplotlib.pyplot as plt  # lazy: matplotlib, only when the figure is drawn
 
     frame = pd.read_csv(path)
     fig, axes = plt.subplots(1, 2, figsize=(10, 4.4))
@@ -236,7 +238,6 @@ def figure(path: str | Path, out: str | Path) -> Path:
         ax.grid(alpha=0.3, which="both")
     axes[1].legend(fontsize=7)
     fig.tight_layout()
-    from chuteflow.figure_io import save_figure
 
     return save_figure(fig, out)
 
@@ -254,8 +255,6 @@ def main(argv: list[str] | None = None) -> int:
     args = parser.parse_args(argv)
     try:
         if args.command == "measure":
-            from chuteflow.atomic_io import check_output_target
-
             settings = read_settings(args.settings)
             check_output_target(args.out)
             with tempfile.TemporaryDirectory(prefix="dem_accuracy.") as tmp:

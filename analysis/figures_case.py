@@ -16,8 +16,7 @@ import pandas as pd
 
 from chuteflow.figures import Tables, figure
 
-from .case import PEAK_COLUMNS, SPECTRUM_COLUMNS, SPECTRUM_QUANTITIES
-from .case_files import read_case
+from .case_files import PEAK_COLUMNS, SPECTRUM_COLUMNS, SPECTRUM_QUANTITIES, read_case
 from .figures import Figure, plt, require_columns
 
 #: the columns of each table of the case that the figure draws (analysis/case_files.py)

@@ -202,7 +202,8 @@ class Bed:
         try:
             value = float(settled["h_max"])
         except (KeyError, TypeError, ValueError):
-            raise DemFolderError(f"{path}: needs 'settled: {{h_max: <number>}}'") from None
+            raise DemFolderError(f"{path}: no number settled.h_max (the settled bed's free "
+                                 "surface)") from None
         if not (math.isfinite(value) and value > 0):
             raise DemFolderError(f"{path}: settled.h_max = {value} must be a positive number")
         return value

@@ -18,10 +18,10 @@ DPI = 110
 
 def pyplot():
     """matplotlib.pyplot on the Agg backend (imported on first use, not with this module)."""
-    import matplotlib
+    import matplotlib  # lazy: matplotlib, only when a figure is drawn
 
     matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
+    import matplotlib.pyplot as plt  # lazy: matplotlib, only when a figure is drawn
 
     return plt
 

@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+from pathlib import Path
+
 import yaml
 
 
@@ -16,8 +18,6 @@ def yaml_problem(err: yaml.YAMLError) -> str:
 def settings_block(path, name: str, allowed: set[str]) -> dict:
     """The ``name:`` mapping of a settings YAML file (e.g. config/accuracy.yaml), its keys
     checked against ``allowed``; ValueError naming the file and key otherwise."""
-    from pathlib import Path
-
     data = yaml.safe_load(Path(path).read_text()) or {}
     block = data.get(name)
     if not isinstance(block, dict):

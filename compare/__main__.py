@@ -17,6 +17,7 @@ import sys
 from pathlib import Path
 
 from chuteflow.cli import command_parser, run_command
+from chuteflow.figure_io import save_figure
 from chuteflow.figures import add_figure_commands, draw_figure, with_default_figure
 
 from .scene import SLIP_SOURCES
@@ -27,7 +28,7 @@ def _say(message: str) -> None:
 
 
 def _scene(args: argparse.Namespace) -> int:
-    from .scene import compose_scene, write_scene
+    from .scene import compose_scene, write_scene  # lazy: the continuum, only for scene
 
     result = compose_scene(args.template, args.dem_case, args.analysis, args.fit,
                            fallback=args.fallback, h_min=args.h_min, slip=args.slip,
@@ -37,7 +38,7 @@ def _scene(args: argparse.Namespace) -> int:
 
 
 def _band(args: argparse.Namespace) -> int:
-    from .bands import make_band, say_stderr, write_band
+    from .bands import make_band, say_stderr, write_band  # lazy: the continuum, only for band
 
     table, summary = make_band(args.scene, args.fit, args.steady, args.samples, args.seed,
                                say_stderr)
@@ -49,8 +50,6 @@ def _band(args: argparse.Namespace) -> int:
 
 
 def _figure(args: argparse.Namespace) -> int:
-    from chuteflow.figure_io import save_figure
-
     _say(f"wrote {save_figure(draw_figure(args), args.out)}")
     return 0
 
@@ -95,7 +94,7 @@ def build_parser(figures: bool = True) -> argparse.ArgumentParser:
                             "may be left out) DEM against continuum v_avg, I, phi, h vs t")
     kinds = figure.add_subparsers(dest="figure", required=True)
     if figures:
-        from . import figure as figure_module  # noqa: F401 (it registers the figure)
+        from . import figure as figure_module  # noqa: F401  lazy: matplotlib, registers
     add_figure_commands(kinds, "compare")
     figure.set_defaults(func=_figure)
     return parser
@@ -106,7 +105,7 @@ def main(argv: list[str] | None = None) -> int:
     argv = list(sys.argv[1:] if argv is None else argv)
     figures = argv[:1] == ["figure"]
     if figures:
-        from . import figure  # noqa: F401 (it registers the figure)
+        from . import figure  # noqa: F401  lazy: matplotlib; importing registers the figure
     args = build_parser(figures).parse_args(with_default_figure(argv, "compare", "compare"))
     return run_command(args, args.func, args.out)
 

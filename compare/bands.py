@@ -56,8 +56,10 @@ from analysis.fit_files import read_fit
 from chuteflow.atomic_io import csv_text, write_files_atomic
 from chuteflow.readers import read_yaml_checked
 from continuum.laws import LawDomainError, get_law
+from continuum.outputs import timeseries_frame
 from continuum.parameters import ParameterError, load_parameters
 from continuum.scene import Scene, SceneError, required_laws, validate_scene
+from continuum.stepping import Integrator, SolverError
 
 from .band_files import BAND_COLUMNS, QUANTILES, QUANTITIES
 
@@ -312,8 +314,6 @@ def _sample_raw(plan: BandPlan, table: Path, slip: dict | None) -> dict:
 def run_scenes(scenes: list[Scene], say: Callable[[str], None]
                ) -> tuple[list[pd.DataFrame], Counter]:
     """Each scene's timeseries (continuum.outputs), all in this process; failures counted."""
-    from continuum.outputs import timeseries_frame
-    from continuum.stepping import Integrator, SolverError
 
     frames, failed = [], Counter()
     start = time.perf_counter()

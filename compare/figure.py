@@ -24,6 +24,7 @@ import sys
 from pathlib import Path
 
 import numpy as np
+from matplotlib.patches import Patch
 
 from analysis.case_files import AnalysedCase, read_case
 from analysis.figures import Figure, plt, require_columns
@@ -191,8 +192,6 @@ def plot_compare(pairs: list[tuple[AnalysedCase, list[RunFiles]]],
     for handle, text in zip(handles, labels, strict=True):
         seen.setdefault(text, handle)
     if bands:
-        from matplotlib.patches import Patch
-
         for _, alpha, text in BAND_SHADES:
             seen[f"band: {text} of sampled runs"] = Patch(color="grey", alpha=alpha * 2)
     ax_i.legend(seen.values(), seen.keys(), fontsize=7)

@@ -19,7 +19,12 @@ import sys
 import tempfile
 from pathlib import Path
 
-from chuteflow.figures import add_figure_commands, with_default_figure
+from chuteflow.figures import (
+    add_figure_commands,
+    draw_figure,
+    read_figure_inputs,
+    with_default_figure,
+)
 
 from .scene import SceneError, load_scene
 
@@ -103,11 +108,13 @@ def check_writable(out: str, folder: bool) -> None:
 def _run(args) -> None:
     scene = load_scene(args.scene, args.set)
     check_writable(args.out, folder=True)
+    from chuteflow.atomic_io import (  # lazy: pandas, after the scene is known good
+        NonFiniteOutputError,
+        atomic_directory,
+    )
 
-    from chuteflow.atomic_io import NonFiniteOutputError, atomic_directory
-
-    from .outputs import write_outputs
-    from .stepping import Integrator
+    from .outputs import write_outputs  # lazy: the compiled solver, only for `run`
+    from .stepping import Integrator  # lazy: the compiled solver, only for `run`
 
     result = Integrator(scene).run()
     try:
@@ -127,8 +134,7 @@ def _run(args) -> None:
 
 
 def _figure(args) -> None:
-    from chuteflow.figure_io import save_figure
-    from chuteflow.figures import draw_figure, read_figure_inputs
+    from chuteflow.figure_io import save_figure  # lazy: pandas, only for `figure`
 
     check_writable(args.out, folder=False)
     tables = read_figure_inputs(args)
@@ -143,8 +149,7 @@ def _figure(args) -> None:
 
 def _steady(args) -> None:
     scene = load_scene(args.scene, args.set)
-
-    from .references import exact_steady, steady_dict
+    from .references import exact_steady, steady_dict  # lazy: scipy, only for `steady`
 
     state, reason = exact_steady(scene)
     print(json.dumps({"scene": scene.name, "angle": scene.angle, "e_n": scene.e_n,
@@ -153,22 +158,22 @@ def _steady(args) -> None:
 
 def _bed_height(bed: str) -> float:
     """settled.h_max of a settled DEM bed's run.json (the layer height at rest)."""
-    path = Path(bed) / "run.json"
+    from chuteflow.dem_files import read_bed  # lazy: pandas, only with --bed
+
     try:
-        h = float(json.loads(path.read_text())["settled"]["h_max"])
-    except OSError as err:
-        raise SceneError(f"--bed {bed}: cannot read {path} ({err.strerror})") from None
-    except (ValueError, KeyError, TypeError):
-        raise SceneError(f"--bed {bed}: {path} has no number settled.h_max") from None
-    if not h > 0:
-        raise SceneError(f"--bed {bed}: settled.h_max = {h} in {path}: must be > 0")
-    return h
+        return read_bed(bed).settled_height
+    except ValueError as err:
+        raise SceneError(f"--bed {bed}: {err}") from None
 
 
 def _predict_steady(args) -> None:
-    from chuteflow.atomic_io import write_files_atomic
+    from chuteflow.atomic_io import write_files_atomic  # lazy: pandas, after the checks
 
-    from .time_to_steady import PlanError, plan_run, predict_time_to_steady
+    from .time_to_steady import (  # lazy: the compiled solver, only for `predict-steady`
+        PlanError,
+        plan_run,
+        predict_time_to_steady,
+    )
 
     settings = list(args.set) + ([f"bed.h_min={_bed_height(args.bed)}"] if args.bed else [])
     scene = load_scene(args.scene, settings)
@@ -205,7 +210,7 @@ def _predict_steady(args) -> None:
 def main(argv: list[str] | None = None) -> int:
     argv = list(sys.argv[1:] if argv is None else argv)
     if argv[:1] == ["figure"]:  # only then: the figures load pandas
-        from . import plots  # noqa: F401 (it registers the figure)
+        from . import plots  # noqa: F401  lazy: matplotlib; importing registers the figure
     args = _parser().parse_args(with_default_figure(argv, "continuum", "continuum"))
     command = {"run": _run, "steady": _steady, "predict-steady": _predict_steady,
                "figure": _figure}[args.command]

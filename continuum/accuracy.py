@@ -38,7 +38,13 @@ from collections.abc import Iterable
 from pathlib import Path
 
 import numpy as np
+import pandas as pd
 
+from chuteflow.atomic_io import check_output_target, write_csv_atomic
+from chuteflow.yaml_text import settings_block
+
+from .accuracy_plots import figure_continuum
+from .choose import choose_cli
 from .kernel import E_PHI, J_DIAG, J_LOW, J_RES, J_UP
 from .scene import Scene, load_scene
 from .slip import slip_velocity
@@ -91,8 +97,8 @@ def run_bdf(scene: Scene):
 
 def run_ivp(scene: Scene, budget: float = 60.0):
     """The solve_ivp BDF baseline (see the module docstring); None curve when over budget."""
-    from scipy.integrate import solve_ivp
-    from scipy.sparse import diags
+    from scipy.integrate import solve_ivp  # lazy: scipy, only for the solve_ivp baseline
+    from scipy.sparse import diags  # lazy: scipy, only for the solve_ivp baseline
 
     integ = Integrator(scene)
     if integ.kernel is None:
@@ -291,9 +297,6 @@ def measure(name: str, grids: list[int], tols: list[float], methods: list[str],
 
 def write_rows(rows: list[dict], path: Path) -> None:
     """CSV of the study (a run that failed has no error: the row is dropped, and said so)."""
-    import pandas as pd
-
-    from chuteflow.atomic_io import write_csv_atomic
 
     kept = [r for r in rows if math.isfinite(r["error_v_avg"])]
     for r in rows:
@@ -308,8 +311,6 @@ def write_rows(rows: list[dict], path: Path) -> None:
 
 def read_rows(paths: Iterable[str | Path]) -> list[dict]:
     """The rows of study CSVs (``write_rows``), as dicts."""
-    import pandas as pd
-
     frames = [pd.read_csv(p) for p in paths]
     return [dict(r) for f in frames for r in f.to_dict("records")]
 
@@ -396,8 +397,6 @@ SETTINGS_KEYS = {"scenes", "grids", "tols", "method_tols", "methods", "be_grids"
 
 def read_settings(path: str | Path) -> dict:
     """The ``continuum:`` block of the study's settings file, checked (config/accuracy.yaml)."""
-    from chuteflow.yaml_text import settings_block
-
     block = settings_block(path, "continuum", SETTINGS_KEYS)
     for key in ("grids", "be_grids"):
         values = block.get(key, [50])
@@ -448,7 +447,6 @@ def _measure_cli(args) -> None:
                 "method_tols": {}, "be_grids": None, "repeats": args.repeats,
                 "ref_elements": args.ref_elements, "ref_rtol": args.ref_rtol,
                 "budget": args.budget}
-    from chuteflow.atomic_io import check_output_target
 
     check_output_target(args.out)
     rows = measure(args.scene, opts["grids"], opts["tols"], opts["methods"], opts["repeats"],
@@ -492,14 +490,10 @@ def main(argv: list[str] | None = None) -> int:
         if args.command == "measure":
             _measure_cli(args)
         elif args.command == "figure":
-            from .accuracy_plots import figure_continuum
-
             figure_continuum(args.csv, args.out)
         elif args.command == "speedup":
             print(speedup_table(read_rows(args.csv), args.method))
         else:
-            from .choose import choose_cli
-
             print(choose_cli(args.csv, args.target, args.quantity, args.budget, args.scene))
     except (ValueError, OSError) as err:
         print(f"error: {err}", file=sys.stderr)

@@ -11,13 +11,14 @@ import os
 from pathlib import Path
 
 import numpy as np
+import pandas as pd
+
+from chuteflow.figure_io import save_figure
 
 MARKERS = {"bdf3": "o", "bdf5": "^", "ivp": "s", "be0.1": "*"}
 
 
 def read_tables(paths) -> list:
-    import pandas as pd
-
     frames = []
     for path in paths:
         frame = pd.read_csv(path)
@@ -31,10 +32,10 @@ def read_tables(paths) -> list:
 
 def figure_continuum(paths, out: str | os.PathLike) -> Path:
     """Write the PNG (through a temporary file in the same folder, renamed at the end)."""
-    import matplotlib
+    import matplotlib  # lazy: matplotlib, only when the figure is drawn
 
     matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
+    import matplotlib.pyplot as plt  # lazy: matplotlib, only when the figure is drawn
 
     frames = read_tables(paths)
     fig, axes = plt.subplots(1, len(frames), figsize=(5.2 * len(frames), 4.6), squeeze=False)
@@ -61,6 +62,5 @@ def figure_continuum(paths, out: str | os.PathLike) -> Path:
         ax.grid(alpha=0.3, which="both")
     axes[0][-1].legend(fontsize=6, ncol=2, loc="upper right")
     fig.tight_layout()
-    from chuteflow.figure_io import save_figure
 
     return save_figure(fig, out)

@@ -12,6 +12,8 @@ from __future__ import annotations
 import math
 from pathlib import Path
 
+import pandas as pd
+
 #: columns that are results, not settings (everything else in a row is printed as a setting)
 RESULT_COLUMNS = {"wall_s", "core_s", "error_v_avg", "error_I_bulk", "error_phi",
                   "error_frequency", "steps", "pareto", "default", "noise_v_avg",
@@ -44,8 +46,6 @@ def _settings(row: dict) -> str:
 def choose_cli(paths, target: float, quantity: str = "v_avg", budget: float = math.inf,
                scene: str | None = None) -> str:
     """The text the CLI prints: one line per (table, scene)."""
-    import pandas as pd
-
     if not target > 0:
         raise ValueError(f"--target {target:g}: must be > 0 (a relative error)")
     lines = []

@@ -60,7 +60,7 @@ def time_within(t: np.ndarray, v: np.ndarray, v_ref: float, tol: float) -> float
 def predict_time_to_steady(scene: Scene, tol: float = 0.02) -> SteadyPrediction:
     """Integrate the scene from rest (every accepted step) and find ``t_2%`` against its
     exact steady v_avg."""
-    from .stepping import Integrator
+    from .stepping import Integrator  # lazy: the solver; the workflow imports plan_run as it parses
 
     if not 0.0 < tol < 1.0:
         raise PlanError(f"tol = {tol}: must be in (0, 1)")

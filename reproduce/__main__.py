@@ -19,10 +19,29 @@ from pathlib import Path
 
 import numpy as np
 
-from chuteflow.cli import command_parser, run_command
+from analysis.case_files import read_steady_files
+from analysis.fit_design import forecast
+from analysis.fit_files import read_fit
+from analysis.fits import KIND_COLUMNS
+from chuteflow.atomic_io import csv_text, write_csv_atomic, write_files_atomic, write_text_atomic
+from chuteflow.cli import command_parser, parse_e_n, run_command
+from chuteflow.figure_io import save_figure
 from chuteflow.figures import add_figure_commands, draw_figure
+from chuteflow.readers import read_csv_checked
 
-from .fit_forecast import DEFAULT_SCENE
+from .against_paper import COLUMNS, comparison_table, table_html
+from .fit_forecast import (
+    DEFAULT_SCENE,
+    NO_SIGMA,
+    choose_sigmas,
+    forecast_table,
+    inertial_errors_at,
+    paper_laws,
+    paper_steady_states,
+    parse_sigmas,
+    sigmas_at,
+)
+from .steady_bulk import steady_bulk_table
 
 #: the modules that register the package's figures (imported only for `figure`)
 FIGURE_MODULES = ("reproduce.figures_dem", "reproduce.figures_compare",
@@ -34,19 +53,12 @@ def _say(message: str) -> None:
 
 
 def _figure(args: argparse.Namespace) -> int:
-    from chuteflow.figure_io import save_figure
-
     _say(f"wrote {save_figure(draw_figure(args), args.out)}")
     return 0
 
 
 def _table(args: argparse.Namespace) -> int:
-    from analysis.case_files import read_steady_files
-    from analysis.fit_files import read_fit
-    from chuteflow.atomic_io import csv_text, write_files_atomic
 
-    from .against_paper import comparison_table
-    from .steady_bulk import steady_bulk_table
 
     fits = [read_fit(path, need_e_n=True) for path in args.fit]
     steady = read_steady_files(args.steady)
@@ -63,10 +75,7 @@ def _table(args: argparse.Namespace) -> int:
 
 
 def _table_html(args: argparse.Namespace) -> int:
-    from chuteflow.atomic_io import write_text_atomic
-    from chuteflow.readers import read_csv_checked
 
-    from .against_paper import COLUMNS, table_html
 
     frame = read_csv_checked(args.table, COLUMNS)
     frame = frame.astype(object).where(frame.notna(), "")
@@ -75,22 +84,7 @@ def _table_html(args: argparse.Namespace) -> int:
 
 
 def _fit_design(args: argparse.Namespace) -> int:
-    from analysis.fit_design import forecast
-    from analysis.fit_files import read_fit
-    from analysis.fits import KIND_COLUMNS
-    from chuteflow.atomic_io import write_csv_atomic
-    from chuteflow.cli import parse_e_n
 
-    from .fit_forecast import (
-        NO_SIGMA,
-        choose_sigmas,
-        forecast_table,
-        inertial_errors_at,
-        paper_laws,
-        paper_steady_states,
-        parse_sigmas,
-        sigmas_at,
-    )
 
     e_n = parse_e_n(args.e_n)
     given = parse_sigmas(args.sigma)

@@ -15,6 +15,8 @@ Two kinds of rows, one table (:data:`COLUMNS`; every cell a number or text, neve
 
 from __future__ import annotations
 
+import html
+
 import pandas as pd
 
 from analysis.fit_files import FitFile
@@ -106,8 +108,6 @@ def comparison_table(fits: list[FitFile], steady: pd.DataFrame) -> pd.DataFrame:
 
 def table_html(frame: pd.DataFrame, source: str) -> str:
     """The comparison table as one HTML page for the workflow report (verdicts coloured)."""
-    import html
-
     def css(verdict: str) -> str:
         if verdict.startswith("agrees"):
             return "ok"

@@ -12,6 +12,8 @@ from pathlib import Path
 from typing import TYPE_CHECKING
 
 import numpy as np
+from matplotlib.collections import PatchCollection
+from matplotlib.patches import Circle
 
 from chuteflow.dem_files import read_bed, read_chute
 from chuteflow.dumps import Snapshot, read_last_snapshot
@@ -48,8 +50,6 @@ def periodic_images(snap: Snapshot) -> tuple[np.ndarray, np.ndarray, np.ndarray,
 def draw_bed(ax, snap: Snapshot, theta: float | None = None, gid: str = "bed") -> None:
     """One snapshot on ``ax``: base black, flowing grey, equal aspect, the box's x range.
     gids: ``<gid>:base`` and ``<gid>:flow`` (PatchCollections, one circle per disk)."""
-    from matplotlib.collections import PatchCollection
-    from matplotlib.patches import Circle
 
     x, y, r, kind = periodic_images(snap)
     for name, mask, colour in (("base", kind == 2, BASE_COLOUR), ("flow", kind != 2,

@@ -18,6 +18,7 @@ import pandas as pd
 from analysis.case_files import read_steady_files
 from analysis.fits import KIND_COLUMNS, KIND_COVARIANCES
 from continuum.laws import LAWS
+from continuum.parameters import ParameterError, load_parameters
 
 from .steady_bulk import paper_steady
 
@@ -59,8 +60,6 @@ def paper_steady_inertial(theta_deg: Sequence[float], e_n: float,
 def paper_laws(e_n: float) -> tuple[dict[str, dict[str, float]], list[str]]:
     """The paper's parameters of every registered law at ``e_n``, and the laws it has none
     for (e.g. JFP and linear exist for e_n 0.5 only)."""
-    from continuum.parameters import ParameterError, load_parameters
-
     table = load_parameters("paper")
     found, absent = {}, []
     for name in LAWS:

@@ -21,8 +21,14 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 
+from analysis.case_files import number
+from chuteflow.figure_io import pyplot
 from chuteflow.figures import Tables, figure
+from chuteflow.readers import read_csv_checked
 from continuum.laws import LAWS
+from continuum.parameters import ParameterError, load_parameters
+from continuum.references import exact_steady
+from continuum.scene import load_scene
 
 COLUMNS = ("e_n", "theta_deg", "tan_theta", "is_steady", "t_steady", "I_bulk", "I_bulk_err",
            "mu_bulk", "mu_bulk_err", "phi_bulk", "mu_mk_paper_at_I", "mu_dev",
@@ -38,8 +44,6 @@ BLANK = ("I_bulk", "I_bulk_err", "mu_bulk", "mu_bulk_err", "mu_mk_paper_at_I", "
 
 def paper_steady(scene_path: str | Path, theta: float, e_n: float) -> tuple[dict | None, str]:
     """Exact steady state (I, mu, phi) of the paper's model at ``theta`` (None: why not)."""
-    from continuum.references import exact_steady
-    from continuum.scene import load_scene
 
     scene = load_scene(scene_path, [("angle", theta), ("e_n", e_n), ("parameters", "paper"),
                                     ("effects.slip", "none")])
@@ -59,8 +63,6 @@ def balance_row(case: pd.Series) -> dict:
     """mu_bulk against the momentum balance at the case's angle and N1/P, with the deviation
     in units of its 1-sigma (mu_bulk_err and N1_over_P_bulk_err, independent; an empty error
     counts as 0); {} when the case has no finite N1/P."""
-    from analysis.case_files import number
-
     n1 = number(case, "N1_over_P_bulk")
     if n1 is None:
         return {}
@@ -77,8 +79,6 @@ def balance_row(case: pd.Series) -> dict:
 
 
 def _paper_law(law: str, e_n: float) -> dict[str, float] | None:
-    from continuum.parameters import ParameterError, load_parameters
-
     try:
         return load_parameters("paper").law(law, e_n)
     except ParameterError:
@@ -133,8 +133,6 @@ def steady_bulk_table(steady: pd.DataFrame, scene_path: str | Path) -> pd.DataFr
 
 def read_steady_bulk(path: Path) -> pd.DataFrame:
     """steady_bulk.csv, checked for its columns (empty cells read as NaN)."""
-    from chuteflow.readers import read_csv_checked
-
     return read_csv_checked(path, COLUMNS)
 
 
@@ -158,8 +156,6 @@ def draw_steady_bulk(table: pd.DataFrame):
     """Steady DEM bulk mu, phi (symbols) against the paper's MK and dilatancy laws (lines),
     the DEM's I_bulk against the I of the paper's steady state at each angle, and mu_bulk over
     the momentum balance's tan(theta) (1 - N1 / (2 P))."""
-    from chuteflow.figure_io import pyplot
-
     plt = pyplot()
     fig, axes = plt.subplots(1, 4, figsize=(17.5, 4.2))
     flowing = table[table["I_bulk"].notna()]
