@@ -30,6 +30,7 @@ from __future__ import annotations
 import math
 import sys
 import time
+from collections import deque
 from dataclasses import dataclass, field, fields
 
 import numpy as np
@@ -69,9 +70,15 @@ NEWTON_REPEAT = 0.9  # a Newton failure at >= 0.9 x the last failed dt is a repe
 NEWTON_REGROWTH = 1.25  # ... after which dt stays below half of it, a cap relaxed by 1.25x
 # per accepted step
 ESCAPE = 0.1  # across the literal N1 switch: a Newton failure below this x the recent
-# largest step tries that step once more (``Integrator.run``)
+# largest step tries that step once more (``_StartUp._reject_newton_failure``)
 ESCAPE_WINDOW = 20  # accepted steps the recent largest step is taken over
 MAX_RESTARTS = 20  # restarts from rest with a smaller first step (``Integrator.run``)
+
+#: one attempted step: (v, q, element rows in the ``kernel.E`` layout, mass constraint,
+#: its slope dC/dq, h, scaled local error estimate)
+Trial = tuple[np.ndarray, float, np.ndarray, float, float, float, float]
+#: the per-step history of a run (``RunResult.history``), in the order of a logged row
+HISTORY = ("t", "dt", "h", "mass", "v_avg", "v_surface", "newton")
 
 
 class SolverError(RuntimeError):
@@ -348,7 +355,7 @@ class Integrator:
         restarts = 0
         while True:
             try:
-                result = self._run_from_rest(progress, dt_first, discarded_attempts)
+                result = _StartUp(self, progress, dt_first, discarded_attempts).run()
             except _FirstStepTooLarge as over:
                 discarded_attempts += over.attempts
                 discarded_newton += self.newton_iterations
@@ -378,245 +385,395 @@ class Integrator:
             result.wall_time = time.perf_counter() - start
             return result
 
-    def _run_from_rest(self, progress: bool, dt_first: float, attempts_before: int) -> RunResult:
-        """One integration from rest whose first step is ``dt_first`` (see ``run``), after
-        ``attempts_before`` step attempts of discarded starts (they count towards max_steps)."""
-        scene, num, layer = self.scene, self.scene.numerics, self.layer
-        start = time.perf_counter()
-        self.newton_iterations = 0
-        n = layer.elements + 1
-        t = 0.0
-        v = np.zeros(n)
-        v[0] = slip_velocity(scene.slip, 0.0)
-        q = self.project_q(v, scene.phi_max) if self.with_q else scene.phi_constant
-        dt = dt_first
-        t_final = num["t_final"]
-        reports = list(num["report_times"])
-        snapshots: list[Snapshot] = []
-        history: dict[str, list[float]] = {k: [] for k in (
-            "t", "dt", "h", "mass", "v_avg", "v_surface", "newton")}
-        steps = rejected = 0
-        past = PastSolutions(self.max_order + 1, n)  # (t, v, q, h) of accepted steps
-        past.push(t, v, q, self.geometry.h(q))
-        steady_count = 0
-        recent_rates, rate_count = np.zeros((RATE_WINDOW, 3)), 0  # the last steps' rates
-        accepted_E = np.zeros((E_GDOT + 1, layer.elements))  # state of the last accepted step
-        step_out = np.zeros(10)  # what accept_step computes
-        delta = self.closure.delta
-        order_cap, accepted_since = self.max_order, 0  # order drops after a rejection
+
+class _StartUp:
+    """One integration from rest whose first step is ``dt_first`` (see ``Integrator.run``),
+    after ``attempts_before`` step attempts of discarded starts (they count towards
+    max_steps). It holds the run's state, set up by the ``_start_*`` methods; ``run`` steps
+    it, one method per phase of a step: the next time (``_next_time``), one attempt
+    (``_attempt_compiled`` or ``_attempt_numpy``), the first step's check, the rejections
+    (``_reject_*``), the acceptance (``_accept``) with the steady-state test, the reports,
+    the model limits and the next step, and the snapshots with their progress line."""
+
+    # one attribute per piece of state (slots: an instance dict of this many keys is not
+    # shared and slows every attribute access of the step loop)
+    __slots__ = (
+        # the run
+        "integrator", "scene", "layer", "geometry", "progress", "started", "t_final",
+        "max_steps", "step_budget",
+        # the state and its past
+        "t", "dt", "v", "q", "h_now", "past", "ring", "capacity", "at_rest", "accepted",
+        "accepted_E", "steps", "rejected",
+        # order and step-size control
+        "max_order", "order_cap", "accepted_since", "cap_newton", "dt_newton", "dt_failed",
+        "recent_dt", "escaping", "jump", "jumping",
+        # the steady-state test and the error tolerances it tightens
+        "steady", "t_steady", "steady_count", "steady_tol", "stop_at_steady", "recent_rates",
+        "rate_count", "rtol", "atol", "err_rtol", "err_atol", "settle_rtol",
+        # records
+        "reports", "snapshots", "log", "ill", "limit", "phi_stop", "fold_stop",
+        # work arrays, and what the compiled calls are passed unchanged on every step
+        "known", "guess", "v_pair", "attempt_out", "step_out", "slip", "moving_base",
+        "accept_buffers", "stage_settings", "stage_buffers",
+    )
+
+    def __init__(self, integrator: Integrator, progress: bool, dt_first: float,
+                 attempts_before: int) -> None:
+        self.started = time.perf_counter()
+        self.integrator, self.progress = integrator, progress
+        self.scene, self.layer = integrator.scene, integrator.layer
+        self.geometry = integrator.geometry
+        num = self.scene.numerics
+        self.t_final, self.max_steps = num["t_final"], num["max_steps"]
+        self.step_budget = self.max_steps - attempts_before  # attempts left for this start
+        self.reports = list(num["report_times"])
+        self.snapshots: list[Snapshot] = []
+        self.log: list[tuple] = []  # one row of HISTORY per accepted step
+        self.steps = self.rejected = 0
+        self.limit: ModelLimit | None = None
+        self.ill = {"first_t": None, "max_fraction": 0.0, "lowest_xi": None,
+                    "min_dtau_dgdot": None, "min_mu": math.inf, "mu_negative_first_t": None}
+        self.phi_stop, self.fold_stop = limit_thresholds(self.scene)
+        integrator.newton_iterations = 0
+        self._start_at_rest(dt_first)
+        self._start_step_control()
+        self._start_steady_test()
+        self._start_buffers()
+
+    # ------------------------------------------------------------------ start
+    def _start_at_rest(self, dt_first: float) -> None:
+        """v = 0 with the base at its slip velocity, q on the mass constraint (phi_max at
+        rest), the first point of the past, and its state (reported at report times <= 0)."""
+        integrator, scene = self.integrator, self.scene
+        n = self.layer.elements + 1
+        self.t, self.dt = 0.0, dt_first
+        self.v = np.zeros(n)
+        self.v[0] = slip_velocity(scene.slip, 0.0)
+        self.q = (integrator.project_q(self.v, scene.phi_max) if integrator.with_q
+                  else scene.phi_constant)
+        self.past = PastSolutions(integrator.max_order + 1, n)  # (t, v, q, h) of accepted steps
+        self.past.push(self.t, self.v, self.q, self.geometry.h(self.q))
+        self.h_now = self.geometry.h(self.q)
+        self.at_rest = _Ready(integrator._assemble_now(self.v, self.q))
+
+    def _start_step_control(self) -> None:
+        """Order and step-size control: the order cap (it drops after a rejection), the cap
+        after repeated Newton failures, and the escape across the literal N1 switch."""
+        scene = self.scene
+        self.max_order = self.integrator.max_order
+        self.order_cap, self.accepted_since = self.max_order, 0
         # When Newton fails again at a step size where it failed before, later steps stay below
         # half of it and grow back slowly: the error estimate alone grows dt straight back to
         # the size Newton cannot converge at (24 deg with rtol 1e-5: 9261 of 9397 steps were
         # such fail-halve-double cycles near yield; with the cap 25 of 188). Not for the
         # literal N1 switch, where no root exists inside its jump at small dt and only a large
         # step crosses it.
-        cap_newton = not (scene.n1 and not scene.n1_continuous)
-        dt_newton = dt_failed = math.inf
-        recent_dt: list[float] = []
-        escaping = jump = False
-        steady = False
-        t_steady = None
-        limit = None
-        ill = {"first_t": None, "max_fraction": 0.0, "lowest_xi": None, "min_dtau_dgdot": None,
-               "min_mu": math.inf, "mu_negative_first_t": None}
-        a_now = _Ready(self._assemble_now(v, q))
-        known, guess = np.empty(n), np.empty(n)
-        kernel, mass = self.kernel, self.geometry.mass
-        v_pair = (np.empty(n), np.empty(n))  # the compiled attempt solves into the one not v
-        attempt_out = np.zeros(OUT_ERR + 1)
-        # what the loop reads on every attempt, looked up once
-        pt, PV, pq, ph = past.t, past.V, past.q, past.h
-        nodes_buf, weights_buf, dd_buf = past.nodes_buf, past.weights_buf, past.dd_buf
-        capacity = pt.shape[0]
-        with_q, phi_constant = self.with_q, scene.phi_constant
-        dilation, h_min = self.geometry.dilation, self.geometry.h_min
-        newton_tol, max_newton, extra = self.newton_tol, self.max_newton, self.predictor_extra
-        slip, moving_base = scene.slip, scene.slip.kind != "none"
-        phi_stop, fold_stop = limit_thresholds(scene)
-        steady_tol, stop_at_steady = num["steady_tol"], num["stop_at_steady"]
-        h_now = self.geometry.h(q)
+        self.cap_newton = not (scene.n1 and not scene.n1_continuous)
+        self.dt_newton = self.dt_failed = math.inf
+        self.recent_dt: deque[float] = deque(maxlen=ESCAPE_WINDOW)  # the last accepted steps
+        self.escaping = self.jump = self.jumping = False
+
+    def _start_steady_test(self) -> None:
+        """The steady-state test's rates and counters, and the error tolerances it tightens."""
+        num, integrator = self.scene.numerics, self.integrator
+        self.steady, self.t_steady, self.steady_count = False, None, 0
+        self.steady_tol, self.stop_at_steady = num["steady_tol"], num["stop_at_steady"]
+        self.recent_rates, self.rate_count = np.zeros((RATE_WINDOW, 3)), 0  # the last rates
         # The last approach to steady state runs at the steady test's tolerance: once the
         # estimated remaining change is within rtol, steps allowed errors of rtol |v| wobble by
         # more than the test's steady_tol (it then never passed: 36 deg, 50 elements, rtol
         # 2e-4), so the test would measure the integrator's noise instead of the flow.
-        err_rtol, err_atol = self.rtol, self.atol
-        settle_rtol = min(self.rtol, num["steady_tol"])
+        self.rtol, self.atol = integrator.rtol, integrator.atol
+        self.err_rtol, self.err_atol = self.rtol, self.atol
+        self.settle_rtol = min(self.rtol, num["steady_tol"])
 
-        def record(now, time_now: float, at: tuple | None = None) -> None:
-            """Snapshot of the state ``now`` (of v and q, or of the interpolated ``at``)."""
-            v_at, q_at = (v, q) if at is None else at
-            state_a = now.assembled()
-            snapshots.append(Snapshot(time_now, v_at.copy(), q_at, self.geometry.h(q_at),
-                                      state_a.state, state_a.gdot.copy(), steps,
-                                      self.newton_iterations))
-            if progress:
-                print(f"[continuum {scene.name}] t = {time_now:.6g}  h = "
-                      f"{self.geometry.h(q_at):.5g}  v_avg = {layer_average(layer, v_at):.6g}"
-                      f"  steps = {steps}  newton = {self.newton_iterations}",
-                      file=sys.stderr, flush=True)
+    def _start_buffers(self) -> None:
+        """Work arrays allocated once, and what every step passes on unchanged to the
+        compiled calls, looked up once (in the order of their arguments)."""
+        integrator, scene, layer, past = self.integrator, self.scene, self.layer, self.past
+        n = layer.elements + 1
+        self.known, self.guess = np.empty(n), np.empty(n)
+        self.v_pair = (np.empty(n), np.empty(n))  # the compiled attempt solves into the one not v
+        self.attempt_out = np.zeros(OUT_ERR + 1)
+        self.accepted_E = np.zeros((E_GDOT + 1, layer.elements))  # the last accepted state
+        self.accepted: tuple[float, float, float] = (0.0, 0.0, 0.0)  # its constraint, dC/dq, h
+        self.step_out = np.zeros(10)  # what accept_step computes
+        self.slip, self.moving_base = scene.slip, scene.slip.kind != "none"
+        self.ring, self.capacity = (past.t, past.V, past.q, past.h), past.t.shape[0]
+        self.accept_buffers = (self.accepted_E, layer.dxi, layer.xi_mid, integrator.closure.delta,
+                               self.step_out)
+        kernel, geometry = integrator.kernel, self.geometry
+        if kernel is None:
+            return
+        self.stage_settings = (integrator.with_q, scene.phi_constant, geometry.dilation,
+                               geometry.mass, geometry.h_min, integrator.newton_tol,
+                               integrator.max_newton, integrator.predictor_extra, self.known)
+        self.stage_buffers = (past.nodes_buf, past.weights_buf, past.dd_buf, kernel.p, kernel.L,
+                              kernel.E, kernel.J, kernel.W, kernel.v_try, kernel.dv)
 
-        while reports and reports[0] <= 0.0:
-            record(a_now, reports.pop(0))
-        while t < t_final * (1 - 1e-14) and not (steady and stop_at_steady):
-            if steps + rejected + attempts_before >= num["max_steps"]:
-                hint = ""
-                if scene.n1 and not scene.n1_continuous:
-                    hint = (" (effects.n1_continuous = false is the paper's literal f(I) switch:"
-                            " I(gdot) jumps at I* and stalls implicit steps near it; the"
-                            " default continuous switch does not)")
-                raise SolverError(f"numerics.max_steps = {num['max_steps']} reached at "
-                                  f"t = {t:g}, dt = {dt:.3g}{hint}")
-            # a jump over the literal switch is not cut short by a report time (it then stalls
-            # there); the reports it passes come from the interpolant through the steps
-            jumping, jump = jump, False
-            target = reports[0] if reports and not jumping else t_final
-            remaining = target - t
-            hit = False
-            if steps == 0:  # a second step must follow: its estimate is the first one's check
-                dt = min(dt, 0.5 * remaining)
-            if dt >= remaining * (1 - 1e-12):
-                dt, hit = remaining, True
-            elif 2.0 * dt > remaining:
-                dt = 0.5 * remaining  # two equal steps land on the report time
-            t_new = target if hit else t + dt
+    # ------------------------------------------------------------------ the run
+    def run(self) -> RunResult:
+        """Step from rest to t_final, or to steady state when the scene stops there."""
+        while self.reports and self.reports[0] <= 0.0:
+            self._record(self.at_rest, self.reports.pop(0))
+        t_end, budget, stop = self.t_final * (1 - 1e-14), self.step_budget, self.stop_at_steady
+        attempt = (self._attempt_compiled if self.integrator.kernel is not None
+                   else self._attempt_numpy)
+        while self.t < t_end and not (self.steady and stop):
+            if self.steps + self.rejected >= budget:
+                self._stop_at_step_budget()
+            t_new, hit = self._next_time()
             # variable-step BDF of order k: one point more is kept than the formula needs,
             # so that every step but the first has an error estimate
-            k = min(order_cap, max(1, past.count - 1))
+            k = min(self.order_cap, max(1, self.past.count - 1))
             try:
-                if kernel is not None:  # predictor, Newton and error estimate compiled
-                    v_new = v_pair[1] if v is v_pair[0] else v_pair[0]
-                    status = attempt_step(
-                        pt, PV, pq, ph, past.count, k, t_new,
-                        slip_velocity(slip, t_new) if moving_base else 0.0, q, with_q,
-                        phi_constant, dilation, mass, h_min, newton_tol, max_newton, extra,
-                        known, v_new, nodes_buf, weights_buf, dd_buf, kernel.p, kernel.L,
-                        kernel.E, kernel.J, kernel.W, kernel.v_try, kernel.dv, err_atol,
-                        err_rtol, attempt_out)
-                    (q_new, merit, iterations, assemblies, con_new, dcq_new, h_new,
-                     err) = attempt_out.tolist()
-                    self.newton_iterations += int(iterations)
-                    self._loop_assemblies += int(assemblies)
-                    if status != OK:
-                        raise NewtonFailure(self._newton_message(status), merit)
-                    E_new = kernel.E
-                else:
-                    c0, q_guess = stage_inputs(past.t, past.V, past.q, past.count, k, t_new,
-                                               known, guess, past.nodes_buf, past.weights_buf,
-                                               self.predictor_extra)
-                    if self.with_q and not 0.0 < q_guess <= 1.0:
-                        q_guess = q
-                    v_new, q_new, a_new = self.solve_stage(c0, known, t_new, guess, q_guess)
-                    con_new, dcq_new, h_new = a_new.constraint, a_new.dcon_dq, a_new.h
-                    E_new = _state_rows(a_new)
-                    err = local_error(past.t, past.V, past.h, past.count, k, t_new, v_new,
-                                      self.geometry.h(q_new), c0, err_atol, err_rtol,
-                                      past.nodes_buf, past.dd_buf)
+                trial = attempt(k, t_new)
             except NewtonFailure as failure:
-                rejected += 1
-                order_cap, accepted_since = 1, 0
-                if cap_newton and dt >= NEWTON_REPEAT * dt_failed:  # failing where it failed
-                    dt_newton = 0.5 * dt
-                dt_failed = dt
-                dt *= 0.5
-                # Across the literal switch halving reaches steps that have no root inside the
-                # jump, and the fail-halve-double cycle then crept on at dt ~ 1e-6 until
-                # max_steps (30 deg from 3 of 5 dt_initial): one step as large as the largest
-                # of the last 20 jumps over it instead (30-32 deg from all 5, 28 deg too).
-                if not cap_newton and not escaping and recent_dt and dt < ESCAPE * max(recent_dt):
-                    dt, escaping, jump = max(recent_dt), True, True
-                if dt < MIN_DT * max(1.0, t):
-                    raise SolverError(
-                        f"time step collapsed at t = {t:.6g}: dt = {dt:.3g}, Newton merit "
-                        f"(scaled residual) = {failure.residual:.3g} ({failure})"
-                    ) from None
+                self._reject_newton_failure(failure)
                 continue
-            if steps == 1 and k == 1:  # the first step's error, from the same difference
-                dt_one = past.t[1] - past.t[0]
-                err_first = err * (dt_one / (t_new - t)) ** 2
-                if err_first > 1.0:  # shrunk as if the error were ~dt, not dt^2: from rest
-                    # the regularised friction switches on within ~delta h / (g sin theta) ~ 4e-5; a
-                    # dt^2 rule took five restarts to get below it (42 deg, rtol 7e-7)
-                    raise _FirstStepTooLarge(dt_one * max(1e-3, 0.9 / err_first),
-                                             steps + rejected + 1)
+            err = trial[-1]
+            if self.steps == 1 and k == 1:
+                self._check_first_step(t_new, err)
             if err > 1.0:
-                rejected += 1
-                order_cap, accepted_since = max(1, k - 1), 0
-                dt *= max(0.2, 0.9 * err ** (-1.0 / (k + 1)))
-                jump = jumping  # a jump too large for the tolerance: its retry is one too
-                if dt < MIN_DT * max(1.0, t):
-                    raise SolverError(f"time step collapsed at t = {t:.6g}: dt = {dt:.3g}, "
-                                      f"error estimate {err:.3g}")
+                self._reject_error(k, err)
                 continue
-            dt_used = t_new - t
-            escaping = False
-            recent_dt.append(dt_used)
-            if len(recent_dt) > ESCAPE_WINDOW:
-                recent_dt.pop(0)
-            accepted_since += 1
-            if accepted_since >= 3 and order_cap < self.max_order:
-                order_cap, accepted_since = order_cap + 1, 0
-            factor = 0.9 * max(err, 1e-9) ** (-1.0 / (k + 1))
-            h_geometry = self.geometry.h(q_new)
-            rate_count = accept_step(v, v_new, t, t_new, h_now, h_geometry,
-                                     self.atol, recent_rates, rate_count, E_new, accepted_E,
-                                     layer.dxi, layer.xi_mid, delta, step_out)
-            (remaining_v, remaining_h, v_norm, phi_dxi, v_avg, min_phi,
-             *scan) = step_out.tolist()
-            if (err_rtol > settle_rtol and remaining_v <= self.rtol * v_norm
-                    and remaining_h <= self.rtol * h_geometry):
-                err_rtol, err_atol = settle_rtol, self.atol * settle_rtol / self.rtol
-            if (remaining_v <= steady_tol * v_norm
-                    and remaining_h <= steady_tol * h_geometry):
-                steady_count += 1
-            else:
-                steady_count = 0
-            v, q, t, h_now = v_new, q_new, t_new, h_geometry
-            a_now = None  # the accepted state is accepted_E and (con_new, dcq_new, h_new)
-            push(pt, PV, pq, ph, past.count, t, v, q, h_geometry)
-            past.count = min(past.count + 1, capacity)
-            steps += 1
-            history["t"].append(t)
-            history["dt"].append(dt_used)
-            history["h"].append(h_new)
-            history["mass"].append(h_new * phi_dxi)
-            history["v_avg"].append(v_avg)
-            history["v_surface"].append(float(v[-1]))
-            history["newton"].append(self.newton_iterations)
-            if scan[0] < ill["min_mu"] or math.isfinite(scan[2]):
-                _track_ill_posed(scan, t, ill)
-            if steady_count >= 2 and not steady:
-                steady, t_steady = True, t
-            while jumping and reports and reports[0] < t:  # passed by a jump: interpolated
-                v_at, q_at = self._interpolated(past, k, reports[0])
-                record(_Ready(self._assemble_now(v_at, q_at)), reports.pop(0), (v_at, q_at))
-            if hit and reports:
-                a_now = _StateOf(accepted_E, con_new, dcq_new, h_new)
-                record(a_now, reports.pop(0))
-            if min_phi <= phi_stop or dcq_new <= fold_stop:  # limits.limit_possible
-                a_now = a_now or _StateOf(accepted_E, con_new, dcq_new, h_new)
-                limit = reached_limit(scene, layer, a_now.assembled(), t)
-                if limit is not None:
-                    if not snapshots or snapshots[-1].t != t:
-                        record(a_now, t)  # the last state the model describes
-                    break
-            # zero-stability of variable-step BDF: ratios below 1 + sqrt(2) for order 2,
-            # kept below 1.5 for order 3 and 1.2 above, for the order used and the next
-            growth = GROWTH.get(k, 1.2)
-            dt = dt_used * min(growth, max(0.2, factor))
-            if dt > dt_newton:
-                dt = dt_newton
-            dt_newton *= NEWTON_REGROWTH
-        t_end = t
-        if steady and stop_at_steady and limit is None:
-            a_now = a_now or _StateOf(accepted_E, con_new, dcq_new, h_new)
-            for t_report in reports:  # the state no longer changes: report it at each time
-                record(a_now, t_report)
+            if self._accept(k, t_new, hit, trial):
+                break
+        return self._result()
+
+    def _stop_at_step_budget(self) -> None:
+        """numerics.max_steps attempts (with the discarded starts') are made: SolverError."""
+        scene, hint = self.scene, ""
+        if scene.n1 and not scene.n1_continuous:
+            hint = (" (effects.n1_continuous = false is the paper's literal f(I) switch:"
+                    " I(gdot) jumps at I* and stalls implicit steps near it; the"
+                    " default continuous switch does not)")
+        raise SolverError(f"numerics.max_steps = {self.max_steps} reached at "
+                          f"t = {self.t:g}, dt = {self.dt:.3g}{hint}")
+
+    def _next_time(self) -> tuple[float, bool]:
+        """The time of the next attempt and whether it lands on the target (the next report
+        time, else t_final): a step that would nearly reach it goes there, one that would
+        leave a sliver stops half way, and the first step leaves room for a second."""
+        # a jump over the literal switch is not cut short by a report time (it then stalls
+        # there); the reports it passes come from the interpolant through the steps
+        jumping = self.jumping = self.jump
+        self.jump = False
+        reports, t = self.reports, self.t
+        target = reports[0] if reports and not jumping else self.t_final
+        remaining = target - t
+        dt, hit = self.dt, False
+        if self.steps == 0:  # a second step must follow: its estimate is the first one's check
+            dt = min(dt, 0.5 * remaining)
+        if dt >= remaining * (1 - 1e-12):
+            dt, hit = remaining, True
+        elif 2.0 * dt > remaining:
+            dt = 0.5 * remaining  # two equal steps land on the report time
+        self.dt = dt
+        return (target if hit else t + dt), hit
+
+    # ------------------------------------------------------------------ attempt
+    def _attempt_compiled(self, k: int, t_new: float) -> Trial:
+        """The BDF-k step to t_new by the compiled predictor, Newton and error estimate
+        (attempt.py), solved into the buffer that is not ``v``; NewtonFailure when Newton
+        fails."""
+        integrator, out, v_pair = self.integrator, self.attempt_out, self.v_pair
+        v_new = v_pair[1] if self.v is v_pair[0] else v_pair[0]
+        v_slip = slip_velocity(self.slip, t_new) if self.moving_base else 0.0
+        status = attempt_step(*self.ring, self.past.count, k, t_new, v_slip, self.q,
+                              *self.stage_settings, v_new, *self.stage_buffers, self.err_atol,
+                              self.err_rtol, out)
+        q_new, merit, iterations, assemblies, con, dcq, h_new, err = out.tolist()
+        integrator.newton_iterations += int(iterations)
+        integrator._loop_assemblies += int(assemblies)
+        if status != OK:
+            raise NewtonFailure(integrator._newton_message(status), merit)
+        return v_new, q_new, integrator.kernel.E, con, dcq, h_new, err
+
+    def _attempt_numpy(self, k: int, t_new: float) -> Trial:
+        """``_attempt_compiled`` by the numpy assembly (laws the kernel does not implement)."""
+        integrator, past, known, guess = self.integrator, self.past, self.known, self.guess
+        c0, q_guess = stage_inputs(past.t, past.V, past.q, past.count, k, t_new, known, guess,
+                                   past.nodes_buf, past.weights_buf, integrator.predictor_extra)
+        if integrator.with_q and not 0.0 < q_guess <= 1.0:
+            q_guess = self.q
+        v_new, q_new, a_new = integrator.solve_stage(c0, known, t_new, guess, q_guess)
+        err = local_error(past.t, past.V, past.h, past.count, k, t_new, v_new,
+                          self.geometry.h(q_new), c0, self.err_atol, self.err_rtol,
+                          past.nodes_buf, past.dd_buf)
+        return v_new, q_new, _state_rows(a_new), a_new.constraint, a_new.dcon_dq, a_new.h, err
+
+    def _check_first_step(self, t_new: float, err: float) -> None:
+        """The first step's error, from the second step's (order 1, the same second divided
+        difference): over the tolerance, ``_FirstStepTooLarge`` restarts the run from rest."""
+        dt_one = self.past.t[1] - self.past.t[0]
+        err_first = err * (dt_one / (t_new - self.t)) ** 2
+        if err_first > 1.0:  # shrunk as if the error were ~dt, not dt^2: from rest the
+            # regularised friction switches on within ~delta h / (g sin theta) ~ 4e-5; a dt^2
+            # rule took five restarts to get below it (42 deg, rtol 7e-7)
+            raise _FirstStepTooLarge(dt_one * max(1e-3, 0.9 / err_first),
+                                     self.steps + self.rejected + 1)
+
+    # ------------------------------------------------------------------ reject
+    def _reject_newton_failure(self, failure: NewtonFailure) -> None:
+        """Newton failed: order 1 and half the step, capped where Newton failed before;
+        across the literal N1 switch, one large step over it instead of ever smaller ones."""
+        self.rejected += 1
+        self.order_cap, self.accepted_since = 1, 0
+        if self.cap_newton and self.dt >= NEWTON_REPEAT * self.dt_failed:  # failing again
+            self.dt_newton = 0.5 * self.dt
+        self.dt_failed = self.dt
+        self.dt *= 0.5
+        # Across the literal switch halving reaches steps that have no root inside the jump,
+        # and the fail-halve-double cycle then crept on at dt ~ 1e-6 until max_steps (30 deg
+        # from 3 of 5 dt_initial): one step as large as the largest of the last 20 jumps over
+        # it instead (30-32 deg from all 5, 28 deg too).
+        recent = self.recent_dt
+        if (not self.cap_newton and not self.escaping and recent
+                and self.dt < ESCAPE * max(recent)):
+            self.dt, self.escaping, self.jump = max(recent), True, True
+        if self.dt < MIN_DT * max(1.0, self.t):
+            raise SolverError(
+                f"time step collapsed at t = {self.t:.6g}: dt = {self.dt:.3g}, Newton merit "
+                f"(scaled residual) = {failure.residual:.3g} ({failure})"
+            ) from None
+
+    def _reject_error(self, k: int, err: float) -> None:
+        """The local error is over the tolerance: one order lower, a step the estimate allows."""
+        self.rejected += 1
+        self.order_cap, self.accepted_since = max(1, k - 1), 0
+        self.dt *= max(0.2, 0.9 * err ** (-1.0 / (k + 1)))
+        self.jump = self.jumping  # a jump too large for the tolerance: its retry is one too
+        if self.dt < MIN_DT * max(1.0, self.t):
+            raise SolverError(f"time step collapsed at t = {self.t:.6g}: dt = {self.dt:.3g}, "
+                              f"error estimate {err:.3g}")
+
+    # ------------------------------------------------------------------ accept
+    def _accept(self, k: int, t_new: float, hit: bool, trial: Trial) -> bool:
+        """Take the attempted step to t_new: the state, its past, the history row and the
+        ill-posedness record, the steady-state test and the reports; True when it reached a
+        model limit (the run stops there), else the next step is set."""
+        v_new, q_new, E_new, con, dcq, h_new, err = trial
+        t_old = self.t
+        dt_used = t_new - t_old
+        h_geometry = self.geometry.h(q_new)
+        self.rate_count = accept_step(self.v, v_new, t_old, t_new, self.h_now, h_geometry,
+                                      self.atol, self.recent_rates, self.rate_count, E_new,
+                                      *self.accept_buffers)
+        remaining_v, remaining_h, v_norm, phi_dxi, v_avg, min_phi, *scan = self.step_out.tolist()
+        self.v, self.q, self.t, self.h_now = v_new, q_new, t_new, h_geometry
+        self.accepted = (con, dcq, h_new)
+        past = self.past
+        push(*self.ring, past.count, t_new, v_new, q_new, h_geometry)
+        if past.count < self.capacity:  # else the oldest row was dropped
+            past.count += 1
+        self.steps += 1
+        self.log.append((t_new, dt_used, h_new, h_new * phi_dxi, v_avg, float(v_new[-1]),
+                         self.integrator.newton_iterations))
+        ill = self.ill
+        if scan[0] < ill["min_mu"] or math.isfinite(scan[2]):  # ``bdf.ill_posed_scan``
+            _track_ill_posed(scan, t_new, ill)
+        self._test_steady(remaining_v, remaining_h, v_norm, h_geometry)
+        if hit or self.jumping:
+            self._report(k, hit)
+        if (min_phi <= self.phi_stop or dcq <= self.fold_stop) and self._reached_limit():
+            return True
+        self._next_step(k, dt_used, err)
+        return False
+
+    def _test_steady(self, remaining_v: float, remaining_h: float, v_norm: float,
+                     h: float) -> None:
+        """Steady once the change still to come (|dv/dt| T, ``bdf.accept_step``) is within
+        steady_tol on two consecutive steps; within rtol, the error tolerance tightens."""
+        rtol, steady_tol = self.rtol, self.steady_tol
+        if (self.err_rtol > self.settle_rtol and remaining_v <= rtol * v_norm
+                and remaining_h <= rtol * h):
+            self.err_rtol = self.settle_rtol
+            self.err_atol = self.atol * self.settle_rtol / rtol
+        if not (remaining_v <= steady_tol * v_norm and remaining_h <= steady_tol * h):
+            self.steady_count = 0
+            return
+        self.steady_count += 1
+        if self.steady_count >= 2 and not self.steady:
+            self.steady, self.t_steady = True, self.t
+
+    def _next_step(self, k: int, dt_used: float, err: float) -> None:
+        """Order and size of the next step after an accepted one: the order rises by one every
+        three accepted steps; dt from the error estimate, within the growth zero-stability
+        allows and below the cap after repeated Newton failures (relaxed by 1.25x a step).
+        The step joins the recent ones the escape across the literal switch takes its size
+        from."""
+        self.escaping = False
+        self.recent_dt.append(dt_used)
+        since = self.accepted_since + 1
+        if since >= 3 and self.order_cap < self.max_order:
+            self.order_cap, since = self.order_cap + 1, 0
+        self.accepted_since = since
+        factor = 0.9 * max(err, 1e-9) ** (-1.0 / (k + 1))
+        # zero-stability of variable-step BDF: ratios below 1 + sqrt(2) for order 2,
+        # kept below 1.5 for order 3 and 1.2 above, for the order used and the next
+        dt = dt_used * min(GROWTH.get(k, 1.2), max(0.2, factor))
+        dt_newton = self.dt_newton
+        self.dt = dt_newton if dt > dt_newton else dt
+        self.dt_newton = dt_newton * NEWTON_REGROWTH
+
+    # ------------------------------------------------------------------ report
+    def _accepted_state(self) -> _StateOf:
+        """The last accepted state, built into an ``Assembled`` only when a record needs it."""
+        return _StateOf(self.accepted_E, *self.accepted)
+
+    def _report(self, k: int, hit: bool) -> None:
+        """Snapshots at the report times the step reached (from the interpolant through the
+        last k + 1 accepted solutions for the ones a jump over the literal switch passed)."""
+        integrator, reports = self.integrator, self.reports
+        while self.jumping and reports and reports[0] < self.t:
+            v_at, q_at = integrator._interpolated(self.past, k, reports[0])
+            self._record(_Ready(integrator._assemble_now(v_at, q_at)), reports.pop(0),
+                         (v_at, q_at))
+        if hit and reports:
+            self._record(self._accepted_state(), reports.pop(0))
+
+    def _reached_limit(self) -> bool:
+        """Whether the accepted state, whose smallest phi or dC/dq is at a threshold
+        (``limits.limit_possible``), is at an edge of the model (limits.py), then recorded as
+        the last state the model describes."""
+        now = self._accepted_state()
+        self.limit = reached_limit(self.scene, self.layer, now.assembled(), self.t)
+        if self.limit is None:
+            return False
+        if not self.snapshots or self.snapshots[-1].t != self.t:
+            self._record(now, self.t)
+        return True
+
+    def _record(self, now: _Ready | _StateOf, time_now: float, at: tuple | None = None) -> None:
+        """Snapshot of the state ``now`` (of v and q, or of the interpolated ``at``)."""
+        v_at, q_at = (self.v, self.q) if at is None else at
+        state_a = now.assembled()
+        newton = self.integrator.newton_iterations
+        self.snapshots.append(Snapshot(time_now, v_at.copy(), q_at, self.geometry.h(q_at),
+                                       state_a.state, state_a.gdot.copy(), self.steps, newton))
+        if self.progress:
+            print(f"[continuum {self.scene.name}] t = {time_now:.6g}  h = "
+                  f"{self.geometry.h(q_at):.5g}  v_avg = {layer_average(self.layer, v_at):.6g}"
+                  f"  steps = {self.steps}  newton = {newton}", file=sys.stderr, flush=True)
+
+    def _result(self) -> RunResult:
+        """The run's result; a run stopped at steady state reports that state at every report
+        time left (it no longer changes)."""
+        if self.steady and self.stop_at_steady and self.limit is None:
+            now = self._accepted_state()
+            for t_report in self.reports:
+                self._record(now, t_report)
+        columns = zip(*self.log, strict=True) if self.log else [()] * len(HISTORY)
+        history = {key: list(column) for key, column in zip(HISTORY, columns, strict=True)}
+        integrator = self.integrator
         return RunResult(
-            scene=scene, layer=layer, snapshots=snapshots, steady=steady, t_steady=t_steady,
-            t_end=t_end, steps=steps, rejected=rejected,
-            newton_iterations=self.newton_iterations, wall_time=time.perf_counter() - start,
-            history=history, calls=dict(self.closure.calls), ill_posed=ill,
-            delta=self.closure.delta, limit=limit,
+            scene=self.scene, layer=self.layer, snapshots=self.snapshots, steady=self.steady,
+            t_steady=self.t_steady, t_end=self.t, steps=self.steps, rejected=self.rejected,
+            newton_iterations=integrator.newton_iterations,
+            wall_time=time.perf_counter() - self.started, history=history,
+            calls=dict(integrator.closure.calls), ill_posed=self.ill,
+            delta=integrator.closure.delta, limit=self.limit,
         )
 
 
