@@ -13,14 +13,11 @@ import math
 import numpy as np
 import pytest
 
-from analysis.bulk_series import (
-    DENSITY_FILE,
-    bulk_height_series,
-    read_density_series,
-)
+from analysis.bulk_series import bulk_height_series, read_density_series
 from analysis.case import CaseSettings, analyse_case
 from analysis.series import amplitude_spectrum
 from analysis.synthetic import SyntheticBed, write_case
+from chuteflow.dem_files import DENSITY_SERIES as DENSITY_FILE
 from chuteflow.dumps import read_dump
 
 

@@ -27,17 +27,50 @@ from workflow_helpers import REPO, TINY, copy_workflow, make_workdir, planned_jo
 sys.path.insert(0, str(REPO / "workflow" / "lib"))
 
 import config_checks  # noqa: E402
+import paper_figures  # noqa: E402
 import provenance  # noqa: E402
 
 pytestmark = pytest.mark.timeout(900)
 
 #: The angles of the shared tiny workflow (tests/conftest.py: the comparison on its own fit).
 N = len(TINY["dem"]["cases"][0]["angles"])
-#: The paper's figures and tables drawn from the DEM cases (issue 10): not Fig. 4 (the linear
+
+
+def _wildcard(value) -> str:
+    return f"{float(value):g}"
+
+
+#: TINY as the paper's figures read it (common.smk's paper_study; continuum.parameters: paper,
+#: so a continuum run reads no parameter file).
+TINY_STUDY = paper_figures.Study(
+    cases=tuple((_wildcard(c["e_n"]), _wildcard(a))
+                for c in TINY["dem"]["cases"] for a in c["angles"]),
+    size=TINY["dem"]["size"],
+    runs=tuple((r["scene"], _wildcard(r["e_n"]), _wildcard(a))
+               for r in TINY["continuum"]["runs"] for a in r["angles"]),
+    compare_scene=TINY["compare"]["scene"],
+    fit_file=lambda e_n, size: f"results/analysis/en{e_n}/{size}/fit.yaml",
+    parameter_files=lambda e_n: [])
+
+
+def paper_figures_reading(*folders: str) -> dict[str, int]:
+    """{rule: 1} of each paper figure (workflow/lib/paper_figures.py) that reads, on TINY, a
+    file in one of ``folders`` (or that file or folder itself)."""
+    def reads(figure) -> bool:
+        files = []
+        for value in paper_figures.inputs(figure, TINY_STUDY).values():
+            files.extend([value] if isinstance(value, str) else value)
+        return any(f"{f}/".startswith(folders) for f in files)
+    return {figure.rule: 1 for figure in paper_figures.figures() if reads(figure)}
+
+
+#: The paper's tables, and the figure drawn from one; all read every DEM case.
+PAPER_TABLES = {"paper_comparison_table": 1, "paper_steady_bulk_figure": 1,
+                "report_comparison_table": 1, "paper_fit_forecast": 1}
+#: The paper's figures and tables drawn from the DEM cases: on TINY not Fig. 4 (the linear
 #: continuum runs), 12 (e_n = 0.1, which TINY lacks) and 13-15 (continuum ablations).
-PAPER_DEM = {**{f"paper_fig{k:02d}": 1 for k in (1, 2, 3, *range(5, 12), *range(16, 22))},
-             "paper_comparison_table": 1, "paper_steady_bulk_figure": 1,
-             "report_comparison_table": 1, "paper_fit_forecast": 1}
+PAPER_DEM = {**paper_figures_reading("results/dem/", "results/analysis/", "results/compare/"),
+             **PAPER_TABLES}
 #: Downstream of every DEM case of the e_n: its analysis, its twins (the comparison's scene
 #: and the JFP twin of the paper's Figs. 6, 7, 10 and 11) and the paper's figures.
 ANALYSIS = {"analysis_case": N, "analysis_case_figure": N, "analysis_fit": 1,
@@ -46,11 +79,14 @@ ANALYSIS = {"analysis_case": N, "analysis_case_figure": N, "analysis_fit": 1,
 CHUTES = {"dem_chute": N, **ANALYSIS}
 BED_AND_CHUTES = {"dem_settle": 1, **CHUTES}
 #: Every paper figure and table: the reproduce package imports analysis and continuum.
-PAPER_ALL = {**PAPER_DEM, **{f"paper_fig{k:02d}": 1 for k in (4, 12, 13, 14, 15)}}
-#: A continuum code edit: its runs, the twins (the compare package runs the continuum in
-#: process for its bands, so its scenes follow the continuum's code too) and every figure.
+PAPER_ALL = {**PAPER_DEM, **{rule: 1 for rule in paper_figures.rule_names()}}
+#: An edit of the continuum's solver: its runs, the twins (the compare package runs the
+#: solver in process for its bands, so its scenes follow the solver's code too) and the
+#: paper's figures that read the runs or the twins (reproduce reads their files and never
+#: runs the solver itself).
 CONTINUUM = {"continuum_run": 2, "continuum_figure": 1, "compare_scene": 2 * N,
-             "compare_continuum": 2 * N, "compare_figure": 1, **PAPER_ALL}
+             "compare_continuum": 2 * N, "compare_figure": 1,
+             **paper_figures_reading("results/continuum/", "results/compare/")}
 
 
 # Edits, each robust to the decks' and modules' exact text.
@@ -175,13 +211,12 @@ def test_deleted_results_are_all_made_again_with_what_depends_on_them(tiny_workf
     # every table is a result of the workflow: a plain run makes each deleted one again
     # (with the new fit every twin, MK and JFP, runs again, and so do the paper's figures and
     # tables that read the cases, the twins or the 28 deg continuum run)
-    paper = {f"paper_fig{k:02d}": 1
-             for k in (1, 3, 5, 6, 7, 9, 10, 11, 13, 15, 17, 18, 19, 20, 21)}
+    paper = paper_figures_reading("results/analysis/en0.5/tiny/theta26/",
+                                  "results/analysis/en0.5/tiny/fit.yaml/", "results/compare/",
+                                  "results/continuum/mk_n1/en0.5/theta28/")
     assert planned_jobs(work) == {**remade, "analysis_rheology_figure": 1,
                                   "report_fit_table": 1, "compare_scene": 2 * N,
-                                  "compare_continuum": 2 * N, **paper,
-                                  "paper_comparison_table": 1, "paper_steady_bulk_figure": 1,
-                                  "report_comparison_table": 1, "paper_fit_forecast": 1}
+                                  "compare_continuum": 2 * N, **paper, **PAPER_TABLES}
 
 
 @slow
@@ -360,7 +395,8 @@ def test_the_code_hash_ignores_comments_and_docstrings_not_code(tmp_path):
 
 def test_the_code_of_a_cli_is_every_module_it_imports():
     roots = provenance.locate_packages(
-        ("chuteflow", "lammps_inputs", "continuum", "analysis", "compare"), cwd=REPO)
+        ("chuteflow", "lammps_inputs", "continuum", "analysis", "compare", "reproduce"),
+        cwd=REPO)
     files = {p.relative_to(REPO).as_posix()
              for p in provenance.module_closure(roots, "lammps_inputs")}
     # the runner writes through chuteflow.atomic_io and starts LAMMPS through guard.py (run as a
@@ -381,6 +417,11 @@ def test_the_code_of_a_cli_is_every_module_it_imports():
     # the uncertainty bands run the continuum in process, so its stepping is compare's code too
     assert {"compare/scene.py", "continuum/scene.py", "analysis/layer.py",
             "compare/bands.py", "continuum/stepping.py"} <= files
+    files = {p.relative_to(REPO).as_posix()
+             for p in provenance.module_closure(roots, "reproduce")}
+    # the paper's figures read the runs' files (continuum.run_files) and never run the solver
+    assert {"continuum/run_files.py", "analysis/case_files.py"} <= files
+    assert "continuum/stepping.py" not in files
 
 
 def test_override_values_survive_the_continuums_yaml_reading():
@@ -417,12 +458,12 @@ def test_an_interrupt_needs_rerun_incomplete_which_make_results_sets(tiny_workfl
     assert profile["rerun-incomplete"] is True
     # that case, its analysis, the fit, every twin (MK, JFP: each reads the fit) and the
     # paper's figures and tables that read the 20 deg case, the fit or the twins
-    paper = {f"paper_fig{k:02d}": 1 for k in (1, 3, 5, 6, 7, 9, 10, 11, 17, 18, 19, 20, 21)}
+    paper = paper_figures_reading("results/dem/en0.5/tiny/theta20/",
+                                  "results/analysis/en0.5/tiny/theta20/",
+                                  "results/analysis/en0.5/tiny/fit.yaml/", "results/compare/")
     assert planned_jobs(work, "--workflow-profile", "workflow/profiles/default") == {
         "dem_chute": 1, **{rule: 1 for rule in ANALYSIS if not rule.startswith("paper_")},
-        "compare_scene": 2 * N, "compare_continuum": 2 * N, **paper,
-        "paper_comparison_table": 1, "paper_steady_bulk_figure": 1,
-        "report_comparison_table": 1, "paper_fit_forecast": 1}
+        "compare_scene": 2 * N, "compare_continuum": 2 * N, **paper, **PAPER_TABLES}
 
 
 def test_with_the_workflows_own_fit_the_scenes_are_checked_without_it():

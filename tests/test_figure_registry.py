@@ -115,7 +115,9 @@ def test_a_package_keeps_its_figure_command_without_a_name(registry):
 
 def test_every_figure_rule_adds_itself_to_the_figure_targets():
     """A rule writing a PNG under results/figures/ or results/paper/ is a target of `rule all`
-    through its FIGURES line."""
+    through its FIGURES line. The paper's Figs. 1-21 are rules made in a loop, one per entry
+    of workflow/lib/paper_figures.py: tests/test_workflow_figures.py checks those (and every
+    figure rule) against the workflow Snakemake parses."""
     rules, added = set(), set()
     for smk in sorted((ROOT / "workflow" / "rules").glob("*.smk")):
         text = smk.read_text()
@@ -124,7 +126,7 @@ def test_every_figure_rule_adds_itself_to_the_figure_targets():
             if re.search(r'"results/(figures|paper)/[^"]*\.png', output):
                 rules.add(name)
         added.update(re.findall(r"^FIGURES\.append\(\(rules\.(\w+),", text, re.M))
-    paper = {f"paper_fig{k:02d}" for k in range(1, 22)} | {"paper_steady_bulk_figure"}
+    paper = {"paper_steady_bulk_figure"}
     assert rules == {"analysis_case_figure", "analysis_rheology_figure", "continuum_figure",
                      "compare_figure"} | paper
     assert added == rules

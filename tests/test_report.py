@@ -8,6 +8,7 @@ import importlib.util
 import json
 import re
 import struct
+import sys
 from pathlib import Path
 
 import pytest
@@ -17,6 +18,10 @@ from workflow_helpers import TINY, copy_workflow, snakemake
 from analysis.report_tables import ReportInputError, config_html, fit_table_html, main
 
 REPO = Path(__file__).resolve().parents[1]
+sys.path.insert(0, str(REPO / "workflow" / "lib"))
+
+import paper_figures  # noqa: E402  (workflow/lib: the workflow's table of the paper's figures)
+
 FIT = {
     "rheology": {"jfp": {"0.5": {"mu_s": 0.25, "mu_m": 0.7, "I0": 0.3}}},
     "uncertainty": {"jfp": {"0.5": {"mu_s": 0.01, "mu_m": 0.9, "I0": 0.02}}},
@@ -101,8 +106,8 @@ def test_report_of_the_tiny_workflow_renders_in_chromium(tiny_workflow, tmp_path
         "rheology_en0.5_tiny", "compare_mk_n1_en0.5_tiny", "continuum_mk_n1_en0.5")}
     # every paper figure, also where the tiny config lacks its cases (it says so)
     paper = {p.name for p in (work / "results" / "paper").glob("*.png")}
-    assert sorted(name[:5] for name in paper if name.startswith("fig")) == [
-        f"fig{k:02d}" for k in range(1, 22)]
+    assert sorted(name[:5] for name in paper if name.startswith("fig")) == sorted(
+        name[:5] for name in paper_figures.PAPER_FIGURES)
     figures |= {f"results/paper/{name}" for name in paper}
     tables = {"results/report/config.html", "results/report/fit_en0.5_tiny.html",
               "results/report/comparison.html"}

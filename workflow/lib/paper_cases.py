@@ -1,4 +1,5 @@
-"""Which of the config's cases the paper's DEM figures take (workflow/rules/paper_dem.smk).
+"""Which of the config's cases the paper's DEM figures take (the ``dem`` family of
+paper_figures.py, drawn by workflow/rules/paper_dem.smk).
 
 The paper's Figs. 3, 4, 16-21 are of e_n = 0.5: those figures take the config's e_n = 0.5
 cases; a single snapshot the nearest angle. Cases are the (e_n, angle) wildcard texts of
@@ -55,12 +56,18 @@ def fit(cases: Iterable[tuple[str, str]], size: str, fit_file: Callable[[str, st
     return [fit_file(e_n, size)] if by_angle(cases, e_n) else []
 
 
-def linear_runs(runs: Iterable[tuple[str, str, str]], name: str,
-                e_n: str = PAPER_E_N) -> list[str]:
-    """File ``name`` of every continuum run (scene, e_n, angle) of the linear scene of e_n."""
-    chosen = sorted({r for r in runs if r[0] == "linear" and r[1] == e_n},
+def scene_runs(runs: Iterable[tuple[str, str, str]], scene: str, name: str,
+               e_n: str = PAPER_E_N) -> list[str]:
+    """File ``name`` of every continuum run (scene, e_n, angle) of ``scene`` and e_n, by angle."""
+    chosen = sorted({r for r in runs if r[0] == scene and r[1] == e_n},
                     key=lambda r: float(r[2]))
     return [f"results/continuum/{s}/en{e}/theta{a}/{name}" for s, e, a in chosen]
+
+
+def linear_runs(runs: Iterable[tuple[str, str, str]], name: str,
+                e_n: str = PAPER_E_N) -> list[str]:
+    """File ``name`` of every continuum run of the linear scene of e_n (Fig. 4)."""
+    return scene_runs(runs, "linear", name, e_n)
 
 
 def wildcards(**values: str) -> SimpleNamespace:
@@ -72,8 +79,3 @@ def flag(option: str, files: Iterable[object]) -> str:
     """``option file...``, or nothing at all for no files."""
     names = [str(f) for f in files]
     return f"{option} {' '.join(names)}" if names else ""
-
-
-def once() -> list[dict]:
-    """The wildcards of a figure made once (it has none)."""
-    return [{}]

@@ -3,7 +3,8 @@
 The same cost model prints the grid's core-hours (workflow/scripts/grid_cost.py). LAMMPS runs
 one rank per case (two cases side by side: 2.1x one case; one case on two ranks: 1.04x), so
 the DEM rules ask for one thread. The sub-second jobs run on the submitting host (localrules)
-instead of queueing one SLURM job each.
+instead of queueing one SLURM job each; so do the paper's figures, whose rules (one per entry
+of workflow/lib/paper_figures.py) say so themselves (``localrule: True``).
 """
 
 import cost  # workflow/lib, on sys.path (common.smk)
@@ -49,24 +50,3 @@ localrules:
     paper_comparison_table,
     paper_fit_forecast,
     paper_steady_bulk_figure,
-    paper_fig01,
-    paper_fig02,
-    paper_fig03,
-    paper_fig04,
-    paper_fig05,
-    paper_fig06,
-    paper_fig07,
-    paper_fig08,
-    paper_fig09,
-    paper_fig10,
-    paper_fig11,
-    paper_fig12,
-    paper_fig13,
-    paper_fig14,
-    paper_fig15,
-    paper_fig16,
-    paper_fig17,
-    paper_fig18,
-    paper_fig19,
-    paper_fig20,
-    paper_fig21,

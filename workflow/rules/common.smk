@@ -10,6 +10,8 @@ sys.path.insert(0, str(Path(workflow.basedir) / "workflow" / "lib"))
 
 import config_checks  # noqa: E402
 import fit_notes  # noqa: E402
+import paper_cases  # noqa: E402
+import paper_figures  # noqa: E402
 import provenance  # noqa: E402
 
 #: Our packages as the rules' `python -m` imports them from the working directory.
@@ -69,6 +71,11 @@ def figure_targets():
                    for w in wildcards()})
 
 
+def no_wildcards():
+    """The wildcards of a figure made once: none."""
+    return [{}]
+
+
 def continuum_wildcards():
     """{scene, en} of every continuum (scene, e_n)."""
     return [{"scene": s, "en": e} for s, e in sorted({(s, e) for s, e, _ in continuum_runs()})]
@@ -123,6 +130,19 @@ def continuum_parameter_file(wildcards):
     if source == "dem":
         return [fit_file(wildcards.en, config["dem"]["size"])]
     return [] if source == "paper" else [source]
+
+
+@cache
+def paper_study():
+    """The config's cases, runs and files as the paper's figures read them."""
+    return paper_figures.Study(
+        cases=tuple(dem_cases()),
+        size=config["dem"]["size"],
+        runs=tuple(continuum_runs()),
+        compare_scene=config["compare"]["scene"],
+        fit_file=fit_file,
+        parameter_files=lambda e_n: continuum_parameter_file(paper_cases.wildcards(en=e_n)),
+    )
 
 
 def continuum_parameter_source(wildcards):

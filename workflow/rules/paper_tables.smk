@@ -76,4 +76,4 @@ rule paper_steady_bulk_figure:
         "python -m reproduce figure steady_bulk_vs_laws {input.table} --out {output} 2> {log}"
 
 
-FIGURES.append((rules.paper_steady_bulk_figure, lambda: [{}]))
+FIGURES.append((rules.paper_steady_bulk_figure, no_wildcards))

@@ -50,7 +50,7 @@ rule report_fit_table:
         "python -m analysis.report_tables fit {input.fit} --out {output} 2> {log}"
 
 
-# The comparison with the paper (issue 10; its CSV: workflow/rules/paper_tables.smk).
+# The comparison with the paper (its CSV: workflow/rules/paper_tables.smk).
 rule report_comparison_table:
     input:
         table="results/paper/comparison.csv",

@@ -10,5 +10,5 @@ def report_targets():
             *COMPARISON_REPORT]
 
 
-#: the comparison with the paper (issue 10: report.smk's report_comparison_table)
+#: the comparison with the paper (report.smk's report_comparison_table)
 COMPARISON_REPORT = ["results/report/comparison.html"]

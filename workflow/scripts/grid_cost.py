@@ -5,9 +5,10 @@
 Job counts come from Snakemake's own dry run of the DAG (``snakemake -n --forceall``); the
 cost of each job from ``workflow/lib/cost.py``, the functions the rules' ``resources:`` use
 (workflow/rules/cluster.smk). Rules that are not DEM or analysis jobs run on the submitting
-host (the localrules of workflow/rules/cluster.smk) at ``cost.LOCAL_JOB_S`` each; a rule that
-is neither local nor has a cost here is an error. SLURM jobs are counted as the SLURM profile
-groups them (a case's chute and analysis in one job).
+host (the localrules of workflow/rules/cluster.smk and the paper figures' rules) at
+``cost.LOCAL_JOB_S`` each; a rule that is neither local nor has a cost here is an error.
+SLURM jobs are counted as the SLURM profile groups them (a case's chute and analysis in one
+job).
 """
 
 from __future__ import annotations
@@ -27,6 +28,7 @@ REPO = Path(__file__).resolve().parents[2]
 sys.path.insert(0, str(REPO / "workflow" / "lib"))
 
 import cost  # noqa: E402  (workflow/lib/cost.py, the model the rules' resources use)
+import paper_figures  # noqa: E402  (workflow/lib/paper_figures.py, each figure a local rule)
 
 PROFILE = REPO / "workflow" / "profiles" / "slurm" / "config.yaml"
 CLUSTER_SMK = REPO / "workflow" / "rules" / "cluster.smk"
@@ -44,11 +46,13 @@ _LOCALRULES = re.compile(r"^localrules:\n((?:[ \t]+\w+,?\n)+)", re.M)
 
 
 def local_rules(smk: Path = CLUSTER_SMK) -> set[str]:
-    """The rules of the ``localrules:`` directive in workflow/rules/cluster.smk."""
+    """The rules of the ``localrules:`` directive in workflow/rules/cluster.smk and the paper
+    figures' rules (``localrule: True``, one per entry of workflow/lib/paper_figures.py)."""
     match = _LOCALRULES.search(smk.read_text())
     if match is None:
         raise RuntimeError(f"{smk}: no localrules: directive")
-    return {name.strip(" \t,") for name in match.group(1).splitlines()}
+    return ({name.strip(" \t,") for name in match.group(1).splitlines()}
+            | set(paper_figures.rule_names()))
 
 
 def job_counts(configfile: Path, workdir: Path = REPO) -> dict[str, int]:

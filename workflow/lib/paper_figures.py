@@ -1,0 +1,276 @@
+"""The paper's figures (Figs. 1-21): one entry each in PAPER_FIGURES, saying what it reads.
+
+A figure's key is its ``python -m reproduce figure`` name (registered in chuteflow.figures);
+from it follow its rule (``paper_figNN``), its PNG (results/paper/), its log
+(results/logs/paper/) and its caption (workflow/report/paper/<name>.rst). Each family has one
+rule, defined once per figure in a loop: ``dem`` (the DEM and the laws, Figs. 1-4, 16-21,
+workflow/rules/paper_dem.smk) and ``compare`` (the DEM against the continuum, Figs. 5-15,
+workflow/rules/paper_compare.smk).
+
+A ``dem`` figure reads (each key optional; ``e_n``: that of its cases, runs or snapshot):
+
+- ``cases``: these analysis tables of every DEM case of ``e_n`` (of every e_n without one);
+  the first names the cases (``--cases``), and ``e_n`` is passed (``--e-n``);
+- ``fit``: this workflow's rheology fit of ``e_n`` (``--fit``);
+- ``snapshot``: the DEM case nearest that paper angle (paper_cases.nearest_case);
+- ``bed``: the settled bed, of the snapshot (``--bed``) or of ``e_n`` (``--bed``, none if the
+  config has no case of it);
+- ``continuum``: every continuum run of that scene and ``e_n``, with its parameter file
+  (``--runs``);
+- ``args``: further command-line arguments.
+
+A ``compare`` figure reads the DEM cases of ``e_n`` at the paper's angles (``dem``:
+``nearest``, each angle or the config's nearest one; ``range``, every config angle in it; see
+paper_compare_cases) and its lines (``solid``, ``dashed``): ``twin:<scene>``, the comparison's
+continuum run of each of those DEM cases (``twin:compare``: the config's compare.scene), or
+``run:<scene>``, the continuum runs of that scene at the paper angles ``runs`` the config has.
+
+A figure whose cases the config lacks still runs and says so on the figure: its input lists
+are then empty and their flags left out.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable
+from dataclasses import dataclass
+
+import paper_cases
+import paper_compare_cases
+
+PAPER_FIGURES = {
+    "fig01_rheology_laws": {"family": "dem", "cases": ["steady"]},
+    "fig02_bed_snapshot": {"family": "dem", "e_n": 0.5, "snapshot": 32,
+                           "args": "--paper-angle 32"},
+    "fig03_linear_rheology": {"family": "dem", "e_n": 0.5, "cases": ["steady", "layer"],
+                              "fit": True},
+    "fig04_parez_numerical": {"family": "dem", "e_n": 0.5, "continuum": "linear",
+                              "args": "--theta 24"},
+    "fig05_profiles_24deg": {"family": "compare", "e_n": 0.5, "dem": {"nearest": [24]},
+                             "solid": "twin:jfp"},
+    "fig06_series_jfp_low": {"family": "compare", "e_n": 0.5, "dem": {"range": [16, 28]},
+                             "solid": "twin:jfp"},
+    "fig07_series_jfp_high": {"family": "compare", "e_n": 0.5, "dem": {"range": [30, 36]},
+                              "solid": "twin:jfp"},
+    "fig08_slip": {"family": "compare", "e_n": 0.5, "dem": {"nearest": [32, 36]}},
+    "fig09_profiles_28deg": {"family": "compare", "e_n": 0.5, "dem": {"nearest": [28]},
+                             "solid": "twin:compare", "dashed": "twin:jfp"},
+    "fig10_series_mk": {"family": "compare", "e_n": 0.5, "dem": {"nearest": [20, 24, 28]},
+                        "solid": "twin:compare", "dashed": "twin:jfp"},
+    "fig11_mk_36deg": {"family": "compare", "e_n": 0.5,
+                       "dem": {"nearest": [36], "range": [32, 40]},
+                       "solid": "twin:compare", "dashed": "twin:jfp"},
+    "fig12_series_en01": {"family": "compare", "e_n": 0.1,
+                          "dem": {"nearest": [34, 38, 42], "range": [20, 42]},
+                          "solid": "twin:compare"},
+    "fig13_constant_h": {"family": "compare", "e_n": 0.5, "runs": [20, 24, 28, 32, 36],
+                         "solid": "run:mk_n1", "dashed": "run:mk_const_h"},
+    "fig14_constant_h_profiles": {"family": "compare", "e_n": 0.5, "runs": [36],
+                                  "solid": "run:mk_n1", "dashed": "run:mk_const_h"},
+    "fig15_n1": {"family": "compare", "e_n": 0.5, "runs": [20, 24, 28, 30, 32],
+                 "solid": "run:mk_n1", "dashed": "run:mk_no_n1"},
+    "fig16_bed_snapshots": {"family": "dem", "e_n": 0.5, "snapshot": 42, "bed": True,
+                            "args": "--paper-angle 42"},
+    "fig17_oscillations": {"family": "dem", "e_n": 0.5, "cases": ["steady", "timeseries"]},
+    "fig18_reynolds": {"family": "dem", "e_n": 0.5, "cases": ["steady"], "bed": True},
+    "fig19_spectra": {"family": "dem", "e_n": 0.5, "cases": ["steady", "spectrum"]},
+    "fig20_spectra_angles": {"family": "dem", "e_n": 0.5, "cases": ["steady", "spectrum"]},
+    "fig21_dominant_peaks": {"family": "dem", "e_n": 0.5, "cases": ["steady"]},
+}
+
+#: the keys an entry of each family may have
+FAMILY_KEYS = {"dem": {"family", "e_n", "cases", "fit", "snapshot", "bed", "continuum", "args"},
+               "compare": {"family", "e_n", "dem", "runs", "solid", "dashed"}}
+
+
+def check_table(table: dict[str, dict]) -> None:
+    """A ValueError naming the entry for a name that is not figNN_..., an unknown family or
+    key, or a line that is neither twin:<scene> nor run:<scene>."""
+    for name, spec in table.items():
+        if not (name[:3] == "fig" and name[3:5].isdigit() and name[5:6] == "_"):
+            raise ValueError(f"paper figure {name}: the name must be figNN_<what it shows>")
+        keys = FAMILY_KEYS.get(spec.get("family"))
+        if keys is None:
+            raise ValueError(f"paper figure {name}: family must be one of {sorted(FAMILY_KEYS)}")
+        if unknown := set(spec) - keys:
+            raise ValueError(f"paper figure {name}: unknown keys {sorted(unknown)}")
+        for role in ("solid", "dashed"):
+            if role in spec and spec[role].split(":")[0] not in ("twin", "run"):
+                raise ValueError(f"paper figure {name}: {role} must be twin:<scene> or "
+                                 "run:<scene>")
+
+
+check_table(PAPER_FIGURES)
+
+#: the files a compare figure reads of a DEM case and of a continuum run
+COMPARE_DEM_TABLES = ("steady.csv", "layer.csv", "timeseries.csv", "profiles.csv")
+COMPARE_RUN_FILES = ("summary.json", "timeseries.csv", "profiles.csv")
+#: the files a dem figure reads of each continuum run (``continuum``), by input name
+DEM_RUN_FILES = {"summaries": "summary.json", "timeseries": "timeseries.csv",
+                 "profiles": "profiles.csv"}
+
+
+@dataclass(frozen=True)
+class Figure:
+    """One paper figure: its ``reproduce`` name, its table entry and what follows from it."""
+
+    name: str
+    spec: dict
+
+    @property
+    def family(self) -> str:
+        return self.spec["family"]
+
+    @property
+    def rule(self) -> str:
+        return f"paper_{self.name.split('_')[0]}"
+
+    @property
+    def output(self) -> str:
+        return f"results/paper/{self.name}.png"
+
+    @property
+    def log(self) -> str:
+        return f"results/logs/paper/{self.name}.log"
+
+    @property
+    def caption(self) -> str:
+        """The caption file, relative to the rule files (workflow/rules/), as report() takes it."""
+        return f"../report/paper/{self.name}.rst"
+
+    @property
+    def e_n(self) -> str | None:
+        """The figure's e_n as wildcard text; None: every e_n."""
+        return paper_compare_cases.fmt(self.spec["e_n"]) if "e_n" in self.spec else None
+
+    def command(self, args: str) -> str:
+        """The rule's shell command: the figure drawn from ``args`` (placeholders kept)."""
+        return f"python -m reproduce figure {self.name} {args} --out {{output}} 2> {{log}}"
+
+
+def figures(family: str | None = None) -> list[Figure]:
+    """Every paper figure (of one family), in the paper's order."""
+    return [Figure(name, spec) for name, spec in PAPER_FIGURES.items()
+            if family is None or spec["family"] == family]
+
+
+def rule_names() -> list[str]:
+    """The rule of every paper figure."""
+    return [figure.rule for figure in figures()]
+
+
+@dataclass(frozen=True)
+class Study:
+    """The config as the paper's figures read it (built by common.smk's paper_study)."""
+
+    cases: tuple[tuple[str, str], ...]  # (e_n, angle) of every DEM case, wildcard text
+    size: str  # the DEM bed
+    runs: tuple[tuple[str, str, str], ...]  # (scene, e_n, angle) of every continuum run
+    compare_scene: str  # the comparison's scene, compare.scene
+    fit_file: Callable[[str, str], str]  # this workflow's fit of (e_n, size)
+    parameter_files: Callable[[str], list[str]]  # what a continuum run of e_n reads
+
+
+def _flag(option: str, name: str):
+    """A params entry: ``option`` with the files of input ``name``, nothing without files."""
+    return lambda wildcards, input: paper_cases.flag(option, getattr(input, name))
+
+
+def dem_inputs(figure: Figure, study: Study) -> dict[str, str | list[str]]:
+    """The files a dem figure reads, by input name."""
+    spec, e_n, inputs = figure.spec, figure.e_n, {}
+    for table in spec.get("cases", ()):
+        inputs[table] = paper_cases.analysis_files(study.cases, study.size, f"{table}.csv", e_n)
+    if spec.get("fit"):
+        inputs["fit"] = paper_cases.fit(study.cases, study.size, study.fit_file, e_n)
+    if "snapshot" in spec:
+        inputs["case"] = paper_cases.nearest_case(study.cases, study.size,
+                                                  float(spec["snapshot"]), e_n)
+    if spec.get("bed"):
+        inputs["bed"] = (paper_cases.bed_of(inputs["case"]) if "snapshot" in spec
+                         else paper_cases.bed(study.cases, study.size, e_n))
+    if "continuum" in spec:
+        for name, file in DEM_RUN_FILES.items():
+            inputs[name] = paper_cases.scene_runs(study.runs, spec["continuum"], file, e_n)
+        inputs["parameters"] = study.parameter_files(e_n)
+    return inputs
+
+
+def dem_params(figure: Figure) -> dict:
+    """The params of a dem figure: its e_n and the flags of its input files."""
+    spec, params = figure.spec, {}
+    if "cases" in spec:
+        if figure.e_n is not None:
+            params["e_n"] = figure.e_n
+        params["cases"] = _flag("--cases", spec["cases"][0])
+    if spec.get("fit"):
+        params["fit"] = _flag("--fit", "fit")
+    if spec.get("bed") and "snapshot" not in spec:
+        params["bed"] = _flag("--bed", "bed")
+    if "continuum" in spec:
+        params["runs"] = _flag("--runs", "summaries")
+    return params
+
+
+def dem_args(figure: Figure) -> str:
+    """The command-line arguments of a dem figure (Snakemake placeholders)."""
+    spec = figure.spec
+    args = [f"--e-n {{params.{name}}}" if name == "e_n" else f"{{params.{name}}}"
+            for name in dem_params(figure)]
+    if "snapshot" in spec:
+        args.append("{input.case}")
+        if spec.get("bed"):
+            args.append("--bed {input.bed}")
+    if "args" in spec:
+        args.append(spec["args"])
+    return " ".join(args)
+
+
+def _compare_angles(figure: Figure, study: Study) -> list[str]:
+    """The DEM angles (of the figure's e_n) a compare figure reads."""
+    if "dem" not in figure.spec:
+        return []
+    available = [a for e, a in study.cases if e == figure.e_n]
+    return paper_compare_cases.pick(available, figure.spec["dem"])
+
+
+def _dem_folders(figure: Figure, study: Study) -> list[str]:
+    return [f"results/analysis/en{figure.e_n}/{study.size}/theta{a}"
+            for a in _compare_angles(figure, study)]
+
+
+def _line_folders(figure: Figure, study: Study, role: str) -> list[str]:
+    """The continuum run folders of a compare figure's ``solid`` or ``dashed`` lines."""
+    if role not in figure.spec:
+        return []
+    kind, scene = figure.spec[role].split(":")
+    e_n = figure.e_n
+    if kind == "twin":
+        scene = study.compare_scene if scene == "compare" else scene
+        return [f"results/compare/{scene}/en{e_n}/{study.size}/theta{a}/continuum"
+                for a in _compare_angles(figure, study)]
+    available = [a for s, e, a in study.runs if s == scene and e == e_n]
+    return [f"results/continuum/{scene}/en{e_n}/theta{a}"
+            for a in paper_compare_cases.exact(available, figure.spec["runs"])]
+
+
+def compare_inputs(figure: Figure, study: Study) -> dict[str, list[str]]:
+    """The files a compare figure reads, by role: dem, solid, dashed."""
+    inputs = {"dem": [f"{d}/{n}" for d in _dem_folders(figure, study)
+                      for n in COMPARE_DEM_TABLES]}
+    for role in ("solid", "dashed"):
+        inputs[role] = [f"{d}/{n}" for d in _line_folders(figure, study, role)
+                        for n in COMPARE_RUN_FILES]
+    return inputs
+
+
+def inputs(figure: Figure, study: Study) -> dict[str, str | list[str]]:
+    """The files a figure of either family reads, by input name."""
+    return (dem_inputs if figure.family == "dem" else compare_inputs)(figure, study)
+
+
+def compare_args(figure: Figure, study: Study) -> str:
+    """--dem / --solid / --dashed with one file per case (a flag without files is left out)."""
+    groups = [("--dem", [f"{d}/steady.csv" for d in _dem_folders(figure, study)])]
+    groups += [(f"--{role}", [f"{d}/summary.json" for d in _line_folders(figure, study, role)])
+               for role in ("solid", "dashed")]
+    return " ".join(f"{flag} {' '.join(files)}" for flag, files in groups if files)
