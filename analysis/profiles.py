@@ -26,16 +26,9 @@ from typing import NamedTuple
 import numpy as np
 import pandas as pd
 
+from .case_files import PROFILE_COLUMNS
 from .strip_kernel import strip_moments
 from .strips import check_strip_geometry, strip_gather, strip_sums
-
-#: Column order of a profile table (units in analysis/OUTPUTS.md).
-PROFILE_COLUMNS = (
-    "strip", "y_lo", "y_mid", "phi", "n_disks", "vx", "vy", "gdot",
-    "sigma_xx_contact", "sigma_yy_contact", "tau_yx_contact",
-    "sigma_xx_kinetic", "sigma_yy_kinetic", "tau_yx_kinetic",
-    "sigma_xx", "sigma_yy", "tau_yx", "P", "N1", "mu", "I", "eta", "rheology_defined",
-)  # fmt: skip
 
 
 class _Window(NamedTuple):
