@@ -79,7 +79,7 @@ def main() -> None:
     print(f"\nsolve_ivp's wall time over {DEFAULT['method']}'s at equal error (same grid)")
     print(speedup_table(rows, DEFAULT["method"]))
     if args.png and args.csv_dir:
-        from continuum.accuracy_plots import figure_continuum
+        from continuum.plots_accuracy import figure_continuum
 
         figure_continuum([str(Path(args.csv_dir) / f"continuum_{n}.csv") for n in args.scenes],
                          args.png)

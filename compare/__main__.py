@@ -94,7 +94,7 @@ def build_parser(figures: bool = True) -> argparse.ArgumentParser:
                             "may be left out) DEM against continuum v_avg, I, phi, h vs t")
     kinds = figure.add_subparsers(dest="figure", required=True)
     if figures:
-        from . import figure as figure_module  # noqa: F401  lazy: matplotlib, registers
+        from . import plots as figure_module  # noqa: F401  lazy: matplotlib, registers
     add_figure_commands(kinds, "compare")
     figure.set_defaults(func=_figure)
     return parser
@@ -105,7 +105,7 @@ def main(argv: list[str] | None = None) -> int:
     argv = list(sys.argv[1:] if argv is None else argv)
     figures = argv[:1] == ["figure"]
     if figures:
-        from . import figure  # noqa: F401  lazy: matplotlib; importing registers the figure
+        from . import plots  # noqa: F401  lazy: matplotlib; importing registers the figure
     args = build_parser(figures).parse_args(with_default_figure(argv, "compare", "compare"))
     return run_command(args, args.func, args.out)
 

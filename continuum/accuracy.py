@@ -43,9 +43,9 @@ import pandas as pd
 from chuteflow.atomic_io import check_output_target, write_csv_atomic
 from chuteflow.yaml_text import settings_block
 
-from .accuracy_plots import figure_continuum
 from .choose import choose_cli
 from .kernel import E_PHI, J_DIAG, J_LOW, J_RES, J_UP
+from .plots_accuracy import figure_continuum
 from .scene import Scene, load_scene
 from .slip import slip_velocity
 from .stepping import Integrator, NewtonFailure, SolverError, bulk_average, layer_average

@@ -44,8 +44,9 @@ from .fit_forecast import (
 from .steady_bulk import steady_bulk_table
 
 #: the modules that register the package's figures (imported only for `figure`)
-FIGURE_MODULES = ("reproduce.figures_dem", "reproduce.figures_compare",
-                  "reproduce.steady_bulk")
+FIGURE_MODULES = (*(f"reproduce.plots_{name}" for name in (
+    "laws", "snapshots", "linear", "parez", "compare", "oscillations", "spectra")),
+    "reproduce.steady_bulk")
 
 
 def _say(message: str) -> None:

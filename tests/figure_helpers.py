@@ -6,7 +6,7 @@ from pathlib import Path
 
 import numpy as np
 
-from analysis.figures import artists_by_gid
+from analysis.plots import artists_by_gid
 
 PNG = b"\x89PNG\r\n\x1a\n"
 

@@ -17,11 +17,11 @@ from figure_helpers import is_png, one, xy
 from analysis import laws, synthetic
 from analysis.__main__ import main
 from analysis.case import CaseSettings, analyse_case, write_case
-from analysis.figures import artists_by_gid, plt
-from analysis.figures_case import plot_case, profile_rows
-from analysis.figures_rheology import plot_rheology
 from analysis.fit_files import read_paper
 from analysis.fits import fit_rheology
+from analysis.plots import artists_by_gid, plt
+from analysis.plots_case import plot_case, profile_rows
+from analysis.plots_rheology import plot_rheology
 
 PAPER_MK_05 = (0.24, 0.68, 0.22, 0.39)
 

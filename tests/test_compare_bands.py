@@ -21,8 +21,8 @@ from tiers import slow
 from workflow_helpers import TINY, copy_workflow, planned_jobs, snakemake
 
 from analysis import laws
-from analysis.figures import plt
 from analysis.fits import fit_rheology
+from analysis.plots import plt
 from compare.__main__ import main
 from compare.band_files import Band
 from compare.bands import (
@@ -35,7 +35,7 @@ from compare.bands import (
     make_band,
     plan_band,
 )
-from compare.figure import match_bands, match_cases, plot_compare
+from compare.plots import match_bands, match_cases, plot_compare
 from continuum.laws import LAWS
 from continuum.references import exact_steady
 from continuum.scene import validate_scene
@@ -356,7 +356,7 @@ def test_a_fit_without_the_scenes_law_gives_a_rheology_free_band_and_says_so(tmp
     assert (table["v_avg_q975"] - table["v_avg_q025"]).abs().max() < 1e-12
 
 
-# --- the figure (compare/figure.py) ----------------------------------------------------------
+# --- the figure (compare/plots.py) ----------------------------------------------------------
 
 def _dem():
     t = np.array([100.0, 200.0, 300.0])

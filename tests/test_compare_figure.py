@@ -9,9 +9,9 @@ import pytest
 from figure_helpers import is_png, one, xy
 from records import analysed_case, continuum_run, write_case_folder, write_run_folder
 
-from analysis.figures import plt
+from analysis.plots import plt
 from compare.__main__ import main
-from compare.figure import match_cases, plot_compare
+from compare.plots import match_cases, plot_compare
 
 
 def dem_case(theta: float, e_n: float = 0.5, seed: int = 0):

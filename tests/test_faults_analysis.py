@@ -32,13 +32,14 @@ from tiers import quick_first, slow
 from analysis import series
 from analysis.bulk_series import bulk_height_series
 from analysis.case import CaseSettings, analyse_case, unflagged_gaps, write_case
-from analysis.figures import plt, save_figure
-from analysis.figures_case import summary_lines
 from analysis.fits import LAWS
+from analysis.plots import plt
+from analysis.plots_case import summary_lines
 from analysis.synthetic import DUMP_COLUMNS, SyntheticBed, snapshots
 from analysis.synthetic import write_case as write_synthetic_case
 from chuteflow.atomic_io import NonFiniteOutputError, atomic_directory
 from chuteflow.dumps import write_dump
+from chuteflow.figure_io import save_figure
 from compare.scene import slip_problem
 
 REPO = Path(__file__).resolve().parents[1]
@@ -474,7 +475,8 @@ def test_a_failed_figure_leaves_no_temporary_file(tmp_path):
 
 SLOW_FIGURE = """
 import sys, time
-from analysis.figures import plt, save_figure
+from analysis.plots import plt
+from chuteflow.figure_io import save_figure
 fig, ax = plt.subplots()
 line = ax.plot([0, 1], [0, 1])[0]
 def slow(renderer):

@@ -143,7 +143,7 @@ def reword_python(path: Path) -> None:
                       ("analysis/__init__.py", reword_python),
                       ("continuum/stepping.py", reword_python)],
                      {}, id="comments, whitespace, docstrings, chunks.in with chunks off: nothing"),
-        pytest.param([("analysis/figures_case.py", add_statement)],
+        pytest.param([("analysis/plots_case.py", add_statement)],
                      {**ANALYSIS, **PAPER_ALL, "report_config": 1},
                      id="analysis code: the analysis and downstream"),
         pytest.param([("lammps_inputs/contact.in", set_knob("friction", "0.6"))],
@@ -403,12 +403,12 @@ def test_the_code_of_a_cli_is_every_module_it_imports():
     # script, never imported); the figures are not part of a DEM run
     assert {"lammps_inputs/runner.py", "lammps_inputs/guard.py", "chuteflow/__init__.py",
             "chuteflow/atomic_io.py"} <= files
-    assert "analysis/figures.py" not in files
+    assert "analysis/plots.py" not in files
     assert not any(f.startswith(("analysis/", "continuum/")) for f in files)
     assert "chuteflow/data/paper_values.yaml" not in files  # the DEM never reads the table
     files = {p.relative_to(REPO).as_posix()
              for p in provenance.module_closure(roots, "analysis")}
-    assert {"analysis/figures_case.py", "continuum/parameters.py",
+    assert {"analysis/plots_case.py", "continuum/parameters.py",
             "chuteflow/data/paper_values.yaml"} <= files
     assert "continuum/stepping.py" not in files
     files = {p.relative_to(REPO).as_posix()

@@ -14,18 +14,18 @@ import pytest
 from figure_helpers import is_png, xy
 
 from analysis.__main__ import main
-from analysis.figures import plt
+from analysis.plots import plt
 from chuteflow import figures
 from chuteflow.figures import Tables, figure, with_default_figure
 from chuteflow.readers import read_csv_checked
+from reproduce.__main__ import FIGURE_MODULES as REPRODUCE_FIGURES
 
 ROOT = Path(__file__).resolve().parents[1]
 
 
 #: The modules that register the package CLIs' figures.
-FIGURE_MODULES = ("analysis.figures_case", "analysis.figures_rheology", "compare.figure",
-                  "continuum.plots", "reproduce.figures_compare", "reproduce.figures_dem",
-                  "reproduce.steady_bulk")
+FIGURE_MODULES = ("analysis.plots_case", "analysis.plots_rheology", "compare.plots",
+                  "continuum.plots", *REPRODUCE_FIGURES)
 
 
 @pytest.fixture

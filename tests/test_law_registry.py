@@ -14,8 +14,8 @@ import yaml
 from figure_helpers import xy
 
 from analysis import laws
-from analysis.figures_rheology import plot_rheology
 from analysis.fits import check_admissible, fit_rheology
+from analysis.plots_rheology import plot_rheology
 from chuteflow.paper import paper_values
 from continuum import rheology
 from continuum.laws import LAWS, Law, law_names

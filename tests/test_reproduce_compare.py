@@ -1,4 +1,4 @@
-"""The paper's DEM-against-continuum figures (reproduce/figures_compare.py, Figs. 5-15): drawn
+"""The paper's DEM-against-continuum figures (reproduce/plots_compare.py, Figs. 5-15): drawn
 through the real CLI from small synthetic analysis folders and continuum runs, each artist
 showing exactly its input; a missing case gives a figure that says so; bad input exits 2."""
 
@@ -14,13 +14,13 @@ import pytest
 from figure_helpers import is_png, one, xy
 from tiers import slow
 
-from analysis.figures import artists_by_gid, plt
+from analysis.plots import artists_by_gid, plt
 from chuteflow.figures import draw_figure
+from compare.plots_ablation import nice_ceil, settle_time
+from compare.plots_profiles import nearest_times
+from compare.plots_slip import exponential_slip
 from continuum.run_files import model_label
 from reproduce.__main__ import build_parser, main
-from reproduce.cmp_ablation import nice_ceil, settle_time
-from reproduce.cmp_profiles import nearest_times
-from reproduce.cmp_slip import exponential_slip
 
 REPO = Path(__file__).resolve().parents[1]
 TIMES = (100.0, 200.0, 300.0)

@@ -18,7 +18,7 @@ import pandas as pd
 import pytest
 from figure_helpers import is_png, one, xy
 
-from analysis.figures import artists_by_gid, plt
+from analysis.plots import artists_by_gid, plt
 from analysis.synthetic import SyntheticBed, write_case
 from chuteflow import figures
 from chuteflow.dumps import write_dump
@@ -42,8 +42,8 @@ def rp():
     import importlib
 
     module = SimpleNamespace(main=importlib.import_module("reproduce.__main__"),
-                             linear=importlib.import_module("reproduce.dem_linear"),
-                             snapshots=importlib.import_module("reproduce.dem_snapshots"),
+                             linear=importlib.import_module("reproduce.plots_linear"),
+                             snapshots=importlib.import_module("reproduce.plots_snapshots"),
                              io=importlib.import_module("chuteflow.dumps"))
     module.main.build_parser()  # registers the figures
     yield module

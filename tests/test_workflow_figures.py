@@ -14,6 +14,8 @@ from pathlib import Path
 import pytest
 from workflow_helpers import REPO, TINY, make_workdir
 
+from reproduce.__main__ import FIGURE_MODULES
+
 sys.path.insert(0, str(REPO / "workflow" / "lib"))
 
 import paper_figures  # noqa: E402
@@ -94,8 +96,7 @@ def test_the_cost_estimate_knows_the_local_rules_snakemake_does(parsed):
 def test_the_table_holds_exactly_the_paper_figures_reproduce_registers(parsed):
     from chuteflow import figures
 
-    for module in ("reproduce.figures_compare", "reproduce.figures_dem",
-                   "reproduce.steady_bulk"):
+    for module in FIGURE_MODULES:
         importlib.import_module(module)
     registered = {name for name, entry in figures.FIGURES.items() if entry.package == "reproduce"}
     assert set(paper_figures.PAPER_FIGURES) == {name for name in registered

@@ -2,7 +2,7 @@
 one rule per figure of the ``compare`` family of workflow/lib/paper_figures.py (what each
 figure reads: the DEM cases of one e_n at the paper's angles, workflow/lib/paper_compare_cases.py,
 and the continuum lines, twins or runs), each a thin rule over `python -m reproduce figure`
-(reproduce/figures_compare.py). Each figure says on itself what the config lacks.
+(reproduce/plots_compare.py). Each figure says on itself what the config lacks.
 """
 
 

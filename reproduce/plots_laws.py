@@ -10,13 +10,13 @@ from typing import TYPE_CHECKING
 import numpy as np
 
 from analysis.case_files import AnalysedCase, case_reader, flag
-from analysis.figures_rheology import PANELS, laws_for
 from analysis.fit_files import read_paper
+from analysis.plots_rheology import PANELS, laws_for
 from chuteflow.figure_io import pyplot
 from chuteflow.figures import Tables, figure
 from continuum.laws import LAWS, law_names
 
-from .dem_select import add_note, legend
+from .stand_ins import add_note, legend
 
 if TYPE_CHECKING:
     from matplotlib.figure import Figure

@@ -12,11 +12,11 @@ from dataclasses import dataclass
 import numpy as np
 
 from analysis.case_files import AnalysedCase
-from analysis.figures_case import profile_rows
+from analysis.plots_case import profile_rows
 from continuum.run_files import RunFiles
 
-from .cmp_cases import partners
-from .cmp_style import LINESTYLES, clip_dilute, empty_panel, time_style
+from .matching import partners
+from .plot_style import LINESTYLES, clip_dilute, empty_panel, time_style
 
 
 @dataclass(frozen=True)

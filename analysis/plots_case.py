@@ -15,9 +15,10 @@ import numpy as np
 import pandas as pd
 
 from chuteflow.figures import Tables, figure
+from chuteflow.readers import require_columns
 
 from .case_files import PEAK_COLUMNS, SPECTRUM_COLUMNS, SPECTRUM_QUANTITIES, read_case
-from .figures import Figure, plt, require_columns
+from .plots import Figure, plt
 
 #: the columns of each table of the case that the figure draws (analysis/case_files.py)
 NEEDED = {

@@ -20,7 +20,7 @@ from chuteflow.dumps import Snapshot, read_last_snapshot
 from chuteflow.figure_io import pyplot
 from chuteflow.figures import Tables, figure
 
-from .dem_select import add_note, stand_in
+from .stand_ins import add_note, stand_in
 
 if TYPE_CHECKING:
     from matplotlib.figure import Figure

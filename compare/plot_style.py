@@ -9,7 +9,7 @@ from collections.abc import Sequence
 
 import numpy as np
 
-from analysis.figures import Figure, plt
+from analysis.plots import Figure, plt
 
 #: report-time styles in the paper's order (Figs. 5, 9: black circles, red squares, ...)
 TIME_COLOURS = ("black", "tab:red", "tab:blue", "tab:purple", "tab:green", "tab:orange")

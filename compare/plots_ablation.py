@@ -14,9 +14,9 @@ import numpy as np
 
 from continuum.run_files import RunFiles
 
-from .cmp_cases import angles_text, same
-from .cmp_profiles import FIELDS, continuum_at
-from .cmp_style import LINESTYLES, T_LABEL, angle_colour, empty_panel, time_style
+from .matching import angles_text, same
+from .plot_style import LINESTYLES, T_LABEL, angle_colour, empty_panel, time_style
+from .plots_profiles import FIELDS, continuum_at
 
 
 def run_at(runs: Sequence[RunFiles] | None, theta: float) -> RunFiles | None:

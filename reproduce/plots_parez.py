@@ -12,14 +12,14 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 
-from analysis.figures_rheology import laws_for
 from analysis.fit_files import read_fit, read_paper
+from analysis.plots_rheology import laws_for
 from chuteflow.figure_io import pyplot
 from chuteflow.figures import Tables, figure
 from continuum.parez import paper_t1, parez_one_term_v_avg, parez_one_term_velocity, parez_velocity
 from continuum.run_files import RunFiles, read_run
 
-from .dem_select import add_note, legend, missing_panel, nearest, stand_in
+from .stand_ins import add_note, legend, missing_panel, nearest, stand_in
 
 if TYPE_CHECKING:
     from matplotlib.figure import Figure

@@ -18,12 +18,13 @@ import pandas as pd
 
 from chuteflow.cli import parse_e_n
 from chuteflow.figures import Tables, figure
+from chuteflow.readers import require_columns
 from continuum.laws import LAWS, law_names
 from continuum.parameters import ParameterError, ParameterTable
 
 from .case_files import read_steady_files
-from .figures import Figure, plt, require_columns
 from .fit_files import FitFile, read_fit, read_paper
+from .plots import Figure, plt
 
 STEADY_COLUMNS = ("theta_deg", "I_bulk", "mu_bulk", "phi_bulk", "N1_over_P_bulk")
 #: curve style per source: fit solid, paper dashed (colours: the law registry's)

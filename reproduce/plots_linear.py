@@ -13,14 +13,14 @@ from typing import TYPE_CHECKING
 import numpy as np
 
 from analysis.case_files import AnalysedCase, case_reader, flag, number, only_e_n
-from analysis.figures_rheology import laws_for
 from analysis.fit_files import FitFile, read_fit, read_paper
+from analysis.plots_rheology import laws_for
 from chuteflow.figure_io import pyplot
 from chuteflow.figures import Tables, figure
 from continuum.laws import LAWS
 from continuum.parez import paper_t1, parez_one_term_v_avg
 
-from .dem_select import add_note, legend
+from .stand_ins import add_note, legend
 
 if TYPE_CHECKING:
     from matplotlib.figure import Figure

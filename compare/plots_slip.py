@@ -17,7 +17,7 @@ import numpy as np
 
 from analysis.case_files import AnalysedCase
 
-from .cmp_style import T_LABEL, empty_panel
+from .plot_style import T_LABEL, empty_panel
 
 FIT_COLOUR = "red"
 BAND_COLOUR = "#a0522d"  # the paper's brown band

@@ -27,8 +27,9 @@ import numpy as np
 from matplotlib.patches import Patch
 
 from analysis.case_files import AnalysedCase, read_case
-from analysis.figures import Figure, plt, require_columns
+from analysis.plots import Figure, plt
 from chuteflow.figures import Tables, figure
+from chuteflow.readers import require_columns
 from continuum.run_files import RunFiles, read_run
 
 from .band_files import Band, read_band

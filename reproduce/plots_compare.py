@@ -5,8 +5,9 @@ figure's main model) and ``--dashed`` runs (the model it is set against), all op
 workflow (workflow/rules/paper_compare.smk) passes the config's cases at or nearest to the
 paper's angles, and a figure draws what it is given and says on itself what the paper shows
 that the config lacks (``--angles``: the paper's angles). The panels are drawn by
-``cmp_profiles`` (against y), ``cmp_series`` (against t), ``cmp_slip`` (Fig. 8) and
-``cmp_ablation`` (continuum against continuum, Figs. 13-15).
+``compare.plots_profiles`` (against y), ``compare.plots_series`` (against t),
+``compare.plots_slip`` (Fig. 8) and ``compare.plots_ablation`` (continuum against continuum,
+Figs. 13-15): the DEM-against-continuum drawing of the workflow's comparison figure too.
 """
 
 from __future__ import annotations
@@ -17,14 +18,13 @@ from pathlib import Path
 
 from analysis.case_files import AnalysedCase, read_case
 from chuteflow.figures import Tables, figure
+from compare.matching import angles_text, missing_note, stand_in
+from compare.plot_style import finish, legend, new_figure, panel_letters
+from compare.plots_ablation import draw_ablation_profiles, draw_pairs, run_at
+from compare.plots_profiles import draw_profiles, nearest_times, report_times, twin_lines
+from compare.plots_series import draw_series, model_names, split_at
+from compare.plots_slip import draw_slip
 from continuum.run_files import RunFiles, read_run
-
-from .cmp_ablation import draw_ablation_profiles, draw_pairs, run_at
-from .cmp_cases import angles_text, missing_note, stand_in
-from .cmp_profiles import draw_profiles, nearest_times, report_times, twin_lines
-from .cmp_series import draw_series, model_names, split_at
-from .cmp_slip import draw_slip
-from .cmp_style import finish, legend, new_figure, panel_letters
 
 #: what the figures read of each DEM case: the slip fit (Fig. 8) of steady.csv, layer.csv,
 #: the dense timeseries.csv and profiles.csv (analysis/OUTPUTS.md)

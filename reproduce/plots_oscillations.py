@@ -20,7 +20,7 @@ from chuteflow.dem_files import read_bed
 from chuteflow.figure_io import pyplot
 from chuteflow.figures import Tables, figure
 
-from .dem_select import add_note, legend
+from .stand_ins import add_note, legend
 
 if TYPE_CHECKING:
     from matplotlib.figure import Figure

@@ -15,8 +15,8 @@ from collections.abc import Sequence
 from analysis.case_files import AnalysedCase
 from continuum.run_files import RunFiles
 
-from .cmp_cases import partners, sorted_cases
-from .cmp_style import LINESTYLES, T_LABEL, angle_colour, angle_marker, empty_panel, thinned
+from .matching import partners, sorted_cases
+from .plot_style import LINESTYLES, T_LABEL, angle_colour, angle_marker, empty_panel, thinned
 
 QUANTITIES = {
     "v_avg": "v_avg / sqrt(g d)",

@@ -7,7 +7,7 @@ import math
 from collections.abc import Sequence
 from typing import Protocol, TypeVar
 
-from compare.figure import MATCH_TOL
+from compare.plots import MATCH_TOL
 
 
 class Case(Protocol):

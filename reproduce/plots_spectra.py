@@ -16,7 +16,7 @@ from chuteflow.figure_io import pyplot
 from chuteflow.figures import Tables, figure
 from chuteflow.paper import paper_values
 
-from .dem_select import add_note, legend, missing_panel, nearest, stand_in
+from .stand_ins import add_note, legend, missing_panel, nearest, stand_in
 
 if TYPE_CHECKING:
     from matplotlib.figure import Figure
