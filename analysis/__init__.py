@@ -1,11 +1,18 @@
-"""analysis package: partial-area strip profiles of LAMMPS dumps, layer measures, time
-series (steady state, FFT), Reynolds number and rheology fits (Sections II, IV, V).
+"""analysis: partial-area strip profiles of the DEM's dumps, layer measures, time series
+(steady state, FFT), Reynolds numbers and rheology fits (Sections II, IV, V);
+``python -m analysis case|fit|figure`` (``__main__``). Outputs: analysis/OUTPUTS.md.
 
-Modules, one idea each: ``strips`` (exact disk/strip geometry),
-``profiles`` (strip averages over a window), ``layer`` (heights, bulk, v_avg, slip),
-``series`` (steady detection, spectra), ``reynolds``, ``laws`` + ``fits`` (rheology fits),
-``case`` (one DEM case folder -> CSVs), ``readers`` (checked input files), ``synthetic``
-(contract-format test input) and the CLI in ``__main__`` (``python -m analysis
-case|fit|figure``). Outputs: analysis/OUTPUTS.md. The dump reader and atomic outputs are the
-shared layer's (``chuteflow``); the DEM-vs-continuum step is the ``compare`` package.
+* geometry and profiles: ``strips`` (exact disk/strip areas), ``strip_kernel`` (their
+  compiled pass), ``profiles`` (strip averages over a window), ``chunks`` (LAMMPS's own
+  profile as a cross-check);
+* measures: ``layer`` (heights, bulk, v_avg, slip), ``bulk_series`` (the dense h_bulk(t)),
+  ``series`` (steady detection, spectra), ``reynolds``;
+* one case: ``case`` (a DEM case folder to its five tables) and ``case_files`` (the analysis
+  folder's contract, record and reader);
+* fits: ``laws`` (the laws on DEM data), ``fits`` (the fits), ``fit_files`` (a fit file's
+  record and reader), ``fit_design`` (which angles can determine each law);
+* figures and report: ``plots`` (shared pieces), ``plots_case``, ``plots_rheology``,
+  ``report_tables`` (the report's HTML tables);
+* ``dem_accuracy`` (what accuracy costs in the DEM), ``synthetic`` (contract-format case
+  folders for tests and benchmarks).
 """

@@ -20,7 +20,7 @@ import pandas as pd
 
 from chuteflow.atomic_io import blank_undefined, csv_text, write_files_atomic
 from chuteflow.definitions import SNAPSHOTS_PER_WINDOW
-from chuteflow.dem_files import DENSITY_SERIES, RUN_INFO, SERIES, read_chute
+from chuteflow.dem_files import DENSITY_SERIES, RUN_INFO, read_chute
 from chuteflow.dumps import REQUIRED_COLUMNS, STRESS_COLUMNS, DumpError, read_dump
 from chuteflow.observables import analysis_columns
 from chuteflow.readers import first_number
@@ -416,8 +416,9 @@ def analyse_case(
     case_dir = Path(case_dir)
     say = progress or (lambda msg: print(msg, file=sys.stderr, flush=True))
     s = resolve_settings(case_dir, settings)
-    windows = read_chute(case_dir, missing_ok=True).windows()
-    frame = series.read_series(case_dir / SERIES, SERIES_COLUMNS)
+    chute = read_chute(case_dir, missing_ok=True)
+    windows = chute.windows()
+    frame = series.read_series(chute.series, SERIES_COLUMNS)
     profiles, measures, checks = _window_tables(case_dir, s, windows, say)
     area_per_length = measures[0]["area_per_length"]
     for meas in measures:

@@ -1,4 +1,4 @@
-"""DEM accuracy against cost (issue 3): prints three tables, measured side by side in one run.
+"""DEM accuracy against cost: prints three tables, measured side by side in one run.
 
 1. Output overhead: atom-steps/s of a bare chute run (no series, dumps or chunks) against the
    same run with the default outputs, without the dense density profile (density_series.dat,

@@ -1,4 +1,4 @@
-"""LAMMPS against LIGGGHTS on the same bed (issue 11): prints two tables, measured in one run.
+"""LAMMPS against LIGGGHTS on the same bed: prints two tables, measured in one run.
 
 1. Throughput: atom-steps/s of both engines on the same settled small bed (L = 20, 500 disks,
    e_n = 0.5, seed 1; LIGGGHTS's bed is that bed settled again, lammps_inputs/liggghts_runner.py),

@@ -76,6 +76,11 @@ class ChuteCase:
     def where(self) -> str:
         return str(self.folder / RUN_INFO)
 
+    @property
+    def series(self) -> Path:
+        """series.dat, the dense global time series (chuteflow.observables)."""
+        return self.folder / SERIES
+
     def number(self, *keys: str) -> float:
         """A required number of run.json (the first of ``keys`` it has)."""
         value = first_number(self.info, keys, self.where)

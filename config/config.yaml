@@ -2,7 +2,7 @@
 # The paper's full grid is config/paper.yaml. Every quantity is dimensionless
 # (d, sqrt(d/g), sqrt(g d), rho_p g d).
 
-# DEM (issue 3) and its analysis (issue 4): one settled bed per e_n, tilted once per angle.
+# DEM and its analysis: one settled bed per e_n, tilted once per angle.
 dem:
   size: small                  # lammps_inputs bed: tiny | small (L = 20 d, 500 disks) | paper
   engine: lammps               # lammps | liggghts (twin decks, apt-get install liggghts)
@@ -12,7 +12,7 @@ dem:
   stress: true                 # dump the per-atom contact stress (needed for mu, P, N1 fits)
   chunks: false                # LAMMPS's own bin/1d profiles (a cross-check; off by default)
   cases:
-    - {e_n: 0.5, angles: [20, 24, 28, 32, 36]}   # five angles: enough to fit every mu(I) law
+    - {e_n: 0.5, angles: [20, 24, 28, 32, 36]}   # runs far from steady: rough fits (fit.yaml)
     - {e_n: 0.1, angles: [20, 26, 32, 38, 42]}
 
 # DEM against continuum: the scene below runs once per DEM case with the DEM's angle,
@@ -22,7 +22,7 @@ compare:
   parameters: paper            # paper | dem (this workflow's own fits; noisy on short laptop runs)
   band_samples: 64             # runs per uncertainty band (fit covariance + slip errors); 0 = none
 
-# Continuum predictions (issue 2). Each run names a scene template in config/scenes/,
+# Continuum predictions. Each run names a scene template in config/scenes/,
 # the restitution coefficient whose parameter table it takes, and the angles in degrees.
 # The paper's Figs. 13-15 need mk_n1 against mk_const_h at 20, 24, 28, 32, 36 deg and against
 # mk_no_n1 at 20, 24, 28, 30, 32 deg (workflow/rules/paper_compare.smk).

@@ -6,7 +6,7 @@ P1 weak form), element by element in one loop, with every parameter checked once
 (``scene.validate_scene``) instead of once per call. Why compiled: a numpy pass over the 50
 elements needs about 150 array operations per Newton iteration (laws, derivatives, assembly,
 the q border) at 0.5-1 us each, so it cannot reach tens of microseconds; the loop below does the
-same arithmetic in about 2 us (``benchmarks/continuum_kernel.py``). The numpy path stays the
+same arithmetic in about 2 us (``benchmarks/kernel_speed.py``). The numpy path stays the
 reference: ``tests/test_continuum_kernel.py`` checks both agree to round-off on every law.
 
 Layouts (built once by :class:`StageKernel`):

@@ -1,5 +1,5 @@
 """Time to (practical) steady state of a case, from its continuum twin, and the DEM run plan
-that follows from it (``dem.t_final: auto``, issue 10).
+that follows from it (``dem.t_final: auto``).
 
 "Steady" is the practical criterion the DEM's steady test can see: the time ``t_2%`` after
 which the layer-mean velocity v_avg(t) stays within ``tol`` (2 %) of the model's exact steady

@@ -136,7 +136,7 @@ def gamma_n_for_time_step(e_n: float, k_n: float, m_eff: float, dt: float) -> fl
                 f"e_n = {e_n} is not reachable at dt = {dt} with k_n = {k_n}: the time step "
                 f"does not resolve the contact (t_contact / dt = "
                 f"{math.pi / math.sqrt(k_n / m_eff) / dt:.3g}; use dt <~ t_contact / 20)")
-    from scipy.optimize import brentq  # here: scipy.optimize alone doubles the CLI's start-up
+    from scipy.optimize import brentq  # lazy: scipy.optimize alone doubles the CLI start-up
 
     return brentq(mismatch, 0.0, upper, xtol=1e-12 * max(guess, 1.0), rtol=1e-12)
 

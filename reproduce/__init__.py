@@ -1,7 +1,17 @@
-"""The paper, figure by figure and table by table (issue 10).
+"""reproduce: the paper, figure by figure and table by table;
+``python -m reproduce figure|table|table-html|fit-design`` (``__main__``).
 
 Draws every figure of the paper our data can make under its number
-(``results/paper/figNN_*.png``) and the comparison table (``results/paper/comparison.csv``)
-from the workflow's DEM analysis, continuum and DEM-vs-continuum results. It imports
-chuteflow, continuum, analysis and compare, and nothing imports it.
+(``results/paper/figNN_*.png``) and the table ours-against-the-paper
+(``results/paper/comparison.csv``) from the workflow's results:
+
+* figures: ``plots_laws`` (Fig. 1), ``plots_snapshots`` (2, 16), ``plots_linear`` (3),
+  ``plots_parez`` (4), ``plots_compare`` (5-15), ``plots_oscillations`` (17, 18),
+  ``plots_spectra`` (19-21); ``stand_ins`` picks the config's case for a paper angle;
+* tables: ``against_paper`` (the table and its HTML page), ``against_paper_rows`` (its rows
+  and verdicts), ``reported`` (the numbers the paper's text states), ``steady_bulk`` (the
+  steady bulk against the paper's laws, its table and figure), ``fit_forecast`` (could the
+  config's angles determine each law).
+
+It imports chuteflow, continuum, analysis and compare, and nothing imports it.
 """

@@ -1,4 +1,4 @@
-"""Exact geometry of partial disk areas in strips (issue 4, first test block)."""
+"""Exact geometry of partial disk areas in strips."""
 
 import math
 

@@ -1,4 +1,4 @@
-"""Uncertainty bands of the continuum predictions compared with DEM (issue 12): the fit's
+"""Uncertainty bands of the continuum predictions compared with DEM: the fit's
 covariance (analysis.fits), the sampled band (compare.bands, ``python -m compare band``),
 the figure that draws it and the config key that sizes it."""
 

@@ -1,4 +1,4 @@
-"""Slip from the dense series (issue 10): the DEM writes the base strip's mass-weighted velocity
+"""Slip from the dense series: the DEM writes the base strip's mass-weighted velocity
 at every series step (series.dat v_slip, n_slip), the analysis fits v_ss (1 - exp(-t / t_s))
 to it, and the continuum can take the series itself as its base velocity.
 

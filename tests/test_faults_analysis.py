@@ -1,4 +1,4 @@
-"""Faults of the analysis package (issue 7), through the real CLI on small inputs.
+"""Faults of the analysis package, through the real CLI on small inputs.
 
 One group per class of the issue:
 

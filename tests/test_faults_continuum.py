@@ -1,4 +1,4 @@
-"""Faults of ``python -m continuum`` (issue 7), each class through the real CLI.
+"""Faults of ``python -m continuum``, each class through the real CLI.
 
 * steep angles (60 to 89.9 deg, every scene template): a verdict and finite, sane results;
 * a bad scene file, a bad parameter file (unreadable, or a law outside its domain), a bad

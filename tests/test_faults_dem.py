@@ -1,4 +1,4 @@
-"""Faults of the DEM runner through its real CLI and real LAMMPS on the tiny bed (issue 7):
+"""Faults of the DEM runner through its real CLI and real LAMMPS on the tiny bed:
 a killed or interrupted runner ends LAMMPS and leaves nothing half-done, a failure's log goes
 when the case later succeeds, and every bad input is a one-line error, exit 2, nothing written.
 

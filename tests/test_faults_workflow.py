@@ -1,4 +1,4 @@
-"""Issue 7, the workflow's part, through real Snakemake on the tiny bed: an edit that can
+"""The workflow's faults, through real Snakemake on the tiny bed: an edit that can
 change a result reruns exactly what depends on it and no other edit reruns anything; every
 file a rule reads is an input (a deleted one is made again); every bad config is refused
 before any job, naming its key; too few angles to fit still runs to the end.
