@@ -10,10 +10,9 @@ import pytest
 from analysis.bulk_series import read_density_series
 from analysis.series import read_series
 from chuteflow.dumps import read_dump
+from chuteflow.observables import SERIES_COLUMNS
 from lammps_inputs.runner import chute
 
-SERIES_COLUMNS = ["step", "time", "ke", "ke_rot", "com_x", "com_y", "vcom_x", "vcom_y",
-                  "h_max", "n_flow", "v_slip", "n_slip"]
 DUMP_COLUMNS = ["id", "type", "radius", "x", "y", "vx", "vy", "omegaz"]
 
 
@@ -85,7 +84,7 @@ def test_tilted_bed_flows_and_writes_documented_outputs(bed, flow28):
 
     # series.dat: one '# ' header naming the columns, every 0.1 from t = 0 to t_final
     header = (flow28 / "series.dat").read_text().splitlines()[0]
-    assert header.split()[1:] == SERIES_COLUMNS and header.startswith("# ")
+    assert header.split()[1:] == list(SERIES_COLUMNS) and header.startswith("# ")
     series = read_series(flow28 / "series.dat", required=tuple(SERIES_COLUMNS))
     np.testing.assert_allclose(series["time"], np.arange(121) * 0.1, atol=1e-9)
     assert (series["n_flow"] == 100).all()

@@ -19,6 +19,7 @@ from tiers import quick_first
 from analysis.bulk_series import read_density_series
 from analysis.series import read_series
 from chuteflow.dumps import read_dump
+from chuteflow.observables import SERIES_COLUMNS
 from lammps_inputs import contact
 from lammps_inputs.engines import LIGGGHTS_ENV, LiggghtsNotFoundError, liggghts_available
 from lammps_inputs.liggghts_io import ConversionError, finish_density_series, write_liggghts_data
@@ -27,8 +28,6 @@ from lammps_inputs.lmp import LammpsRunError
 from lammps_inputs.params import DeckInputError
 from lammps_inputs.runner import chute, collide, settle
 
-SERIES_COLUMNS = ["step", "time", "ke", "ke_rot", "com_x", "com_y", "vcom_x", "vcom_y",
-                  "h_max", "n_flow", "v_slip", "n_slip"]
 DUMP_COLUMNS = ["id", "type", "radius", "x", "y", "vx", "vy", "omegaz"]
 NOT_INSTALLED = liggghts_available()
 needs_liggghts = pytest.mark.skipif(NOT_INSTALLED is not None,
