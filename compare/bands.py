@@ -54,11 +54,10 @@ import yaml
 from analysis.case_files import read_case
 from analysis.fit_files import read_fit
 from chuteflow.atomic_io import csv_text, write_files_atomic
-from chuteflow.readers import read_yaml_checked
 from continuum.laws import LawDomainError, get_law
 from continuum.outputs import timeseries_frame
 from continuum.parameters import ParameterError, load_parameters
-from continuum.scene import Scene, SceneError, required_laws, validate_scene
+from continuum.scene import Scene, SceneError, read_scene_file, required_laws, validate_scene
 from continuum.stepping import Integrator, SolverError
 
 from .band_files import BAND_COLUMNS, QUANTILES, QUANTITIES
@@ -211,9 +210,9 @@ def plan_band(scene_path: str | Path, fit: str | Path, steady: str | Path | None
     scene_path = Path(scene_path)
     if not scene_path.is_file():
         raise FileNotFoundError(f"{scene_path}: scene file not found")
-    raw = read_yaml_checked(scene_path, "scene file")
     try:
-        scene = validate_scene(raw, str(raw.get("name", scene_path.stem)))
+        raw, name = read_scene_file(scene_path)
+        scene = validate_scene(raw, name)
         table = load_parameters(scene.parameters)
         rows = {law: table.law(law, scene.e_n) for law in required_laws(raw)}
     except (SceneError, ParameterError) as exc:

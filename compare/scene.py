@@ -56,9 +56,15 @@ from analysis.fit_files import read_fit
 from analysis.layer import slip_undetermined_reason
 from chuteflow.atomic_io import write_text_atomic
 from chuteflow.dem_files import ChuteCase, read_bed, read_chute
-from chuteflow.readers import read_yaml_checked
 from continuum.parameters import ParameterError, load_parameters
-from continuum.scene import Scene, SceneError, load_scene, required_laws, validate_scene
+from continuum.scene import (
+    Scene,
+    SceneError,
+    load_scene,
+    read_scene_file,
+    required_laws,
+    validate_scene,
+)
 from continuum.slip import read_series_file
 
 FALLBACKS = ("error", "paper")
@@ -192,8 +198,8 @@ def _check_options(fallback: str, h_min: str, slip: str, n_dense: int) -> None:
 def _read_template(template: Path) -> dict:
     if not template.is_file():
         raise FileNotFoundError(f"{template}: scene template not found")
-    base = read_yaml_checked(template, "scene template")
     try:
+        base, _ = read_scene_file(template)
         load_scene(template)  # the template itself must be a valid scene
     except SceneError as exc:
         raise ValueError(f"scene template {template}: {exc}") from None

@@ -166,6 +166,12 @@ def load_scene(source: str | Path | Mapping, overrides: Iterable = ()) -> Scene:
     return validate_scene(raw, name)
 
 
+def read_scene_file(path: str | Path) -> tuple[dict, str]:
+    """A scene file's raw mapping (as written, nothing resolved) and its name: for composing a
+    scene from a template (compare.scene) or reading what a scene asks for (compare.bands)."""
+    return _read(path, ())
+
+
 def _read(source: str | Path | Mapping, overrides: Iterable) -> tuple[dict, str]:
     """The raw scene (file or mapping) with the overrides applied, and its name."""
     if isinstance(source, Mapping):

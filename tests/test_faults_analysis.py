@@ -569,7 +569,7 @@ CASES = {
     "scene --template malformed": (
         lambda r, c, a: ["scene", "--template", r / "malformed.yaml", "--dem-case", c,
                          "--analysis", a, "--fit", "paper", "--out", r / "s.yaml"],
-        ["malformed.yaml", "malformed YAML"]),
+        ["malformed.yaml", "not valid YAML"]),
     "figure case of a missing folder": (
         lambda r, c, a: ["figure", "case", r / "nothere", "--out", r / "x.png"], ["nothere"]),
 }
