@@ -54,7 +54,7 @@ def _say(message: str) -> None:
 
 
 def _figure(args: argparse.Namespace) -> int:
-    _say(f"wrote {save_figure(draw_figure(args), args.out)}")
+    _say(f"{args.figure}: wrote {save_figure(draw_figure(args), args.out)}")
     return 0
 
 

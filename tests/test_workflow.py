@@ -54,6 +54,14 @@ def test_tiny_workflow_end_to_end_then_noop(tiny_workflow, tmp_path):
         (results / "compare" / "mk_n1" / "en0.5" / "tiny" / "theta26" / "scene.yaml").read_text())
     assert scene["angle"] == 26
     assert 5 < scene["bed"]["h_min"] < 15
+    # Each paper figure is drawn by its own figure function (a rule made in a loop once ran
+    # the last figure's command for all of them): its log names it, and no two are alike.
+    paper = sorted((results / "paper").glob("fig*.png"))
+    assert len(paper) == 21
+    for png in paper:
+        log = (results / "logs" / "paper" / f"{png.stem}.log").read_text()
+        assert f"[reproduce] {png.stem}: wrote results/paper/{png.name}" in log, png.stem
+    assert len({png.read_bytes() for png in paper}) == len(paper)
     # The settle step runs once for all five angles.
     assert tiny_workflow.log.count("rule dem_settle:") == 1
     assert tiny_workflow.log.count("rule dem_chute:") == 5

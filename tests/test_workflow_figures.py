@@ -6,10 +6,12 @@ from __future__ import annotations
 
 import importlib
 import json
+import os
 import re
 import subprocess
 import sys
 from pathlib import Path
+from types import SimpleNamespace
 
 import pytest
 from workflow_helpers import REPO, TINY, make_workdir
@@ -39,6 +41,7 @@ with SnakemakeApi(OutputSettings()) as api:
         rules[rule.name] = {
             "output": [str(f) for f in rule.output],
             "shell": rule.shellcmd,
+            "params": {k: v for k, v in rule.params.items() if isinstance(v, str)},
             "local": rule.name in workflow._localrules,
             "captions": [str(Path(r.caption).resolve()) for r in reports if r.caption],
             "targets": [t for t in targets if rule.is_producer(t)],
@@ -52,7 +55,8 @@ def parsed(tmp_path_factory) -> dict[str, dict]:
     """Every rule of the workflow on the tiny config, as Snakemake parses it."""
     work = make_workdir(tmp_path_factory.mktemp("parse"), TINY)
     out = work / "rules.json"
-    run = subprocess.run([sys.executable, "-c", PARSE, str(out)], cwd=work,
+    env = dict(os.environ, PATH=f"{Path(sys.executable).parent}{os.pathsep}{os.environ['PATH']}")
+    run = subprocess.run([sys.executable, "-c", PARSE, str(out)], cwd=work, env=env,
                          capture_output=True, text=True, timeout=240)
     assert run.returncode == 0, run.stderr[-4000:]
     return json.loads(out.read_text())
@@ -67,7 +71,10 @@ def test_every_figure_of_the_table_is_a_local_rule_with_its_caption_and_a_target
         caption = REPO / "workflow" / "report" / "paper" / f"{figure.name}.rst"
         assert caption.is_file() and caption.read_text().strip(), caption
         assert [Path(c).name for c in rule["captions"]] == [caption.name]
-        assert rule["shell"].startswith(f"python -m reproduce figure {figure.name} ")
+        # a rule defined in a loop runs its command when the loop is over: the command is
+        # one literal template, and the figure's name reaches it through the rule's own params
+        assert rule["shell"] == paper_figures.COMMAND, figure.name
+        assert rule["params"]["figure"] == figure.name
     paper_rules = {name for name in parsed if re.fullmatch(r"paper_fig\d\d", name)}
     assert paper_rules == set(paper_figures.rule_names())
     captions = {p.stem for p in (REPO / "workflow" / "report" / "paper").glob("*.rst")}
@@ -102,8 +109,9 @@ def test_the_table_holds_exactly_the_paper_figures_reproduce_registers(parsed):
     assert set(paper_figures.PAPER_FIGURES) == {name for name in registered
                                                 if name.startswith("fig")}
     # every registered figure of reproduce is drawn by exactly one rule
-    drawn = [m.group(1) for rule in parsed.values() if rule["shell"]
-             for m in [re.match(r"python -m reproduce figure (\w+) ", rule["shell"])] if m]
+    drawn = [rule["params"]["figure"] if rule["shell"] == paper_figures.COMMAND else m.group(1)
+             for rule in parsed.values() if rule["shell"]
+             for m in [re.match(r"python -m reproduce figure (\S+) ", rule["shell"])] if m]
     assert sorted(drawn) == sorted(registered)
 
 
@@ -129,8 +137,8 @@ def test_each_figure_reads_what_its_entry_says_on_the_tiny_config():
     snapshot = paper_figures.inputs(by_name["fig16_bed_snapshots"], study)
     assert snapshot == {"case": "results/dem/en0.5/tiny/theta32",
                         "bed": "results/dem/en0.5/tiny/bed"}
-    assert paper_figures.dem_args(by_name["fig16_bed_snapshots"]) == (
-        "{input.case} --bed {input.bed} --paper-angle 42")
+    assert arguments(by_name["fig16_bed_snapshots"], snapshot) == (
+        "results/dem/en0.5/tiny/theta32 --bed results/dem/en0.5/tiny/bed --paper-angle 42")
     fig11 = by_name["fig11_mk_36deg"]  # nearest 36 and 32-40: 32 only
     assert paper_figures.compare_args(fig11, study) == (
         "--dem results/analysis/en0.5/tiny/theta32/steady.csv"
@@ -141,9 +149,15 @@ def test_each_figure_reads_what_its_entry_says_on_the_tiny_config():
     assert paper_figures.compare_args(by_name["fig14_constant_h_profiles"], study) == (
         "--solid results/continuum/mk_n1/en0.5/theta36/summary.json")
     fig03 = by_name["fig03_linear_rheology"]
-    assert list(paper_figures.inputs(fig03, study)) == ["steady", "layer", "fit"]
-    assert paper_figures.dem_args(fig03) == "--e-n {params.e_n} {params.cases} {params.fit}"
-    assert by_name["fig04_parez_numerical"].command(
-        paper_figures.dem_args(by_name["fig04_parez_numerical"])) == (
-        "python -m reproduce figure fig04_parez_numerical {params.runs} --theta 24"
-        " --out {output} 2> {log}")
+    inputs = paper_figures.inputs(fig03, study)
+    assert list(inputs) == ["steady", "layer", "fit"]
+    assert arguments(fig03, inputs) == (
+        "--e-n 0.5 --cases " + " ".join(inputs["steady"]) + " --fit "
+        "results/analysis/en0.5/tiny/fit.yaml")
+    fig04 = by_name["fig04_parez_numerical"]  # no linear runs on TINY: the flag is left out
+    assert arguments(fig04, paper_figures.inputs(fig04, study)) == "--theta 24"
+
+
+def arguments(figure, inputs: dict) -> str:
+    """A dem figure's arguments made from these input files, as for a job."""
+    return paper_figures.dem_arguments(figure)(None, SimpleNamespace(**inputs))

@@ -142,9 +142,12 @@ class Figure:
         """The figure's e_n as wildcard text; None: every e_n."""
         return paper_compare_cases.fmt(self.spec["e_n"]) if "e_n" in self.spec else None
 
-    def command(self, args: str) -> str:
-        """The rule's shell command: the figure drawn from ``args`` (placeholders kept)."""
-        return f"python -m reproduce figure {self.name} {args} --out {{output}} 2> {{log}}"
+
+
+#: the shell command of every paper figure's rule: a literal template, filled per job from its
+#: own params (a rule defined in a loop runs its command when the loop is long over, so the
+#: command may not refer to the loop's variable)
+COMMAND = "python -m reproduce figure {params.figure} {params.args} --out {output} 2> {log}"
 
 
 def figures(family: str | None = None) -> list[Figure]:
@@ -195,34 +198,32 @@ def dem_inputs(figure: Figure, study: Study) -> dict[str, str | list[str]]:
     return inputs
 
 
-def dem_params(figure: Figure) -> dict:
-    """The params of a dem figure: its e_n and the flags of its input files."""
-    spec, params = figure.spec, {}
-    if "cases" in spec:
-        if figure.e_n is not None:
-            params["e_n"] = figure.e_n
-        params["cases"] = _flag("--cases", spec["cases"][0])
-    if spec.get("fit"):
-        params["fit"] = _flag("--fit", "fit")
-    if spec.get("bed") and "snapshot" not in spec:
-        params["bed"] = _flag("--bed", "bed")
-    if "continuum" in spec:
-        params["runs"] = _flag("--runs", "summaries")
-    return params
+def dem_arguments(figure: Figure):
+    """A params entry: the command-line arguments of a dem figure, made from the job's input
+    files (so the rule's command is one literal template for every figure of the family)."""
+    spec, e_n = figure.spec, figure.e_n
 
+    def arguments(wildcards, input) -> str:
+        words = []
+        if "cases" in spec:
+            if e_n is not None:
+                words.append(f"--e-n {e_n}")
+            words.append(paper_cases.flag("--cases", getattr(input, spec["cases"][0])))
+        if spec.get("fit"):
+            words.append(paper_cases.flag("--fit", input.fit))
+        if spec.get("bed") and "snapshot" not in spec:
+            words.append(paper_cases.flag("--bed", input.bed))
+        if "continuum" in spec:
+            words.append(paper_cases.flag("--runs", input.summaries))
+        if "snapshot" in spec:
+            words.append(str(input.case))
+            if spec.get("bed"):
+                words.append(f"--bed {input.bed}")
+        if "args" in spec:
+            words.append(spec["args"])
+        return " ".join(word for word in words if word)
 
-def dem_args(figure: Figure) -> str:
-    """The command-line arguments of a dem figure (Snakemake placeholders)."""
-    spec = figure.spec
-    args = [f"--e-n {{params.{name}}}" if name == "e_n" else f"{{params.{name}}}"
-            for name in dem_params(figure)]
-    if "snapshot" in spec:
-        args.append("{input.case}")
-        if spec.get("bed"):
-            args.append("--bed {input.bed}")
-    if "args" in spec:
-        args.append(spec["args"])
-    return " ".join(args)
+    return arguments
 
 
 def _compare_angles(figure: Figure, study: Study) -> list[str]:

@@ -17,6 +17,7 @@ for figure in paper_figures.figures("compare"):
         output:
             report(figure.output, caption=figure.caption, category="Paper figures"),
         params:
+            figure=figure.name,
             args=paper_figures.compare_args(figure, paper_study()),
             code=code_digest("reproduce"),
         localrule: True
@@ -25,6 +26,6 @@ for figure in paper_figures.figures("compare"):
         log:
             figure.log,
         shell:
-            figure.command("{params.args}")
+            paper_figures.COMMAND
 
     FIGURES.append((getattr(rules, figure.rule), no_wildcards))

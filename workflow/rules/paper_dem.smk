@@ -20,7 +20,8 @@ for figure in paper_figures.figures("dem"):
         output:
             report(figure.output, caption=figure.caption, category="Paper figures"),
         params:
-            **paper_figures.dem_params(figure),
+            figure=figure.name,
+            args=paper_figures.dem_arguments(figure),
             code=code_digest("reproduce"),
         localrule: True
         conda:
@@ -28,6 +29,6 @@ for figure in paper_figures.figures("dem"):
         log:
             figure.log,
         shell:
-            figure.command(paper_figures.dem_args(figure))
+            paper_figures.COMMAND
 
     FIGURES.append((getattr(rules, figure.rule), no_wildcards))
