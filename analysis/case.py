@@ -31,8 +31,8 @@ from .profiles import n_strips_for, strip_profile
 from .reynolds import reynolds_number
 
 #: the series.dat columns the analysis reads, and those it copies to timeseries.csv
-SERIES_COLUMNS = analysis_columns("required")
-PASSED_COLUMNS = analysis_columns("passed")
+SERIES_READ = analysis_columns("required")
+SERIES_PASSED = analysis_columns("passed")
 FLOWING_TYPE = 1
 
 
@@ -234,7 +234,7 @@ def _dense_series(case_dir: Path, frame: pd.DataFrame, area_per_length: float,
     """series.dat (``frame``) with h_bulk(t): from density_series.dat when the case has it,
     else (or where its fixed point is undefined) 2 com_y."""
     out = pd.DataFrame({("t" if name == "time" else name): frame[name]
-                        for name in SERIES_COLUMNS})
+                        for name in SERIES_READ})
     two_com_y = 2.0 * frame["com_y"].to_numpy()  # uniform-layer equivalent height
     try:
         dense = bulk_series.h_bulk_series(case_dir, area_per_length, two_com_y, len(frame), bulk)
@@ -248,7 +248,7 @@ def _dense_series(case_dir: Path, frame: pd.DataFrame, area_per_length: float,
     else:  # old case folders: no dense profile, the proxy (com/h_bulk ratio 1/2 by design)
         out["h_bulk"] = two_com_y
         source = "2*com_y" + why
-    for extra in PASSED_COLUMNS:
+    for extra in SERIES_PASSED:
         if extra in frame.columns:
             values = pd.to_numeric(frame[extra], errors="coerce")
             finite = np.isfinite(values.to_numpy(dtype=float))
@@ -418,7 +418,7 @@ def analyse_case(
     s = resolve_settings(case_dir, settings)
     chute = read_chute(case_dir, missing_ok=True)
     windows = chute.windows()
-    frame = series.read_series(chute.series, SERIES_COLUMNS)
+    frame = series.read_series(chute.series, SERIES_READ)
     profiles, measures, checks = _window_tables(case_dir, s, windows, say)
     area_per_length = measures[0]["area_per_length"]
     for meas in measures:
