@@ -29,6 +29,7 @@ from continuum.accuracy import (  # noqa: E402
     study_scene,
     write_rows,
 )
+from continuum.plots_accuracy import figure_continuum  # noqa: E402
 from continuum.stepping import Integrator  # noqa: E402
 
 EFFECT_VARIANTS = [
@@ -79,8 +80,6 @@ def main() -> None:
     print(f"\nsolve_ivp's wall time over {DEFAULT['method']}'s at equal error (same grid)")
     print(speedup_table(rows, DEFAULT["method"]))
     if args.png and args.csv_dir:
-        from continuum.plots_accuracy import figure_continuum
-
         figure_continuum([str(Path(args.csv_dir) / f"continuum_{n}.csv") for n in args.scenes],
                          args.png)
         print(f"figure: {args.png}")

@@ -30,9 +30,9 @@ HERE = Path(__file__).resolve()
 
 def default_scenes(root: Path):
     """(label, scene) for every run of the checkout's config (its own loader and scenes)."""
-    import yaml
+    import yaml  # lazy: in the worker: from the checkout it measures
 
-    from continuum.scene import load_scene
+    from continuum.scene import load_scene  # lazy: in the worker: from the checkout it measures
 
     config = yaml.safe_load((root / "config" / "config.yaml").read_text())
     out = []
@@ -48,7 +48,7 @@ def default_scenes(root: Path):
 
 def _stage_cost(scene, repeats: int) -> float:
     """us per Newton iteration of ``solve_stage`` on a stage mid-way through the start-up."""
-    from continuum.stepping import Integrator
+    from continuum.stepping import Integrator  # lazy: in the worker: from the checkout it measures
 
     warm = Integrator(scene)
     result = warm.run()
@@ -66,9 +66,13 @@ def _stage_cost(scene, repeats: int) -> float:
 
 
 def worker(root: Path) -> None:
-    import numpy as np
+    import numpy as np  # lazy: in the worker: from the checkout it measures
 
-    from continuum.stepping import Integrator, bulk_average, layer_average
+    from continuum.stepping import (  # lazy: in the worker: from the checkout it measures
+        Integrator,
+        bulk_average,
+        layer_average,
+    )
 
     t0 = time.perf_counter()
     scenes = default_scenes(root)

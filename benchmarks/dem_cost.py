@@ -239,7 +239,10 @@ def speed_cost(work: Path, bed: Path, repeats: int, t_final: float,
 
 
 def sensitivity(work: Path, beds: dict[tuple[float, int], Path], t_final: float) -> None:
-    from analysis.case import CaseSettings, analyse_case  # the analysis package's own averages
+    from analysis.case import (  # lazy: numba and scipy, only for this table
+        CaseSettings,
+        analyse_case,
+    )
 
     cases = [  # (label, k_n, bed seed, dt)
         ("dt = 0.5e-4", 2e5, 1, 5e-5),

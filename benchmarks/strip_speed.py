@@ -27,8 +27,14 @@ WINDOW = 60
 
 
 def worker(root: Path, windows: int, out: Path) -> None:
-    from analysis.profiles import strip_profile
-    from analysis.synthetic import DUMP_COLUMNS, SyntheticBed, snapshots
+    from analysis.profiles import (
+        strip_profile,  # lazy: in the worker: from the checkout it measures
+    )
+    from analysis.synthetic import (  # lazy: in the worker: from the checkout it measures
+        DUMP_COLUMNS,
+        SyntheticBed,
+        snapshots,
+    )
 
     bed = SyntheticBed(box_length=40, n_rows=50)
     window = snapshots(bed, WINDOW, np.random.default_rng(0))
@@ -67,7 +73,7 @@ def main() -> None:
     if args.old is None:  # one checkout only (make bench): compared with itself
         print("no --old checkout given: timing this checkout against itself", file=sys.stderr)
         args.old = args.new
-    import pandas as pd
+    import pandas as pd  # lazy: only for the table
 
     sides = {"old": args.old.resolve(), "new": args.new.resolve()}
     best: dict[str, dict] = {}

@@ -12,7 +12,11 @@ import math
 from collections.abc import Iterable, Mapping
 from pathlib import Path
 
+import jsonschema
 import yaml
+
+from continuum.scene import SceneError, check_scene, load_scene
+from lammps_inputs.params import DeckInputError, check_report_times, is_multiple
 
 #: Scene keys each continuum run sets itself (from its angle, e_n and continuum.parameters).
 RUN_SCENE_KEYS = ("angle", "e_n", "parameters")
@@ -53,8 +57,6 @@ def _key(path: Iterable[object]) -> str:
 
 def check_schema(config: Mapping, schema_path: Path) -> None:
     """The JSON schema, with one short message naming the key (and what the key is)."""
-    import jsonschema
-
     schema = yaml.safe_load(Path(schema_path).read_text())
     error = jsonschema.exceptions.best_match(
         jsonschema.Draft202012Validator(schema).iter_errors(config))
@@ -82,8 +84,6 @@ AUTO_KEYS = {"t_final_factor": "t_final / the predicted time to steady state, > 
 
 def _check_fixed_times(dem: Mapping, n_snap: int, snap_dt: float, series_dt: float,
                        dt: float) -> None:
-    from lammps_inputs.params import DeckInputError, check_report_times, is_multiple
-
     window = (n_snap - 1) * snap_dt
     t_final = dem["t_final"]
     if isinstance(t_final, bool) or not isinstance(t_final, int | float):
@@ -110,8 +110,7 @@ def _check_auto_times(dem: Mapping, n_snap: int, snap_dt: float, series_dt: floa
     """Every plan ``python -m continuum predict-steady`` can make (t_final anywhere in
     [t_final_min, t_final_cap]) passes the runner's checks: the report windows only move
     apart as t_final grows, so the shortest and the longest run are checked."""
-    from continuum.time_to_steady import plan_run
-    from lammps_inputs.params import DeckInputError, check_report_times, is_multiple
+    from continuum.time_to_steady import plan_run  # lazy: the solver, only with dem.t_final: auto
 
     if dem.get("report_times") != "auto":
         raise ConfigError(f"config key dem.report_times = {dem.get('report_times')!r}: must "
@@ -154,8 +153,6 @@ def _check_case_caps(dem: Mapping, t_min: float, series_dt: float) -> None:
     that needs longer than the rest): each a number >= dem.t_final_min on the series grid,
     and no case given two caps by two entries. (Their plans need no check of their own: the
     report windows only move apart as t_final grows from t_final_min.)"""
-    from lammps_inputs.params import is_multiple
-
     seen = {}
     for k, case in enumerate(dem.get("cases", [])):
         if "t_final_cap" not in case:
@@ -256,8 +253,6 @@ def check_continuum(config: Mapping, scene_dir: Path) -> list[str]:
     """Load every continuum run's scene (template + run settings + overrides) as the rule
     will, and the comparison's template; return the override settings. With
     ``continuum.parameters: dem`` the fit is made later: everything but it is checked."""
-    from continuum.scene import SceneError, check_scene, load_scene
-
     continuum = config["continuum"]
     source = str(continuum["parameters"])
     if source not in ("paper", "dem") and not Path(source).is_file():

@@ -8,6 +8,8 @@ from __future__ import annotations
 from collections.abc import Callable, Mapping
 from pathlib import Path
 
+from continuum.scene import load_scene
+
 
 def is_auto(dem: Mapping) -> bool:
     """Whether each case's t_final comes from its predicted time to steady state."""
@@ -110,8 +112,10 @@ def planned_runs(dem: Mapping, h_min: float, knobs: Mapping[str, str],
     cases = [(float(c["e_n"]), float(a)) for c in dem["cases"] for a in c["angles"]]
     if not is_auto(dem):
         return {case: float(dem["t_final"]) for case in cases}
-    from continuum.scene import load_scene
-    from continuum.time_to_steady import plan_run, predict_time_to_steady
+    from continuum.time_to_steady import (  # lazy: the solver, only with dem.t_final: auto
+        plan_run,
+        predict_time_to_steady,
+    )
 
     runs = {}
     for e_n, angle in cases:

@@ -16,6 +16,7 @@ from __future__ import annotations
 import argparse
 import dataclasses
 import heapq
+import math
 import re
 import subprocess
 import sys
@@ -29,6 +30,8 @@ sys.path.insert(0, str(REPO / "workflow" / "lib"))
 
 import cost  # noqa: E402  (workflow/lib/cost.py, the model the rules' resources use)
 import paper_figures  # noqa: E402  (workflow/lib/paper_figures.py, each figure a local rule)
+
+from lammps_inputs.params import check_size, deck_knobs  # noqa: E402
 
 PROFILE = REPO / "workflow" / "profiles" / "slurm" / "config.yaml"
 CLUSTER_SMK = REPO / "workflow" / "rules" / "cluster.smk"
@@ -95,11 +98,8 @@ def slurm_groups(profile: Path = PROFILE) -> dict[str, str]:
 def auto_chute_seconds(dem: dict) -> list[float]:
     """``t_final: auto``: each case's chute estimate at its planned t_final (the continuum
     twin's predicted time to steady state at the bed's estimated settled height)."""
-    import math
+    from t_final_auto import planned_runs  # lazy: workflow/lib, on the path once main() has set it
 
-    from t_final_auto import planned_runs
-
-    from lammps_inputs.params import check_size, deck_knobs
 
     bed = check_size(dem["size"])
     h_min = SETTLED_HEIGHT_FACTOR * bed["n_flow"] * math.pi / 4 / bed["L"] / 0.82
@@ -110,7 +110,7 @@ def auto_chute_seconds(dem: dict) -> list[float]:
 def auto_chute_requests_s(dem: dict) -> list[float]:
     """``t_final: auto``: each case's SLURM runtime request, at its own cap (a case entry's
     ``t_final_cap`` or dem.t_final_cap)."""
-    from t_final_auto import case_cap
+    from t_final_auto import case_cap  # lazy: workflow/lib, on the path once main() has set it
 
     cases = sorted({(float(c["e_n"]), float(a)) for c in dem["cases"] for a in c["angles"]})
     return [cost.chute(dem["size"], case_cap(dem, e, a)).runtime_min * 60.0 for e, a in cases]
