@@ -46,6 +46,7 @@ class FigureEntry:
     inputs: tuple[Tables, ...]
     options: Callable[[argparse.ArgumentParser], None] | None
     help: str
+    workflow: dict | None = None
 
 
 #: every registered figure by name (names are unique over all packages)
@@ -54,10 +55,13 @@ FIGURES: dict[str, FigureEntry] = {}
 
 def figure(name: str, *inputs: Tables, help: str = "",
            options: Callable[[argparse.ArgumentParser], None] | None = None,
-           package: str | None = None) -> Callable[[Callable[..., Figure]], Callable[..., Figure]]:
+           package: str | None = None, workflow: dict | None = None,
+           ) -> Callable[[Callable[..., Figure]], Callable[..., Figure]]:
     """Decorator registering a plotting function as figure ``name`` of its package (the top
     package of its module, unless ``package`` is given); ``options`` adds the figure's own
-    command-line options (their values are passed as keyword arguments)."""
+    command-line options (their values are passed as keyword arguments). ``workflow``: what
+    the workflow feeds a paper figure (a literal mapping, read by workflow/lib/paper_figures.py
+    from the source, without importing it)."""
 
     def register(draw: Callable[..., Figure]) -> Callable[..., Figure]:
         if name in FIGURES:
@@ -65,7 +69,8 @@ def figure(name: str, *inputs: Tables, help: str = "",
                              f"({FIGURES[name].draw.__module__} and {draw.__module__})")
         FIGURES[name] = FigureEntry(
             name=name, package=package or draw.__module__.split(".")[0], draw=draw,
-            inputs=inputs, options=options, help=help or (draw.__doc__ or "").split("\n")[0])
+            inputs=inputs, options=options, help=help or (draw.__doc__ or "").split("\n")[0],
+            workflow=workflow)
         return draw
 
     return register

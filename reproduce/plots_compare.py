@@ -101,7 +101,8 @@ def _profiles_figure(fig_no: str, fields: Sequence[str], dem, solid, dashed, ang
 
 
 @figure("fig05_profiles_24deg", *INPUTS, options=_profile_options(24, (100, 200, 500)),
-        help="Fig. 5: v, gdot, I, phi, tau, eta against y at 24 deg (JFP)")
+        help="Fig. 5: v, gdot, I, phi, tau, eta against y at 24 deg (JFP)",
+        workflow={"family": "compare", "e_n": 0.5, "dem": {"nearest": [24]}, "solid": "twin:jfp"})
 def fig05(dem=None, solid=None, dashed=None, angle=24.0, paper_times=(100, 200, 500)):
     """Paper Fig. 5: profiles at 24 deg, DEM against the JFP twin."""
     return _profiles_figure("5", ("v", "gdot", "I", "phi", "tau", "eta"), dem, solid, dashed,
@@ -110,7 +111,9 @@ def fig05(dem=None, solid=None, dashed=None, angle=24.0, paper_times=(100, 200, 
 
 @figure("fig09_profiles_28deg", *INPUTS,
         options=_profile_options(28, (100, 200, 400, 2000)),
-        help="Fig. 9: v, gdot, I, phi, tau, eta against y at 28 deg (MK + N1, JFP)")
+        help="Fig. 9: v, gdot, I, phi, tau, eta against y at 28 deg (MK + N1, JFP)",
+        workflow={"family": "compare", "e_n": 0.5, "dem": {"nearest": [28]},
+                  "solid": "twin:compare", "dashed": "twin:jfp"})
 def fig09(dem=None, solid=None, dashed=None, angle=28.0, paper_times=(100, 200, 400, 2000)):
     """Paper Fig. 9: profiles at 28 deg, DEM against the MK + N1 (solid) and JFP twins."""
     return _profiles_figure("9", ("v", "gdot", "I", "phi", "tau", "eta"), dem, solid, dashed,
@@ -132,28 +135,33 @@ def _series_figure(fig_no: str, dem, solid, dashed, angles: Sequence[float], e_n
 
 
 @figure("fig06_series_jfp_low", *INPUTS, options=_angles((16, 18, 20, 22, 24, 26, 28)),
-        help="Fig. 6: v_avg, I_bulk, phi_bulk, v_slip against t, low angles (JFP)")
+        help="Fig. 6: v_avg, I_bulk, phi_bulk, v_slip against t, low angles (JFP)",
+        workflow={"family": "compare", "e_n": 0.5, "dem": {"range": [16, 28]}, "solid": "twin:jfp"})
 def fig06(dem=None, solid=None, dashed=None, angles=(16, 18, 20, 22, 24, 26, 28)):
     """Paper Fig. 6: e_n 0.5 at low to moderate angles, DEM against the JFP twins."""
     return _series_figure("6", dem, solid, dashed, angles, "0.5")
 
 
 @figure("fig07_series_jfp_high", *INPUTS, options=_angles((30, 32, 34, 36)),
-        help="Fig. 7: v_avg, I_bulk, phi_bulk, v_slip against t, 30-36 deg (JFP)")
+        help="Fig. 7: v_avg, I_bulk, phi_bulk, v_slip against t, 30-36 deg (JFP)",
+        workflow={"family": "compare", "e_n": 0.5, "dem": {"range": [30, 36]}, "solid": "twin:jfp"})
 def fig07(dem=None, solid=None, dashed=None, angles=(30, 32, 34, 36)):
     """Paper Fig. 7: e_n 0.5 at 30-36 deg, DEM against the JFP twins."""
     return _series_figure("7", dem, solid, dashed, angles, "0.5")
 
 
 @figure("fig10_series_mk", *INPUTS, options=_angles((20, 24, 28)),
-        help="Fig. 10: v_avg, I_bulk, phi_bulk against t (MK + N1 solid, JFP dashed)")
+        help="Fig. 10: v_avg, I_bulk, phi_bulk against t (MK + N1 solid, JFP dashed)",
+        workflow={"family": "compare", "e_n": 0.5, "dem": {"nearest": [20, 24, 28]},
+                  "solid": "twin:compare", "dashed": "twin:jfp"})
 def fig10(dem=None, solid=None, dashed=None, angles=(20, 24, 28)):
     """Paper Fig. 10: e_n 0.5 at three moderate angles, MK + N1 (solid) and JFP twins."""
     return _series_figure("10", dem, solid, dashed, angles, "0.5", SERIES[:3])
 
 
 @figure("fig08_slip", *INPUTS, options=_angles((32, 36)),
-        help="Fig. 8: v_slip against t with its exponential fit and scatter band")
+        help="Fig. 8: v_slip against t with its exponential fit and scatter band",
+        workflow={"family": "compare", "e_n": 0.5, "dem": {"nearest": [32, 36]}})
 def fig08(dem=None, solid=None, dashed=None, angles=(32, 36)):
     """Paper Fig. 8: slip at 32 and 36 deg, e_n 0.5 (continuum runs are not used)."""
     fig, axes = new_figure(1, len(angles), width=5.2)
@@ -168,7 +176,9 @@ def fig08(dem=None, solid=None, dashed=None, angles=(32, 36)):
 
 
 @figure("fig11_mk_36deg", *INPUTS, options=_angles((32, 34, 36, 38, 40)),
-        help="Fig. 11: profiles at 36 deg and v_avg, I_bulk, phi_bulk against t, 32-40 deg")
+        help="Fig. 11: profiles at 36 deg and v_avg, I_bulk, phi_bulk against t, 32-40 deg",
+        workflow={"family": "compare", "e_n": 0.5, "dem": {"nearest": [36], "range": [32, 40]},
+                  "solid": "twin:compare", "dashed": "twin:jfp"})
 def fig11(dem=None, solid=None, dashed=None, angles=(32, 34, 36, 38, 40)):
     """Paper Fig. 11: (a-c) v, I, phi against y at 36 deg; (d-f) series at 32-40 deg;
     MK + N1 (solid) and JFP (dashed) twins."""
@@ -195,7 +205,9 @@ def _fig12_options(parser: argparse.ArgumentParser) -> None:
 
 
 @figure("fig12_series_en01", *INPUTS, options=_fig12_options,
-        help="Fig. 12: e_n 0.1 series (insets: low angles) and slip fits at 34, 38, 42 deg")
+        help="Fig. 12: e_n 0.1 series (insets: low angles) and slip fits at 34, 38, 42 deg",
+        workflow={"family": "compare", "e_n": 0.1,
+                  "dem": {"nearest": [34, 38, 42], "range": [20, 42]}, "solid": "twin:compare"})
 def fig12(dem=None, solid=None, dashed=None, angles=(20, 22, 24, 26, 28, 30, 34, 38, 42),
           slip_angles=(34, 38, 42), inset_below=30.0):
     """Paper Fig. 12: e_n 0.1, (a-c) v_avg, I_bulk, phi_bulk against t (main: high angles,
@@ -233,7 +245,9 @@ def _fig13_options(parser: argparse.ArgumentParser) -> None:
 
 
 @figure("fig13_constant_h", *INPUTS, options=_fig13_options,
-        help="Fig. 13: v_avg - v_slip against t, variable (solid) and constant h (dashed)")
+        help="Fig. 13: v_avg - v_slip against t, variable (solid) and constant h (dashed)",
+        workflow={"family": "compare", "e_n": 0.5, "runs": [20, 24, 28, 32, 36],
+                  "solid": "run:mk_n1", "dashed": "run:mk_const_h"})
 def fig13(dem=None, solid=None, dashed=None, angles_a=(20, 24, 28), angles_b=(32, 36),
           t_max=None):
     """Paper Fig. 13: MK + N1 with variable (solid) against constant (dashed) layer height,
@@ -254,7 +268,9 @@ def _fig14_options(parser: argparse.ArgumentParser) -> None:
 
 
 @figure("fig14_constant_h_profiles", *INPUTS, options=_fig14_options,
-        help="Fig. 14: v, I, phi, P against y at 36 deg, variable (solid) and constant h")
+        help="Fig. 14: v, I, phi, P against y at 36 deg, variable (solid) and constant h",
+        workflow={"family": "compare", "e_n": 0.5, "runs": [36], "solid": "run:mk_n1",
+                  "dashed": "run:mk_const_h"})
 def fig14(dem=None, solid=None, dashed=None, angle=36.0, times=(100, 500, 1000, 2000, 5000)):
     """Paper Fig. 14: profiles of the variable (solid) and constant (dashed) layer height
     models at 36 deg, e_n 0.5; the DEM is not used."""
@@ -268,7 +284,9 @@ def fig14(dem=None, solid=None, dashed=None, angle=36.0, times=(100, 500, 1000, 
 
 
 @figure("fig15_n1", *INPUTS, options=_angles((20, 24, 28, 30, 32)),
-        help="Fig. 15: v_avg - v_slip against t with (solid) and without N1 (dashed)")
+        help="Fig. 15: v_avg - v_slip against t with (solid) and without N1 (dashed)",
+        workflow={"family": "compare", "e_n": 0.5, "runs": [20, 24, 28, 30, 32],
+                  "solid": "run:mk_n1", "dashed": "run:mk_no_n1"})
 def fig15(dem=None, solid=None, dashed=None, angles=(20, 24, 28, 30, 32)):
     """Paper Fig. 15: MK with (solid) against without (dashed) the N1 law, e_n 0.5."""
     fig, axes = new_figure(1, 1, width=6.5, height=4.5)

@@ -102,7 +102,8 @@ def plot_laws(cases: Sequence[AnalysedCase], paper: dict, n_curve: int = 400) ->
         Tables("cases", case_reader(steady=("I_bulk", "mu_bulk", "phi_bulk", "N1_over_P_bulk")),
                many=True, flag="--cases", optional=True,
                help="steady.csv of the DEM cases (any e_n)"),
-        help="Fig. 1: mu, phi, N1/P laws of the paper (both e_n) with DEM points")
+        help="Fig. 1: mu, phi, N1/P laws of the paper (both e_n) with DEM points",
+        workflow={"family": "dem", "cases": ["steady"]})
 def fig01_rheology_laws(cases: list[AnalysedCase] | None) -> Figure:
     """The figure of the CLI: the paper's table from chuteflow/data/paper_values.yaml."""
     return plot_laws(cases or [], read_paper().rheology)

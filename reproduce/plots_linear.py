@@ -145,7 +145,8 @@ def _options(parser: argparse.ArgumentParser) -> None:
                help="steady.csv of the DEM cases of one e_n (layer.csv beside each)"),
         Tables("fit", read_fit, flag="--fit", optional=True,
                help="the workflow's fit file of that e_n (its linear law)"),
-        options=_options, help="Fig. 3: linear mu(I) fit, Parez one-term solution vs DEM")
+        options=_options, help="Fig. 3: linear mu(I) fit, Parez one-term solution vs DEM",
+        workflow={"family": "dem", "e_n": 0.5, "cases": ["steady", "layer"], "fit": True})
 def fig03_linear_rheology(cases: list[AnalysedCase] | None, fit: FitFile | None,
                           e_n: float) -> Figure:
     cases = only_e_n(cases or [], e_n)

@@ -85,7 +85,8 @@ def _fig17_options(parser: argparse.ArgumentParser) -> None:
                                     timeseries=("t", "h_bulk", "com_y")),
                many=True, flag="--cases", optional=True,
                help="steady.csv of the DEM cases of one e_n (timeseries.csv beside each)"),
-        options=_fig17_options, help="Fig. 17: steady h_bulk(t) and y_com(t) oscillations")
+        options=_fig17_options, help="Fig. 17: steady h_bulk(t) and y_com(t) oscillations",
+        workflow={"family": "dem", "e_n": 0.5, "cases": ["steady", "timeseries"]})
 def fig17_oscillations(cases: list[AnalysedCase] | None, e_n: float, span: float) -> Figure:
     if not (math.isfinite(span) and span > 0):
         raise ValueError(f"--span must be a positive number, got {span}")
@@ -167,7 +168,8 @@ def _fig18_options(parser: argparse.ArgumentParser) -> None:
                help="steady.csv of the DEM cases of one e_n"),
         Tables("bed", Path, flag="--bed", optional=True,
                help="the settled bed's folder (run.json: settled.h_max = h_min)"),
-        options=_fig18_options, help="Fig. 18: Re, v_slip / sqrt(g h_min), Delta h_bulk vs I")
+        options=_fig18_options, help="Fig. 18: Re, v_slip / sqrt(g h_min), Delta h_bulk vs I",
+        workflow={"family": "dem", "e_n": 0.5, "cases": ["steady"], "bed": True})
 def fig18_reynolds(cases: list[AnalysedCase] | None, bed: Path | None, e_n: float) -> Figure:
     h_min = read_bed(bed).settled_height if bed is not None else None
     return plot_reynolds(only_e_n(cases or [], e_n), h_min, e_n)

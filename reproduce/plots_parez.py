@@ -156,7 +156,8 @@ def _options(parser: argparse.ArgumentParser) -> None:
 @figure("fig04_parez_numerical",
         Tables("runs", _read_runs, many=True, flag="--runs", optional=True,
                help="continuum run folders of the linear scene (summary.json or the folder)"),
-        options=_options, help="Fig. 4: Parez one- and three-term solutions vs our numerics")
+        options=_options, help="Fig. 4: Parez one- and three-term solutions vs our numerics",
+        workflow={"family": "dem", "e_n": 0.5, "continuum": "linear", "args": "--theta 24"})
 def fig04_parez_numerical(runs: list[RunFiles] | None, theta: float,
                           times: list[float] | None) -> Figure:
     return plot_parez(runs or [], theta, times)

@@ -131,7 +131,8 @@ def _snapshot_options(parser: argparse.ArgumentParser) -> None:
 
 
 @figure("fig02_bed_snapshot", Tables("case", _case, help="DEM case folder (run.json, dumps/)"),
-        options=_snapshot_options, help="Fig. 2: one snapshot of the bed, disks to scale")
+        options=_snapshot_options, help="Fig. 2: one snapshot of the bed, disks to scale",
+        workflow={"family": "dem", "e_n": 0.5, "snapshot": 32, "args": "--paper-angle 32"})
 def fig02_bed_snapshot(case: dict, time: float | None, paper_angle: float) -> Figure:
     dumps = case["dumps"]
     if time is not None and time not in dumps:
@@ -150,7 +151,9 @@ def _snapshots_options(parser: argparse.ArgumentParser) -> None:
 @figure("fig16_bed_snapshots", Tables("case", _case, help="DEM case folder (run.json, dumps/)"),
         Tables("bed", Path, flag="--bed", optional=True,
                help="the settled bed's folder (bed.dump: t = 0)"),
-        options=_snapshots_options, help="Fig. 16: the bed at several times")
+        options=_snapshots_options, help="Fig. 16: the bed at several times",
+        workflow={"family": "dem", "e_n": 0.5, "snapshot": 42, "bed": True,
+                  "args": "--paper-angle 42"})
 def fig16_bed_snapshots(case: dict, bed: Path | None, paper_angle: float,
                         paper_times: list[float]) -> Figure:
     snaps = [read_bed(bed).snapshot()] if bed is not None else []

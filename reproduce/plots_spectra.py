@@ -199,14 +199,16 @@ def _f_max(value: float) -> float:
 
 @figure("fig19_spectra", Tables("cases", _SPECTRUM, many=True, flag="--cases", optional=True,
                                 help=_HELP),
-        options=_f_options, help="Fig. 19: spectra of the centre of mass over angles")
+        options=_f_options, help="Fig. 19: spectra of the centre of mass over angles",
+        workflow={"family": "dem", "e_n": 0.5, "cases": ["steady", "spectrum"]})
 def fig19_spectra(cases: list[AnalysedCase] | None, e_n: float, f_max: float) -> Figure:
     return plot_spectra(only_e_n(cases or [], e_n), e_n, _f_max(f_max))
 
 
 @figure("fig20_spectra_angles", Tables("cases", _SPECTRUM, many=True, flag="--cases",
                                        optional=True, help=_HELP),
-        options=_f_options, help="Fig. 20: spectra of y_com, h_bulk, KE at 30, 36, 42 deg")
+        options=_f_options, help="Fig. 20: spectra of y_com, h_bulk, KE at 30, 36, 42 deg",
+        workflow={"family": "dem", "e_n": 0.5, "cases": ["steady", "spectrum"]})
 def fig20_spectra_angles(cases: list[AnalysedCase] | None, e_n: float, f_max: float) -> Figure:
     return plot_spectra_three(only_e_n(cases or [], e_n), e_n, _f_max(f_max))
 
@@ -214,6 +216,7 @@ def fig20_spectra_angles(cases: list[AnalysedCase] | None, e_n: float, f_max: fl
 @figure("fig21_dominant_peaks",
         Tables("cases", case_reader(steady=PEAK_COLUMNS), many=True, flag="--cases",
                optional=True, help="steady.csv of the DEM cases of one e_n"),
-        options=_options, help="Fig. 21: dominant frequency and amplitude against angle")
+        options=_options, help="Fig. 21: dominant frequency and amplitude against angle",
+        workflow={"family": "dem", "e_n": 0.5, "cases": ["steady"]})
 def fig21_dominant_peaks(cases: list[AnalysedCase] | None, e_n: float) -> Figure:
     return plot_peaks(only_e_n(cases or [], e_n), e_n)

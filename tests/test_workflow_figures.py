@@ -108,6 +108,9 @@ def test_the_table_holds_exactly_the_paper_figures_reproduce_registers(parsed):
     registered = {name for name, entry in figures.FIGURES.items() if entry.package == "reproduce"}
     assert set(paper_figures.PAPER_FIGURES) == {name for name in registered
                                                 if name.startswith("fig")}
+    # the table read from the source is what the imported decorators registered
+    assert paper_figures.PAPER_FIGURES == {name: figures.FIGURES[name].workflow
+                                           for name in paper_figures.PAPER_FIGURES}
     # every registered figure of reproduce is drawn by exactly one rule
     drawn = [rule["params"]["figure"] if rule["shell"] == paper_figures.COMMAND else m.group(1)
              for rule in parsed.values() if rule["shell"]
@@ -124,6 +127,27 @@ def test_the_table_holds_exactly_the_paper_figures_reproduce_registers(parsed):
 def test_a_bad_entry_of_the_table_is_refused_by_name(entry, message):
     with pytest.raises(ValueError, match=message):
         paper_figures.check_table(entry)
+
+
+def test_the_table_is_read_from_the_decorators_and_a_computed_entry_is_refused(tmp_path):
+    (tmp_path / "plots_b.py").write_text(
+        '@figure("fig02_b", Tables("x", read), workflow={"family": "dem", "e_n": 0.5})\n'
+        "def b(x):\n    pass\n\n\n"
+        '@figure("steady_like", Tables("x", read))\ndef c(x):\n    pass\n')
+    (tmp_path / "plots_a.py").write_text(
+        '@other("fig00_x", workflow={"family": "dem"})\ndef x():\n    pass\n\n\n'
+        '@figure("fig01_a", help="A", workflow={"family": "compare", "runs": [20, 24]})\n'
+        "def a():\n    pass\n")
+    assert paper_figures.registered_specs(tmp_path) == {
+        "fig01_a": {"family": "compare", "runs": [20, 24]},
+        "fig02_b": {"family": "dem", "e_n": 0.5}}
+    assert list(paper_figures.registered_specs(tmp_path)) == ["fig01_a", "fig02_b"]
+    (tmp_path / "plots_c.py").write_text(
+        'SPEC = {"family": "dem"}\n\n\n@figure("fig03_c", workflow=SPEC)\n'
+        "def c():\n    pass\n")
+    with pytest.raises(ValueError, match="plots_c.py: figure fig03_c: workflow= must be a "
+                                         "literal mapping"):
+        paper_figures.registered_specs(tmp_path)
 
 
 def test_each_figure_reads_what_its_entry_says_on_the_tiny_config():

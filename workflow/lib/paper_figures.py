@@ -1,6 +1,9 @@
 """The paper's figures (Figs. 1-21): one entry each in PAPER_FIGURES, saying what it reads.
 
-A figure's key is its ``python -m reproduce figure`` name (registered in chuteflow.figures);
+A paper figure is its plotting function in reproduce/, registered with
+``@figure("figNN_<what it shows>", ..., workflow={...})`` (chuteflow.figures), and its caption;
+the ``workflow`` mapping is its entry here. A figure's key is its ``python -m reproduce
+figure`` name;
 from it follow its rule (``paper_figNN``), its PNG (results/paper/), its log
 (results/logs/paper/) and its caption (workflow/report/paper/<name>.rst). Each family has one
 rule, defined once per figure in a loop: ``dem`` (the DEM and the laws, Figs. 1-4, 16-21,
@@ -31,51 +34,43 @@ are then empty and their flags left out.
 
 from __future__ import annotations
 
+import ast
 from collections.abc import Callable
 from dataclasses import dataclass
+from pathlib import Path
 
 import paper_cases
 import paper_compare_cases
+import provenance
 
-PAPER_FIGURES = {
-    "fig01_rheology_laws": {"family": "dem", "cases": ["steady"]},
-    "fig02_bed_snapshot": {"family": "dem", "e_n": 0.5, "snapshot": 32,
-                           "args": "--paper-angle 32"},
-    "fig03_linear_rheology": {"family": "dem", "e_n": 0.5, "cases": ["steady", "layer"],
-                              "fit": True},
-    "fig04_parez_numerical": {"family": "dem", "e_n": 0.5, "continuum": "linear",
-                              "args": "--theta 24"},
-    "fig05_profiles_24deg": {"family": "compare", "e_n": 0.5, "dem": {"nearest": [24]},
-                             "solid": "twin:jfp"},
-    "fig06_series_jfp_low": {"family": "compare", "e_n": 0.5, "dem": {"range": [16, 28]},
-                             "solid": "twin:jfp"},
-    "fig07_series_jfp_high": {"family": "compare", "e_n": 0.5, "dem": {"range": [30, 36]},
-                              "solid": "twin:jfp"},
-    "fig08_slip": {"family": "compare", "e_n": 0.5, "dem": {"nearest": [32, 36]}},
-    "fig09_profiles_28deg": {"family": "compare", "e_n": 0.5, "dem": {"nearest": [28]},
-                             "solid": "twin:compare", "dashed": "twin:jfp"},
-    "fig10_series_mk": {"family": "compare", "e_n": 0.5, "dem": {"nearest": [20, 24, 28]},
-                        "solid": "twin:compare", "dashed": "twin:jfp"},
-    "fig11_mk_36deg": {"family": "compare", "e_n": 0.5,
-                       "dem": {"nearest": [36], "range": [32, 40]},
-                       "solid": "twin:compare", "dashed": "twin:jfp"},
-    "fig12_series_en01": {"family": "compare", "e_n": 0.1,
-                          "dem": {"nearest": [34, 38, 42], "range": [20, 42]},
-                          "solid": "twin:compare"},
-    "fig13_constant_h": {"family": "compare", "e_n": 0.5, "runs": [20, 24, 28, 32, 36],
-                         "solid": "run:mk_n1", "dashed": "run:mk_const_h"},
-    "fig14_constant_h_profiles": {"family": "compare", "e_n": 0.5, "runs": [36],
-                                  "solid": "run:mk_n1", "dashed": "run:mk_const_h"},
-    "fig15_n1": {"family": "compare", "e_n": 0.5, "runs": [20, 24, 28, 30, 32],
-                 "solid": "run:mk_n1", "dashed": "run:mk_no_n1"},
-    "fig16_bed_snapshots": {"family": "dem", "e_n": 0.5, "snapshot": 42, "bed": True,
-                            "args": "--paper-angle 42"},
-    "fig17_oscillations": {"family": "dem", "e_n": 0.5, "cases": ["steady", "timeseries"]},
-    "fig18_reynolds": {"family": "dem", "e_n": 0.5, "cases": ["steady"], "bed": True},
-    "fig19_spectra": {"family": "dem", "e_n": 0.5, "cases": ["steady", "spectrum"]},
-    "fig20_spectra_angles": {"family": "dem", "e_n": 0.5, "cases": ["steady", "spectrum"]},
-    "fig21_dominant_peaks": {"family": "dem", "e_n": 0.5, "cases": ["steady"]},
-}
+
+def registered_specs(package: Path) -> dict[str, dict]:
+    """The ``workflow=`` mapping of every ``@figure("figNN_...", ..., workflow={...})`` in the
+    package's modules, by figure name in the paper's order: read from the source (a literal),
+    so that parsing the workflow imports neither the package nor matplotlib."""
+    specs = {}
+    for path in sorted(package.glob("*.py")):
+        for node in ast.walk(ast.parse(path.read_text(), str(path))):
+            if not isinstance(node, ast.FunctionDef | ast.AsyncFunctionDef):
+                continue
+            for call in node.decorator_list:
+                if not (isinstance(call, ast.Call) and isinstance(call.func, ast.Name)
+                        and call.func.id == "figure" and call.args
+                        and isinstance(call.args[0], ast.Constant)):
+                    continue
+                for keyword in call.keywords:
+                    if keyword.arg == "workflow":
+                        try:
+                            specs[call.args[0].value] = ast.literal_eval(keyword.value)
+                        except ValueError as error:
+                            raise ValueError(f"{path.name}: figure {call.args[0].value}: "
+                                             "workflow= must be a literal mapping") from error
+    return dict(sorted(specs.items()))
+
+
+#: the paper figures of the reproduce package the rules' ``python -m`` runs (from the working
+#: directory, as provenance finds it)
+PAPER_FIGURES = registered_specs(provenance.locate_packages(["reproduce"])["reproduce"])
 
 #: the keys an entry of each family may have
 FAMILY_KEYS = {"dem": {"family", "e_n", "cases", "fit", "snapshot", "bed", "continuum", "args"},
