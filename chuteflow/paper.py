@@ -5,7 +5,7 @@ from __future__ import annotations
 from functools import cache
 from pathlib import Path
 
-import yaml
+from .yaml_text import strict_load
 
 PAPER_VALUES = Path(__file__).with_name("data") / "paper_values.yaml"
 
@@ -17,7 +17,7 @@ def _paper_text() -> str:
 
 def paper_values() -> dict:
     """The whole table as a fresh mapping (callers may change their copy)."""
-    return yaml.safe_load(_paper_text())
+    return strict_load(_paper_text())
 
 
 def band(section: str, key: str = "bulk_region") -> tuple[float, float]:

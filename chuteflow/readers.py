@@ -22,7 +22,7 @@ from pathlib import Path
 import pandas as pd
 import yaml
 
-from .yaml_text import yaml_problem
+from .yaml_text import strict_load, yaml_problem
 
 
 def first_number(info: Mapping, keys: Sequence[str], where: str) -> float | None:
@@ -97,7 +97,7 @@ def read_yaml_checked(path: str | Path, what: str = "YAML file") -> dict:
     """Read a YAML mapping; clear errors for a missing, binary, malformed or non-mapping file."""
     path = Path(path)
     try:
-        data = yaml.safe_load(_text(path, what))
+        data = strict_load(_text(path, what))
     except yaml.YAMLError as exc:
         raise ValueError(f"{path}: malformed YAML{yaml_problem(exc)}") from None
     if data is None:

@@ -56,6 +56,7 @@ from analysis.fit_files import read_fit
 from analysis.layer import slip_undetermined_reason
 from chuteflow.atomic_io import write_text_atomic
 from chuteflow.dem_files import ChuteCase, read_bed, read_chute
+from chuteflow.yaml_text import strict_load
 from continuum.parameters import ParameterError, load_parameters
 from continuum.scene import (
     Scene,
@@ -326,7 +327,7 @@ def compose_scene(
         height, how = _bed_height(raw, case, h_min)
         raw["bed"]["h_min"] = round(height, 6)
         text = _scene_text(raw, template, dem_case, analysis, fit, how, warnings)
-        scene = validate_scene(yaml.safe_load(text), raw["name"])
+        scene = validate_scene(strict_load(text), raw["name"])
     except SceneError as exc:
         raise ValueError(f"composed scene is invalid: {exc}") from None
     _check_round_trip(scene, raw)

@@ -40,6 +40,8 @@ from pathlib import Path
 
 import yaml
 
+from chuteflow.yaml_text import strict_load
+
 from .laws import law_names
 from .parameters import ParameterError, load_parameters
 from .rheology import n1_switch_point
@@ -129,7 +131,7 @@ def parse_override(text: str) -> tuple[str, object]:
     if not value.strip():
         return key, ""
     try:
-        return key, yaml.safe_load(value)
+        return key, strict_load(value)
     except yaml.YAMLError as err:
         problem = getattr(err, "problem", None) or str(err).splitlines()[0]
         raise SceneError(f"--set {key}: value '{value}' is not valid YAML ({problem})") from None

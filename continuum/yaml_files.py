@@ -6,7 +6,7 @@ from pathlib import Path
 
 import yaml
 
-from chuteflow.yaml_text import yaml_problem
+from chuteflow.yaml_text import strict_load, yaml_problem
 
 
 def read_mapping(path: str | Path, what: str, error: type[Exception]) -> dict:
@@ -30,7 +30,7 @@ def read_mapping(path: str | Path, what: str, error: type[Exception]) -> dict:
     if "\x00" in text:
         raise error(f"{what} '{path}' holds NUL bytes: a binary file, not YAML")
     try:
-        data = yaml.safe_load(text)
+        data = strict_load(text)
     except yaml.YAMLError as err:
         raise error(f"{what} '{path}' is not valid YAML{yaml_problem(err)}") from None
     if data is None:

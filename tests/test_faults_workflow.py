@@ -87,6 +87,11 @@ PAPER_ALL = {**PAPER_DEM, **{rule: 1 for rule in paper_figures.rule_names()}}
 CONTINUUM = {"continuum_run": 2, "continuum_figure": 1, "compare_scene": 2 * N,
              "compare_continuum": 2 * N, "compare_figure": 1,
              **paper_figures_reading("results/continuum/", "results/compare/")}
+#: An edit of a value in the scene of the continuum runs, the comparison and the paper's
+#: model (mk_n1 on TINY): its runs, its twins and all that reads them or the paper's model.
+SCENE = {"continuum_run": 2, "continuum_figure": 1, "compare_scene": N,
+         "compare_continuum": N, "compare_figure": 1, **PAPER_TABLES,
+         **paper_figures_reading("results/continuum/mk_n1/", "results/compare/mk_n1/")}
 
 
 # Edits, each robust to the decks' and modules' exact text.
@@ -118,6 +123,24 @@ def reword_comments(path: Path) -> None:
     path.write_text("# edited by the test\n\n\n" + "\n\n".join(lines) + "\n")
 
 
+def reword_yaml(path: Path) -> None:
+    """Comments, blank lines, spacing and quoting of a YAML file: its content unchanged."""
+    text, n = re.subn(r"^(\s*)rtol: (\S+)$", r"\1rtol:     \2    # reworded", path.read_text(),
+                      count=1, flags=re.M)
+    assert n == 1, f"{path.name} has no rtol"
+    path.write_text("# edited by the test\n\n" + text.replace("angle: ", "'angle':   ", 1))
+
+
+def set_rtol(value: str):
+    """A YAML value: the scene's numerics.rtol."""
+    def edit(path: Path) -> None:
+        text, n = re.subn(r"^(\s*rtol: )\S+", rf"\g<1>{value}", path.read_text(), count=1,
+                          flags=re.M)
+        assert n == 1, f"{path.name} has no rtol"
+        path.write_text(text)
+    return edit
+
+
 def add_statement(path: Path) -> None:
     path.write_text(path.read_text() + "\n_WORKFLOW_TEST_EDIT = 1\n")
 
@@ -141,7 +164,8 @@ def reword_python(path: Path) -> None:
                       ("lammps_inputs/chunks.in", add_command),
                       ("lammps_inputs/runner.py", reword_python),
                       ("analysis/__init__.py", reword_python),
-                      ("continuum/stepping.py", reword_python)],
+                      ("continuum/stepping.py", reword_python),
+                      ("config/scenes/mk_n1.yaml", reword_yaml)],
                      {}, id="comments, whitespace, docstrings, chunks.in with chunks off: nothing"),
         pytest.param([("analysis/plots_case.py", add_statement)],
                      {**ANALYSIS, **PAPER_ALL, "report_config": 1},
@@ -156,6 +180,8 @@ def reword_python(path: Path) -> None:
                      BED_AND_CHUTES, id="lammps_inputs code: the DEM and downstream"),
         pytest.param([("continuum/stepping.py", add_statement)],
                      CONTINUUM, id="continuum code: the continuum runs and downstream"),
+        pytest.param([("config/scenes/mk_n1.yaml", set_rtol("2.0e-4"))],
+                     SCENE, id="scene value: its runs, twins and the paper's model"),
     ], quick=3),
 )
 def test_an_edit_reruns_exactly_what_depends_on_it(tiny_workflow, tmp_path, edits, expected):
@@ -282,7 +308,8 @@ BAD_CONFIGS = [
     ("report time beyond t_final", [(("dem", "report_times", 0), 40)],
      "config key dem.report_times = [40]: report time 40 is beyond t_final = 12"),
     ("unknown scene", [(("continuum", "runs", 0, "scene"), "nonsense")],
-     "config key continuum.runs[0].scene: unknown scene 'nonsense'; known scenes: jfp,"),
+     ("config key continuum.runs[0].scene: unknown scene 'nonsense' (no ",
+      "config/scenes/nonsense.yaml); known scenes: jfp,")),
     ("unknown nested key", [(("dem", "t_fianl"), 12)], "config key dem.t_fianl: unknown key"),
     ("NaN t_final", [(("dem", "t_final"), NAN)], "config key dem.t_final = nan"),
     ("NaN angle", [(("continuum", "runs", 0, "angles", 1), NAN)],
@@ -336,6 +363,40 @@ def test_a_bad_config_is_refused_before_any_job_naming_its_key(tmp_path, changes
         assert text in said, said[-3000:]
     assert "rule " not in said  # no job was planned, none started
     assert not (work / "results").exists()
+
+
+@slow
+def test_a_key_given_twice_in_a_config_file_is_refused_naming_both_lines(tmp_path):
+    """Snakemake's own YAML reading lets the last of two equal keys win: ours refuses it, in
+    the default config file and in a user's --configfile, before any job."""
+    work = make_workdir(tmp_path, TINY)
+    mine = tmp_path / "mine.yaml"
+    mine.write_text("dem:\n  t_final: 12\n  seed: 3\n  t_final: 18\n")
+    run = snakemake(work, "-n", "--configfile", str(mine))
+    assert run.returncode != 0
+    assert (f"config file {mine} at line 4, column 3: duplicate key 't_final' (first given at "
+            "line 2)") in run.stdout + run.stderr
+    config = work / "config" / "config.yaml"
+    config.write_text(config.read_text() + "compare:\n  scene: jfp\n")
+    run = snakemake(work, "-n")
+    assert run.returncode != 0
+    assert "duplicate key 'compare'" in run.stdout + run.stderr
+    assert not (work / "results").exists()
+
+
+def test_scenes_are_looked_for_in_the_working_directory_and_the_error_says_so(tmp_path):
+    work = make_workdir(tmp_path, TINY)
+    elsewhere = tmp_path / "elsewhere"
+    elsewhere.mkdir()
+    (elsewhere / "config").mkdir()
+    (elsewhere / "config" / "config.yaml").write_text(yaml.safe_dump(TINY))
+    run = subprocess.run(["snakemake", "-s", str(work / "Snakefile"), "-n", "--cores", "1"],
+                         cwd=elsewhere, capture_output=True, text=True, timeout=300)
+    said = run.stdout + run.stderr
+    assert run.returncode != 0
+    assert (f"scene 'mk_n1': no folder config/scenes in the working directory {elsewhere}; run "
+            "snakemake in the project's folder or pass --directory") in said, said[-2000:]
+    assert not (elsewhere / "results").exists()
 
 
 def test_a_misspelled_section_in_a_users_config_is_refused(tmp_path):

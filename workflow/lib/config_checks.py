@@ -15,6 +15,7 @@ from pathlib import Path
 import jsonschema
 import yaml
 
+from chuteflow.yaml_text import DuplicateKeyError, strict_load, yaml_problem
 from continuum.scene import SceneError, check_scene, load_scene
 from lammps_inputs.params import DeckInputError, check_report_times, is_multiple
 
@@ -40,6 +41,16 @@ def _non_finite(node: object, key: str):
             yield from _non_finite(value, f"{key}[{i}]")
 
 
+def check_config_files(paths: Iterable[str | Path]) -> None:
+    """Each config file Snakemake read, parsed strictly: a key given twice in one mapping
+    (which Snakemake's own reading lets the last one win) is refused, naming both lines."""
+    for path in paths:
+        try:
+            strict_load(Path(path).read_text())
+        except DuplicateKeyError as err:
+            raise ConfigError(f"config file {path}{yaml_problem(err)}") from None
+
+
 def check_finite(config: Mapping) -> None:
     """Refuse NaN and infinite numbers anywhere (YAML ``.nan``/``.inf`` pass a schema's
     ``minimum``/``maximum``: every comparison with NaN is false)."""
@@ -57,7 +68,7 @@ def _key(path: Iterable[object]) -> str:
 
 def check_schema(config: Mapping, schema_path: Path) -> None:
     """The JSON schema, with one short message naming the key (and what the key is)."""
-    schema = yaml.safe_load(Path(schema_path).read_text())
+    schema = strict_load(Path(schema_path).read_text())
     error = jsonschema.exceptions.best_match(
         jsonschema.Draft202012Validator(schema).iter_errors(config))
     if error is None:
@@ -233,7 +244,7 @@ def override_settings(overrides: Mapping[str, object]) -> list[str]:
                 f"config key continuum.overrides.{key}: set by each run (continuum.runs[].angles,"
                 " continuum.runs[].e_n, continuum.parameters), not an override")
         text = _yaml_text(value)
-        if yaml.safe_load(text) != value:
+        if strict_load(text) != value:
             raise ConfigError(f"config key continuum.overrides.{key} = {value!r}: cannot be "
                               "passed as one --set value")
         settings.append(f"{key}={text}")

@@ -5,12 +5,12 @@ from __future__ import annotations
 from collections.abc import Iterable
 from pathlib import Path
 
-import yaml
+from chuteflow.yaml_text import strict_load
 
 
 def unfitted_laws(path: Path) -> dict[str, str]:
     """``{law: reason}`` of every law the fit file records as skipped."""
-    data = yaml.safe_load(Path(path).read_text()) or {}
+    data = strict_load(Path(path).read_text()) or {}
     info = data.get("fit_info") if isinstance(data, dict) else None
     if not isinstance(info, dict):
         return {}

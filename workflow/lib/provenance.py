@@ -27,6 +27,10 @@ import subprocess
 from collections.abc import Iterable, Mapping
 from pathlib import Path
 
+import yaml
+
+from chuteflow.yaml_text import strict_load
+
 _DECKDIR_NAME = re.compile(r"\$\{deckdir\}/([\w./]+)")
 _SWITCHED_INCLUDE = re.compile(
     r'^if "\$\{(\w+)\} == ([\w.+-]+)" then "include \$\{deckdir\}/([\w.]+)"$')
@@ -151,6 +155,17 @@ def deck_hash(files: Iterable[Path]) -> str:
         digest.update("\n".join(deck_lines(path.read_text())).encode())
         digest.update(b"\0")
     return digest.hexdigest()[:16]
+
+
+def yaml_hash(path: Path) -> str:
+    """Hash of a YAML file's content as parsed (strictly): comments, whitespace, quoting and
+    key order do not count, a changed value does."""
+    try:
+        data = strict_load(path.read_text())
+    except (OSError, UnicodeDecodeError, yaml.YAMLError) as err:
+        raise TrackingError(f"{path}: cannot be read as YAML ({err})") from None
+    text = json.dumps(data, sort_keys=True, default=repr)
+    return hashlib.sha256(f"{path.name}\0{text}".encode()).hexdigest()[:16]
 
 
 def deck_defaults(files: Iterable[Path]) -> dict[str, str]:

@@ -1,11 +1,11 @@
 """Targets of the opt-in accuracy study (config/accuracy.yaml)."""
 
-import yaml
+from chuteflow.yaml_text import strict_load
 
 
 def accuracy_settings():
     with open("config/accuracy.yaml") as handle:
-        return yaml.safe_load(handle)
+        return strict_load(handle.read())
 
 
 def accuracy_targets():

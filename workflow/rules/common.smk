@@ -25,13 +25,17 @@ def fmt(value):
 
 
 def check_scene(name, key):
-    """``name`` if config/scenes/<name>.yaml exists, else an error naming the config ``key``."""
-    path = Path("config/scenes") / f"{name}.yaml"
-    if not path.is_file():
-        known = sorted(p.stem for p in Path("config/scenes").glob("*.yaml"))
+    """``name`` if config/scenes/<name>.yaml exists (in the working directory, where the rules
+    read it), else an error naming the config ``key`` and the folder looked in."""
+    folder = Path("config/scenes")
+    if not folder.is_dir():
         raise ValueError(
-            f"config key {key}: unknown scene '{name}'; known scenes: {', '.join(known)}"
-        )
+            f"config key {key}: scene '{name}': no folder config/scenes in the working directory "
+            f"{Path.cwd()}; run snakemake in the project's folder or pass --directory <it>")
+    if not (folder / f"{name}.yaml").is_file():
+        known = sorted(p.stem for p in folder.glob("*.yaml"))
+        raise ValueError(f"config key {key}: unknown scene '{name}' (no {folder.resolve()}/"
+                         f"{name}.yaml); known scenes: {', '.join(known)}")
     return name
 
 
@@ -277,9 +281,27 @@ def code_digest(package):
     return provenance.source_hash(code_files(package), PACKAGES)
 
 
+def scene_input(pattern):
+    """A scene file (``config/scenes/{scene}.yaml``) as an input whose modification time alone
+    never reruns anything: its content hash (``scene_digest``) is a params entry."""
+    return ancient(pattern)
+
+
+@cache
+def _yaml_digest(path):
+    return provenance.yaml_hash(Path(path))
+
+
+def scene_digest(pattern):
+    """Hash of the scene file's content without comments (a params entry): an edited value
+    reruns, a comment does not."""
+    return lambda wildcards: _yaml_digest(pattern.format(**wildcards))
+
+
 def check_config():
     """The whole config, before any job starts: finite numbers, the schema (unknown keys
     refused), scenes, the DEM time grid, every continuum scene with its overrides."""
+    config_checks.check_config_files(workflow.configfiles)
     config_checks.check_finite(config)
     config_checks.check_schema(config, Path(workflow.basedir) / "workflow/schemas/config.schema.yaml")
     for i, run in enumerate(config["continuum"]["runs"]):

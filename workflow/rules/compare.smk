@@ -18,7 +18,7 @@ include: "compare_common.smk"
 
 rule compare_scene:
     input:
-        template="config/scenes/{scene}.yaml",
+        template=scene_input("config/scenes/{scene}.yaml"),
         case="results/dem/en{en}/{size}/theta{theta}",
         steady="results/analysis/en{en}/{size}/theta{theta}/steady.csv",
         layer="results/analysis/en{en}/{size}/theta{theta}/layer.csv",
@@ -30,6 +30,7 @@ rule compare_scene:
     params:
         fit=compare_fit_source,
         slip=config_checks.compare_slip(config),
+        template=scene_digest("config/scenes/{scene}.yaml"),
         code=code_digest("compare"),
     conda:
         "../envs/chuteflow.yaml"

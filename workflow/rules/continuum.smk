@@ -6,7 +6,7 @@ The figure reads each run's summary.json, timeseries.csv and profiles.csv: all i
 
 rule continuum_run:
     input:
-        scene="config/scenes/{scene}.yaml",
+        scene=scene_input("config/scenes/{scene}.yaml"),
         parameters=continuum_parameter_file,
         code=code_inputs("continuum"),
     output:
@@ -17,6 +17,7 @@ rule continuum_run:
         out=subpath(output.timeseries, parent=True),
         parameters=continuum_parameter_source,
         overrides=continuum_overrides(),
+        scene=scene_digest("config/scenes/{scene}.yaml"),
         code=code_digest("continuum"),
     conda:
         "../envs/chuteflow.yaml"

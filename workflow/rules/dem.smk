@@ -24,7 +24,7 @@ T_FINAL_SCENE = "config/scenes/mk_n1.yaml"
 checkpoint dem_t_final:
     input:
         bed="results/dem/en{en}/{size}/bed",
-        scene=T_FINAL_SCENE,
+        scene=scene_input(T_FINAL_SCENE),
         code=code_inputs("continuum"),
     output:
         plan="results/dem/en{en}/{size}/t_final/theta{theta}.json",
@@ -32,6 +32,7 @@ checkpoint dem_t_final:
     params:
         settings=lambda w: t_final_auto.predict_settings(
             config["dem"], provenance.deck_defaults(deck_files("chute.in")), w),
+        scene=scene_digest(T_FINAL_SCENE),
         code=code_digest("continuum"),
     conda:
         "../envs/chuteflow.yaml"

@@ -17,12 +17,13 @@ rule paper_comparison_table:
     input:
         fits=fit_files(),
         steady=paper_inputs.steady_files(dem_cases(), config["dem"]["size"]),
-        scene=PAPER_MODEL_SCENE,
+        scene=scene_input(PAPER_MODEL_SCENE),
         code=code_inputs("reproduce"),
     output:
         table="results/paper/comparison.csv",
         steady_bulk="results/paper/steady_bulk.csv",
     params:
+        scene=scene_digest(PAPER_MODEL_SCENE),
         code=code_digest("reproduce"),
     conda:
         "../envs/chuteflow.yaml"
@@ -39,12 +40,13 @@ rule paper_fit_forecast:
     input:
         steady=dem_steady_files,
         fit="results/analysis/en{en}/{size}/fit.yaml",
-        scene=PAPER_MODEL_SCENE,
+        scene=scene_input(PAPER_MODEL_SCENE),
         code=code_inputs("reproduce"),
     output:
         "results/analysis/en{en}/{size}/fit_forecast.csv",
     params:
         angles=lambda w: " ".join(a for e, a in sorted(set(dem_cases())) if e == w.en),
+        scene=scene_digest(PAPER_MODEL_SCENE),
         code=code_digest("reproduce"),
     conda:
         "../envs/chuteflow.yaml"

@@ -22,7 +22,6 @@ import subprocess
 import sys
 from pathlib import Path
 
-import yaml
 from snakemake.utils import update_config
 
 REPO = Path(__file__).resolve().parents[2]
@@ -31,6 +30,7 @@ sys.path.insert(0, str(REPO / "workflow" / "lib"))
 import cost  # noqa: E402  (workflow/lib/cost.py, the model the rules' resources use)
 import paper_figures  # noqa: E402  (workflow/lib/paper_figures.py, each figure a local rule)
 
+from chuteflow.yaml_text import strict_load  # noqa: E402
 from lammps_inputs.params import check_size, deck_knobs  # noqa: E402
 
 PROFILE = REPO / "workflow" / "profiles" / "slurm" / "config.yaml"
@@ -77,8 +77,8 @@ def job_counts(configfile: Path, workdir: Path = REPO) -> dict[str, int]:
 
 def effective_config(configfile: Path, workdir: Path = REPO) -> dict:
     """config/config.yaml updated by ``configfile``, as Snakemake merges them."""
-    config = yaml.safe_load((workdir / "config" / "config.yaml").read_text())
-    update_config(config, yaml.safe_load(Path(configfile).read_text()))
+    config = strict_load((workdir / "config" / "config.yaml").read_text())
+    update_config(config, strict_load(Path(configfile).read_text()))
     return config
 
 
@@ -92,7 +92,7 @@ def makespan(durations: list[float], cores: int) -> float:
 
 def slurm_groups(profile: Path = PROFILE) -> dict[str, str]:
     """Rule -> group of the SLURM profile (a case's chute and analysis: one job)."""
-    return yaml.safe_load(profile.read_text()).get("groups", {}) if profile.is_file() else {}
+    return strict_load(profile.read_text()).get("groups", {}) if profile.is_file() else {}
 
 
 def auto_chute_seconds(dem: dict) -> list[float]:
