@@ -254,13 +254,19 @@ def read_steady_files(paths: Iterable[str | Path]) -> pd.DataFrame:
     """All rows of the steady.csv files, checked, with ``source`` and ``left_out`` columns.
 
     ``left_out`` is "" for a row a fit can use, else the reason it has no bulk rheology
-    (:func:`why_left_out`). A value the fit needs that is empty or not a number in a row whose
-    flags do not explain it is an error naming the file, row and column (a corrupt or
-    truncated file).
+    (:func:`why_left_out`). A file given twice, or a copy of one, is refused. A value the fit
+    needs that is empty or not a number in a row whose flags do not explain it is an error
+    naming the file, row and column (a corrupt or truncated file).
     """
-    frames = []
+    frames, seen = [], {}
     for path in map(Path, paths):
         frame = _numeric(read_csv_checked(path, STEADY_NEEDED), path)
+        key = path.read_bytes()
+        if key in seen:  # one case counted twice would weigh double in every fit
+            same = "is given twice" if seen[key].resolve() == path.resolve() else (
+                f"holds the same rows as {seen[key]} (one case given twice?)")
+            raise ValueError(f"{path}: {same}")
+        seen[key] = path
         frame["source"] = str(path)
         reasons = []
         for k, row in frame.iterrows():

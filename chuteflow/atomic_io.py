@@ -32,13 +32,11 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 
+from .path_checks import OutputFolderError, check_name_lengths
+
 
 class NonFiniteOutputError(ValueError):
     """Raised instead of writing NaN or inf into a results file."""
-
-
-class OutputFolderError(OSError):
-    """An output file or folder cannot be created (names the caller's path)."""
 
 
 def _check_finite(frame: pd.DataFrame, path: Path) -> None:
@@ -95,8 +93,10 @@ def _umask_mode() -> int:
 
 def check_output_target(path: str | os.PathLike) -> None:
     """Refuse, before any work, an output path below a file (its nearest existing ancestor
-    must be a folder). Permissions are found out by the write itself, which names ``path``."""
+    must be a folder) or with a name too long (:func:`check_name_lengths`). Permissions are
+    found out by the write itself, which names ``path``."""
     path = Path(path)
+    check_name_lengths(path)
     for folder in (path.parent, *path.parent.parents):
         if folder.exists():
             if not folder.is_dir():

@@ -25,6 +25,7 @@ from chuteflow.figures import (
     read_figure_inputs,
     with_default_figure,
 )
+from chuteflow.path_checks import OutputFolderError, check_name_lengths
 
 from .scene import SceneError, load_scene
 
@@ -86,6 +87,10 @@ def check_writable(out: str, folder: bool) -> None:
     """Before any work: ``out`` (a folder, or a file) can be created where the user named it."""
     path = Path(out)
     kind = "folder" if folder else "file"
+    try:
+        check_name_lengths(path)
+    except OutputFolderError as err:
+        raise OutputError(f"--out: {err}") from None
     if path.exists() and path.is_dir() != folder:
         raise OutputError(f"--out {out}: exists and is not a {kind}")
     parent = path.parent

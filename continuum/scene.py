@@ -36,6 +36,7 @@ import copy
 import math
 from collections.abc import Iterable, Mapping
 from dataclasses import dataclass, field
+from itertools import pairwise
 from pathlib import Path
 
 import yaml
@@ -412,21 +413,31 @@ def _numerics(raw: Mapping) -> dict:
 
 
 def _report_times(times: object, t_final: float) -> list[float]:
+    """The report times as given: numbers in [0, t_final], strictly increasing (as the DEM's
+    report times are); a time given twice or out of order is refused, not sorted away."""
     if times is None:
         times = [t_final * k / 10 for k in range(1, 11)]
     if isinstance(times, (str, bytes, Mapping)) or not isinstance(times, Iterable):
         raise SceneError(f"numerics.report_times = {times!r}: must be a list of numbers")
     try:
-        times = sorted(float(t) for t in times)
+        times = [float(t) for t in times]
     except (TypeError, ValueError):
         raise SceneError("numerics.report_times: must be a list of numbers") from None
     if not times:
         raise SceneError("numerics.report_times: empty; give at least one time")
+    for before, t in pairwise(times):
+        if t == before:
+            raise SceneError(f"numerics.report_times: {t:g} is given twice")
+        if t < before:
+            raise SceneError(f"numerics.report_times must increase: {t:g} comes after "
+                             f"{before:g}")
     for t in times:
         if not 0.0 <= t <= t_final * (1 + 1e-12):
+            inside = [f"{x:g}" for x in times if 0.0 <= x < t_final] + [f"{t_final:g}"]
             raise SceneError(
-                f"numerics.report_times: {t:g} outside [0, t_final = {t_final:g}]"
-            )
+                f"numerics.report_times: {t:g} outside [0, t_final = {t_final:g}]; with a "
+                f"shorter t_final set the report times too, e.g. --set "
+                f"'numerics.report_times=[{', '.join(inside)}]'")
     return times
 
 

@@ -13,6 +13,7 @@ from pathlib import Path
 
 from chuteflow.atomic_io import atomic_directory, write_text_atomic
 from chuteflow.dem_files import DemFolderError, read_run_info
+from chuteflow.path_checks import OutputFolderError, check_name_lengths
 
 from .lmp import LammpsRunError
 from .params import DeckInputError, check_path
@@ -44,6 +45,10 @@ def check_out(out: str | Path, kind: str) -> Path:
     written and replacing it loses nothing: it must be new, an empty folder, or an earlier
     ``kind`` output (its run.json says so)."""
     given = out
+    try:
+        check_name_lengths(out)
+    except OutputFolderError as err:
+        raise DeckInputError(f"out = {err}") from None
     out = Path(os.path.abspath(check_path(Path(out), "out")))
     real, here = out.resolve(), Path.cwd().resolve()
     if out == out.parent or real == here or real in here.parents:

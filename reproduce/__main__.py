@@ -91,6 +91,9 @@ def _fit_design(args: argparse.Namespace) -> int:
     given = parse_sigmas(args.sigma)
     if not args.angles or any(not 0 < a < 90 for a in args.angles):
         raise ValueError(f"--angles must be inclinations in (0, 90) deg, got {args.angles}")
+    if twice := sorted({a for a in args.angles if args.angles.count(a) > 1}):
+        raise ValueError(f"--angles: {', '.join(f'{a:g}' for a in twice)} given twice (each "
+                         "planned angle is one point of the fit)")
     fit = read_fit(args.fit, e_n, where="--e-n").data if args.fit else None
     measured, source = None, "given (--sigma)"
     if args.measured:
