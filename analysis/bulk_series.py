@@ -26,6 +26,7 @@ from pathlib import Path
 import numpy as np
 
 from chuteflow.dem_files import DENSITY_SERIES
+from chuteflow.readers import read_text_checked
 
 from .layer import BULK_RANGE, check_bulk_range
 
@@ -56,7 +57,7 @@ def read_density_series(path: str | Path) -> DensityProfiles:
     path = Path(path)
     if not path.is_file():
         raise FileNotFoundError(f"density series not found: {path}")
-    lines = path.read_text().splitlines()
+    lines = read_text_checked(path, "density series").splitlines()
     header = [ln for ln in lines if ln.startswith("#")]
     if len(header) < 3:
         raise ValueError(f"{path}: not a fix ave/chunk file (needs its three '#' header lines)")

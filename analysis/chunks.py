@@ -16,13 +16,15 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 
+from chuteflow.readers import read_text_checked
+
 from .strips import strip_gather, strip_sums
 
 
 def read_ave_chunk(path: str | Path) -> dict[int, pd.DataFrame]:
     """All blocks of a ``fix ave/chunk`` file, keyed by timestep; columns from its header."""
     path = Path(path)
-    lines = path.read_text().splitlines()
+    lines = read_text_checked(path, "fix ave/chunk file").splitlines()
     header = [ln for ln in lines if ln.startswith("#")]
     if len(header) < 3:
         raise ValueError(f"{path}: not a fix ave/chunk file (needs its three '#' header lines)")

@@ -34,6 +34,7 @@ import pandas as pd
 from chuteflow.atomic_io import check_output_target, write_text_atomic
 from chuteflow.dem_files import read_run_info
 from chuteflow.figure_io import save_figure
+from chuteflow.readers import read_csv_checked
 from chuteflow.yaml_text import settings_block
 
 QUANTITIES = ("I_bulk", "phi_bulk", "v_avg", "frequency")
@@ -221,7 +222,7 @@ def figure(path: str | Path, out: str | Path) -> Path:
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt  # lazy: matplotlib, only when the figure is drawn
 
-    frame = pd.read_csv(path)
+    frame = read_csv_checked(path)
     fig, axes = plt.subplots(1, 2, figsize=(10, 4.4))
     for ax, q in zip(axes, ("I_bulk", "v_avg"), strict=True):
         for family, rows in frame[frame["family"] != "seed"].groupby("family"):

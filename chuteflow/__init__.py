@@ -10,8 +10,11 @@ reproduce, importing none of them. One place per cross-package idea:
 * ``figures``     the figure registry (``@figure``) and the generic ``figure`` command;
 * ``observables`` the columns of series.dat, declared once;
 * ``paper``       the paper's tables (``data/paper_values.yaml``);
-* ``readers``     checked reading of CSV, JSON and YAML files, each error naming the file;
-* ``yaml_text``   how a YAML parse error is told, and a settings file's checked block.
+* ``path_checks`` output names the file system cannot hold, refused before any work;
+* ``readers``     checked reading of text, CSV, JSON and YAML files, each error naming the
+  file;
+* ``yaml_text``   strict YAML (a key given twice is an error), how a parse error is told,
+  and a settings file's checked block.
 
 Dependencies point one way: ``chuteflow`` <- ``lammps_inputs``; ``chuteflow`` <-
 ``continuum`` <- ``analysis`` <- ``compare`` <- ``reproduce`` (tests/test_architecture.py).

@@ -4,6 +4,7 @@ the file (the command lines turn them into ``error: ...``, exit 2).
 * :func:`read_csv_checked` -- a CSV: exists, text, parses, has rows and the needed columns,
   no row cut short (every row as many fields as the header, the file ends with a newline).
 * :func:`read_json_checked`, :func:`read_yaml_checked` -- a JSON / YAML mapping.
+* :func:`read_text_checked` -- any text file (the dumps, series and profiles readers).
 * :func:`first_number`, :func:`require_columns` -- a number among a mapping's keys, the
   columns a table must have.
 
@@ -45,7 +46,10 @@ def require_columns(frame: pd.DataFrame, columns: Iterable[str], what: str) -> N
                          f"(has: {', '.join(map(str, frame.columns))})")
 
 
-def _text(path: Path, what: str = "file") -> str:
+def read_text_checked(path: str | Path, what: str = "file") -> str:
+    """A text file's content; a missing, non-file, binary or unreadable one is an error naming
+    it (FileNotFoundError or ValueError)."""
+    path = Path(path)
     if not path.exists():
         raise FileNotFoundError(f"{path}: {what} not found")
     if not path.is_file():
@@ -54,13 +58,15 @@ def _text(path: Path, what: str = "file") -> str:
         return path.read_text()
     except UnicodeDecodeError:
         raise ValueError(f"{path}: not a text file (binary?)") from None
+    except OSError as err:
+        raise ValueError(f"{path}: cannot be read ({err.strerror or err})") from None
 
 
 def read_csv_checked(path: str | Path, columns: Iterable[str] = ()) -> pd.DataFrame:
     """Read a CSV; clear errors for a missing, binary, empty, header-only, truncated or
     wrong-column file."""
     path = Path(path)
-    text = _text(path)
+    text = read_text_checked(path)
     if not text.strip():
         raise ValueError(f"{path}: empty file")
     rows = list(csv.reader(io.StringIO(text)))
@@ -85,7 +91,7 @@ def read_json_checked(path: str | Path) -> dict:
     """Read a JSON mapping; clear errors for a missing, binary or invalid file."""
     path = Path(path)
     try:
-        data = json.loads(_text(path))
+        data = json.loads(read_text_checked(path))
     except json.JSONDecodeError as exc:
         raise ValueError(f"{path}: not valid JSON ({exc})") from None
     if not isinstance(data, dict):
@@ -97,7 +103,7 @@ def read_yaml_checked(path: str | Path, what: str = "YAML file") -> dict:
     """Read a YAML mapping; clear errors for a missing, binary, malformed or non-mapping file."""
     path = Path(path)
     try:
-        data = strict_load(_text(path, what))
+        data = strict_load(read_text_checked(path, what))
     except yaml.YAMLError as exc:
         raise ValueError(f"{path}: malformed YAML{yaml_problem(exc)}") from None
     if data is None:

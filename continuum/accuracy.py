@@ -41,6 +41,7 @@ import numpy as np
 import pandas as pd
 
 from chuteflow.atomic_io import check_output_target, write_csv_atomic
+from chuteflow.readers import read_csv_checked
 from chuteflow.yaml_text import settings_block
 
 from .choose import choose_cli
@@ -311,7 +312,7 @@ def write_rows(rows: list[dict], path: Path) -> None:
 
 def read_rows(paths: Iterable[str | Path]) -> list[dict]:
     """The rows of study CSVs (``write_rows``), as dicts."""
-    frames = [pd.read_csv(p) for p in paths]
+    frames = [read_csv_checked(p) for p in paths]
     return [dict(r) for f in frames for r in f.to_dict("records")]
 
 

@@ -12,7 +12,7 @@ from __future__ import annotations
 import math
 from pathlib import Path
 
-import pandas as pd
+from chuteflow.readers import read_csv_checked
 
 #: columns that are results, not settings (everything else in a row is printed as a setting)
 RESULT_COLUMNS = {"wall_s", "core_s", "error_v_avg", "error_I_bulk", "error_phi",
@@ -50,7 +50,7 @@ def choose_cli(paths, target: float, quantity: str = "v_avg", budget: float = ma
         raise ValueError(f"--target {target:g}: must be > 0 (a relative error)")
     lines = []
     for path in paths:
-        frame = pd.read_csv(path)
+        frame = read_csv_checked(path)
         cost = cost_column(frame.columns)
         if f"error_{quantity}" not in frame.columns:
             raise ValueError(f"{path}: no error_{quantity} column")

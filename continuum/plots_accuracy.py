@@ -11,9 +11,9 @@ import os
 from pathlib import Path
 
 import numpy as np
-import pandas as pd
 
 from chuteflow.figure_io import save_figure
+from chuteflow.readers import read_csv_checked
 
 MARKERS = {"bdf3": "o", "bdf5": "^", "ivp": "s", "be0.1": "*"}
 
@@ -21,7 +21,7 @@ MARKERS = {"bdf3": "o", "bdf5": "^", "ivp": "s", "be0.1": "*"}
 def read_tables(paths) -> list:
     frames = []
     for path in paths:
-        frame = pd.read_csv(path)
+        frame = read_csv_checked(path)
         missing = {"scene", "method", "elements", "rtol", "wall_s", "error_v_avg", "pareto",
                    "default"} - set(frame.columns)
         if missing:

@@ -21,6 +21,7 @@ import numpy as np
 
 from chuteflow.atomic_io import write_text_atomic
 from chuteflow.observables import SERIES_COLUMNS, SERIES_HEADER
+from chuteflow.readers import read_text_checked
 
 N_SERIES_COLUMNS = len(SERIES_COLUMNS)
 
@@ -59,7 +60,7 @@ def _sections(lines: list[str]) -> dict[str, list[list[str]]]:
 
 def read_lammps_data(path: Path) -> BedAtoms:
     """Parse the data file that export_bed.in writes (``write_data``, atom style sphere)."""
-    lines = Path(path).read_text().splitlines()
+    lines = read_text_checked(path, "LAMMPS data file").splitlines()
     sec = _sections(lines)
     box = np.zeros((3, 2))
     n_atoms = n_types = -1
@@ -124,7 +125,7 @@ def finish_dump(path: Path, dt: float, columns: Mapping[str, str]) -> int:
     """Give every snapshot of a LIGGGHTS text dump ``ITEM: TIME`` (step * dt, before
     ``ITEM: TIMESTEP`` as LAMMPS writes it), rename the ``columns`` of ``ITEM: ATOMS`` and strip
     the trailing blanks of LIGGGHTS's lines.  Returns the number of snapshots."""
-    lines = path.read_text().splitlines()
+    lines = read_text_checked(path, "dump").splitlines()
     out: list[str] = []
     n_snap = 0
     k = 0
@@ -151,7 +152,7 @@ def finish_dump(path: Path, dt: float, columns: Mapping[str, str]) -> int:
 # --- series -----------------------------------------------------------------------------------
 
 def _series_rows(path: Path) -> list[list[str]]:
-    rows = [line.split() for line in path.read_text().splitlines()
+    rows = [line.split() for line in read_text_checked(path, "series").splitlines()
             if line.strip() and not line.startswith("#")]
     bad = [r for r in rows if len(r) != N_SERIES_COLUMNS]
     if bad:
@@ -185,7 +186,7 @@ class SpatialBlock:
 
 def read_ave_spatial(path: Path, n_values: int) -> list[SpatialBlock]:
     """Blocks ``<step> <n_bins>`` then ``<bin> <coord> <count> <values...>`` per bin."""
-    body = [line.split() for line in path.read_text().splitlines()
+    body = [line.split() for line in read_text_checked(path, "ave/spatial file").splitlines()
             if line.strip() and not line.startswith("#")]
     blocks, k = [], 0
     while k < len(body):

@@ -26,6 +26,7 @@ import numpy as np
 
 from chuteflow.dem_files import DENSITY_SERIES, RUN_INFO, SERIES, read_run_info
 from chuteflow.observables import SERIES_COLUMNS
+from chuteflow.readers import read_text_checked
 
 from . import contact, liggghts_runner
 from .engines import ENGINES, get_engine
@@ -228,8 +229,7 @@ def _count_snapshots(path: Path) -> int:
 def _check_series(path: Path, t_final: float, series_dt: float, n_flow: int) -> None:
     """Rows every series_dt up to t_final, finite, all n_flow disks: every declared column
     (``chuteflow.observables``) named by the header, each found by its name."""
-    with path.open() as handle:
-        header = handle.readline()
+    header = read_text_checked(path, "series").partition("\n")[0]
     names = header[1:].split() if header.startswith("#") else []
     missing = [name for name in SERIES_COLUMNS if name not in names]
     if missing:
@@ -259,7 +259,7 @@ def _check_series(path: Path, t_final: float, series_dt: float, n_flow: int) -> 
 
 def _check_density_series(path: Path, t_final: float, series_dt: float, n_flow: int) -> None:
     """One ave/chunk block per series row, each counting every flowing disk."""
-    heads = [line.split() for line in path.read_text().splitlines()
+    heads = [line.split() for line in read_text_checked(path, "density series").splitlines()
              if line and not line.startswith(("#", " "))]
     n_expected = int(round(t_final / series_dt)) + 1
     problems = []
