@@ -52,6 +52,7 @@ class CaseSettings:
     steady_tol: float = 0.05
     rest_ke: float = series.REST_KE
     stress: bool | None = None  # run.json 'stress': the dumps must then carry sxx syy sxy
+    n_atoms: int | None = None  # run.json n_flow + n_base: every dump snapshot holds them all
 
 
 @dataclass
@@ -105,6 +106,9 @@ def resolve_settings(case_dir: Path, settings: CaseSettings) -> CaseSettings:
         if stress is not None and not isinstance(stress, bool):
             raise ValueError(f"{where}: key 'stress' = {stress!r} must be true or false")
         s.stress = bool(stress)
+    if s.n_atoms is None:
+        counts = [first_number(info, (key,), where) for key in ("n_flow", "n_base")]
+        s.n_atoms = None if None in counts else int(sum(counts))
     if not (0.0 <= s.theta_deg < 90.0):
         raise ValueError(f"theta_deg must be in [0, 90) degrees (flag --theta or run.json), "
                          f"got {s.theta_deg!r}")
@@ -156,13 +160,14 @@ def _contact_stress(dump, path: Path, pick: tuple, s: CaseSettings) -> np.ndarra
 def _layer_measures(prof: pd.DataFrame, report_time: float, h_max: float, total_area: float,
                     box_length: float, s: CaseSettings, has_stress: bool) -> dict:
     """One layer.csv row: heights, v_avg, slip and the bulk averages of the profile."""
-    phi_bulk = layer.bulk_average(prof, "phi", h_max, s.bulk)
-    # a layer thinned out at a steep angle can leave the bulk band of h_max without a disk
-    # (phi_bulk = 0: h_bulk undefined) or without a strip where mu, I are defined: then the
-    # bulk measures are undefined (empty in layer.csv, bulk_defined = 0), not an error
+    # a layer thinned out at a steep angle (or a layer of a few disks) can leave the bulk band
+    # of h_max without a strip centre or a disk (phi_bulk = 0: h_bulk undefined) or without a
+    # strip where mu, I are defined: then the bulk measures are undefined (empty in layer.csv,
+    # bulk_defined = 0), not an error
+    mask = layer.bulk_mask(prof, h_max, s.bulk, allow_empty=True)
+    phi_bulk = float(prof.loc[mask, "phi"].mean()) if mask.any() else 0.0
     h_bulk = layer.bulk_height(total_area, box_length, phi_bulk) if phi_bulk > 0 else math.nan
     v_avg = layer.layer_average_velocity(prof, h_max)
-    mask = layer.bulk_mask(prof, h_max, s.bulk)
     ok = mask & (prof["rheology_defined"].to_numpy() == 1) & (phi_bulk > 0)
     bulk = prof.loc[ok]
     defined = bool(ok.any())
@@ -200,7 +205,8 @@ def window_profile(
     path: Path, report_time: float, s: CaseSettings, with_centre: bool = False
 ) -> tuple[pd.DataFrame, dict, pd.DataFrame | None]:
     """Strip profile and layer measures of one dump window (+ centre-binned table if asked)."""
-    dump = read_dump(path, REQUIRED_COLUMNS, expected_snapshots=s.snapshots)
+    dump = read_dump(path, REQUIRED_COLUMNS, expected_snapshots=s.snapshots,
+                     expected_atoms=s.n_atoms)
     flowing = dump.column("type")[0] == FLOWING_TYPE
     if not flowing.any():
         raise DumpError(f"{path}: empty window: no flowing (type {FLOWING_TYPE}) disks")

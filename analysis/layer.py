@@ -44,14 +44,16 @@ def h_max_of_snapshots(y: np.ndarray, radius: np.ndarray) -> np.ndarray:
 
 
 def bulk_mask(
-    profile: pd.DataFrame, h: float, bulk: tuple[float, float] = BULK_RANGE
+    profile: pd.DataFrame, h: float, bulk: tuple[float, float] = BULK_RANGE,
+    allow_empty: bool = False,
 ) -> np.ndarray:
-    """Strips whose centre lies in [lo h, hi h]; raises if none does (layer too thin)."""
+    """Strips whose centre lies in [lo h, hi h]; raises if none does (layer too thin), unless
+    ``allow_empty`` (a layer of a few disks: its bulk measures are then undefined)."""
     lo, hi = bulk
     check_bulk_range(lo, hi)
     y_mid = profile["y_mid"].to_numpy()
     mask = (y_mid >= lo * h) & (y_mid <= hi * h)
-    if not mask.any():
+    if not mask.any() and not allow_empty:
         raise ValueError(f"no strip centre lies in the bulk [{lo} h, {hi} h] with h = {h:.3g}")
     return mask
 

@@ -238,11 +238,14 @@ def read_dump(
     path: str | Path,
     required: Sequence[str] = REQUIRED_COLUMNS,
     expected_snapshots: int | None = None,
+    expected_atoms: int | None = None,
 ) -> DumpWindow:
-    """Read every snapshot of a LAMMPS text dump; validate header, columns and completeness.
+    """Read every snapshot of a LAMMPS text dump; validate header, columns, completeness and
+    the contract (ids unique and sorted, every atom inside the box).
 
     ``required`` columns must all be present (error lists the missing ones and what the file
-    has). ``expected_snapshots`` (e.g. 60 for one profile window) makes a short file an error.
+    has). ``expected_snapshots`` (e.g. 60 for one profile window) makes a short file an error,
+    ``expected_atoms`` (the bed's) a snapshot with atoms lost or added.
     """
     path = Path(path)
     snaps = _split_snapshots(_read_bytes(path), path, required)
@@ -253,9 +256,12 @@ def read_dump(
         )
     if n_atoms == 0:
         raise DumpError(f"{path}: empty window: snapshots hold 0 atoms")
+    if expected_atoms is not None and n_atoms != expected_atoms:
+        raise DumpError(f"{path}: {n_atoms} atoms in every snapshot, the bed has "
+                        f"{expected_atoms} (atoms lost or added?)")
     table = _atom_table(snaps.blocks, path, n_atoms, n_col)
     have_time = all(t is not None for t in snaps.times)
-    return DumpWindow(
+    window = DumpWindow(
         path=path,
         timesteps=np.asarray(snaps.timesteps, dtype=np.int64),
         times=np.asarray(snaps.times, dtype=float) if have_time else None,
@@ -263,6 +269,45 @@ def read_dump(
         columns=tuple(snaps.columns),
         data=table.reshape(n_snap, n_atoms, n_col),
     )
+    _check_contract(window)
+    return window
+
+
+def _first_bad(bad: np.ndarray, window: DumpWindow) -> tuple[int, int, str]:
+    """(snapshot, atom row within it, 'step N') of the first True of ``bad`` (S, N)."""
+    snap, row = (int(k) for k in np.argwhere(bad)[0])
+    return snap, row, f"step {int(window.timesteps[snap])}"
+
+
+def _check_contract(window: DumpWindow) -> None:
+    """The dump contract (lammps_inputs/OUTPUTS.md): atom ids unique and sorted in every
+    snapshot (``dump_modify sort id``), every atom inside the box, allowing one disk diameter
+    for a periodic image not yet wrapped and a disk past a shrink-wrapped face between
+    re-neighbourings. A refusal names the file, the snapshot and the first bad atom row."""
+    path = window.path
+    if window.has("id"):
+        ids = window.column("id")
+        unsorted = np.diff(ids, axis=1) <= 0
+        if unsorted.any():
+            snap, row, step = _first_bad(unsorted, window)
+            what = "repeats" if ids[snap, row + 1] == ids[snap, row] else "is out of order"
+            raise DumpError(f"{path}: snapshot {snap} ({step}), atom row {row + 2}: id "
+                            f"{ids[snap, row + 1]:.0f} {what} (after id {ids[snap, row]:.0f}); "
+                            "ids must be unique and sorted (dump_modify sort id)")
+    slack = 2.0 * float(window.column("radius").max()) if window.has("radius") else 0.0
+    for axis, name in enumerate(("x", "y")):
+        if not window.has(name):
+            continue
+        values = window.column(name)
+        lo = window.box[:, axis, 0][:, None] - slack
+        hi = window.box[:, axis, 1][:, None] + slack
+        outside = (values < lo) | (values > hi)
+        if outside.any():
+            snap, row, step = _first_bad(outside, window)
+            box = window.box[snap, axis]
+            raise DumpError(f"{path}: snapshot {snap} ({step}), atom row {row + 1}: {name} = "
+                            f"{values[snap, row]:.6g} is outside the box [{box[0]:.6g}, "
+                            f"{box[1]:.6g}] (by more than one diameter, {slack:.3g})")
 
 
 @dataclass(frozen=True)
