@@ -181,7 +181,8 @@ def main(argv: list[str] | None = None) -> int:
     argv = sys.argv[1:] if argv is None else argv
     args = build_parser(figures=argv[:1] == ["figure"]).parse_args(argv)
     out = Path(args.out)
-    return run_command(args, args.func, out / "steady.csv" if args.command == "case" else out)
+    return run_command(args, args.func, out / "steady.csv" if args.command == "case" else out,
+                       lock=out)
 
 
 if __name__ == "__main__":

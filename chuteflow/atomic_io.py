@@ -188,6 +188,46 @@ def write_csv_atomic(frame: pd.DataFrame, path: str | os.PathLike, **to_csv: obj
     return write_text_atomic(path, csv_text(frame, path, **to_csv))
 
 
+class OutputBusyError(OSError):
+    """Another run is writing the same output now."""
+
+
+@contextlib.contextmanager
+def output_lock(path: str | os.PathLike) -> Iterator[None]:
+    """Hold ``path`` (an output file or folder) for this run alone, from its checks to its last
+    write: a second run writing the same output at the same time is refused at its start
+    (OutputBusyError naming it), instead of both finishing and the later one replacing the
+    earlier one's result. The lock is an exclusive ``flock`` on the hidden sibling
+    ``.<name>.writing``, removed when the run ends; one left by a killed run is free again
+    (the kernel drops a dead process's locks) and removed by the next run."""
+    path = Path(path)
+    _make_parent(path)
+    lock = path.with_name(f".{path.name}.writing")
+    while True:
+        try:
+            fd = os.open(lock, os.O_RDWR | os.O_CREAT, 0o666)
+        except OSError as exc:
+            raise OutputFolderError(f"cannot write {path}: {exc.strerror or exc} (in the folder "
+                                    f"{path.parent})") from None
+        try:
+            fcntl.flock(fd, fcntl.LOCK_EX | fcntl.LOCK_NB)
+        except BlockingIOError:
+            os.close(fd)
+            raise OutputBusyError(f"{path}: another run is writing it now (it holds {lock}); "
+                                  "wait for it to end or choose another output") from None
+        try:
+            if os.fstat(fd).st_ino == os.stat(lock).st_ino:
+                break  # the lock file is still the one in the folder
+        except FileNotFoundError:
+            pass  # removed by a run that just ended: take the new one
+        os.close(fd)
+    try:
+        yield
+    finally:
+        lock.unlink(missing_ok=True)
+        os.close(fd)
+
+
 def _lock_of(folder: Path) -> Path:
     return folder.with_name(folder.name + ".lock")
 

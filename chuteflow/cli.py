@@ -10,7 +10,7 @@ from pathlib import Path
 
 import yaml
 
-from .atomic_io import check_output_target
+from .atomic_io import check_output_target, output_lock
 
 #: the errors bad input raises (ours derive from ValueError or OSError); anything else is
 #: a bug and keeps its traceback
@@ -33,11 +33,16 @@ def error_message(exc: BaseException) -> str:
 
 
 def run_command(args: argparse.Namespace, command: Callable[[argparse.Namespace], int],
-                target: str | Path) -> int:
-    """``command(args)`` once ``target`` (the output it will write) is known writable."""
+                target: str | Path | None, lock: str | Path | None = None) -> int:
+    """``command(args)`` once ``target`` (the output it will write) is known writable, holding
+    ``lock`` (default: ``target``; an output folder when ``target`` is a file inside it) for
+    this run alone (:func:`chuteflow.atomic_io.output_lock`)."""
     try:
+        if target is None:
+            return command(args)
         check_output_target(target)
-        return command(args)
+        with output_lock(lock or target):
+            return command(args)
     except EXPECTED_ERRORS as exc:
         print(f"error: {error_message(exc)}", file=sys.stderr)
         return 2

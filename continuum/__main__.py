@@ -13,6 +13,7 @@ a solver failure) is one line on stderr and exit status 2; nothing is half writt
 from __future__ import annotations
 
 import argparse
+import contextlib
 import json
 import os
 import sys
@@ -110,6 +111,24 @@ def check_writable(out: str, folder: bool) -> None:
         raise OutputError(f"--out {out}: cannot write into '{parent}' (permission denied)")
 
 
+def _hold(*outs: str) -> contextlib.ExitStack:
+    """The outputs held for this run alone (chuteflow.atomic_io.output_lock): a second run
+    writing one of them at the same time is refused."""
+    from chuteflow.atomic_io import (  # lazy: pandas, after the checks
+        OutputBusyError,
+        output_lock,
+    )
+
+    stack = contextlib.ExitStack()
+    try:
+        for out in outs:
+            stack.enter_context(output_lock(out))
+    except OutputBusyError as err:
+        stack.close()
+        raise OutputError(str(err)) from None
+    return stack
+
+
 def _run(args) -> None:
     scene = load_scene(args.scene, args.set)
     check_writable(args.out, folder=True)
@@ -121,15 +140,16 @@ def _run(args) -> None:
     from .outputs import write_outputs  # lazy: the compiled solver, only for `run`
     from .stepping import Integrator  # lazy: the compiled solver, only for `run`
 
-    result = Integrator(scene).run()
-    try:
-        with atomic_directory(args.out) as tmp:
-            summary = write_outputs(result, tmp)
-    except NonFiniteOutputError as err:
-        raise OutputError(f"{args.out}: nothing written: {err}") from None
-    except OSError as err:
-        raise OutputError(f"--out {args.out}: cannot write the output folder "
-                          f"({err.strerror})") from None
+    with _hold(args.out):
+        result = Integrator(scene).run()
+        try:
+            with atomic_directory(args.out) as tmp:
+                summary = write_outputs(result, tmp)
+        except NonFiniteOutputError as err:
+            raise OutputError(f"{args.out}: nothing written: {err}") from None
+        except OSError as err:
+            raise OutputError(f"--out {args.out}: cannot write the output folder "
+                              f"({err.strerror})") from None
     print(f"{scene.name}: {summary['verdict']}; t_end = {result.t_end:g}, "
           f"steps = {result.steps}, wall = {result.wall_time:.3g} s -> {args.out}",
           file=sys.stderr)
@@ -143,13 +163,14 @@ def _figure(args) -> None:
 
     check_writable(args.out, folder=False)
     tables = read_figure_inputs(args)
-    try:
-        save_figure(draw_figure(args, tables), args.out)
-    except ValueError as err:  # not a .png name
-        raise OutputError(str(err)) from None
-    except OSError as err:
-        raise OutputError(f"--out {args.out}: cannot write the figure ({err.strerror or err})"
-                          ) from None
+    with _hold(args.out):
+        try:
+            save_figure(draw_figure(args, tables), args.out)
+        except ValueError as err:  # not a .png name
+            raise OutputError(str(err)) from None
+        except OSError as err:
+            raise OutputError(f"--out {args.out}: cannot write the figure "
+                              f"({err.strerror or err})") from None
 
 
 def _steady(args) -> None:
@@ -172,13 +193,7 @@ def _bed_height(bed: str) -> float:
 
 
 def _predict_steady(args) -> None:
-    from chuteflow.atomic_io import write_files_atomic  # lazy: pandas, after the checks
-
-    from .time_to_steady import (  # lazy: the compiled solver, only for `predict-steady`
-        PlanError,
-        plan_run,
-        predict_time_to_steady,
-    )
+    from .time_to_steady import plan_run  # lazy: the compiled solver, only for `predict-steady`
 
     settings = list(args.set) + ([f"bed.h_min={_bed_height(args.bed)}"] if args.bed else [])
     scene = load_scene(args.scene, settings)
@@ -190,6 +205,19 @@ def _predict_steady(args) -> None:
         raise SceneError(f"--fractions/--factor/--t-min/--cap: {err}") from None
     for out in filter(None, (args.out, args.args_out)):
         check_writable(out, folder=False)
+    with _hold(*filter(None, (args.out, args.args_out))):
+        _write_plan(args, scene, fractions)
+
+
+def _write_plan(args, scene, fractions: list[float]) -> None:
+    from chuteflow.atomic_io import write_files_atomic  # lazy: pandas, after the checks
+
+    from .time_to_steady import (  # lazy: the compiled solver, only for `predict-steady`
+        PlanError,
+        plan_run,
+        predict_time_to_steady,
+    )
+
     try:
         prediction = predict_time_to_steady(scene, args.tol)
         plan = plan_run(prediction.t_steady, args.factor, args.t_min, args.cap, fractions,

@@ -2,15 +2,19 @@
 
 Exit codes: 0 done; 2 bad input (a message naming it, nothing started or written); 1 a LAMMPS
 run or the file system failed (a message; the run's log kept as ``<out>.failed.log``);
-128 + N cancelled by signal N (SIGTERM, SIGINT, SIGHUP: LAMMPS stopped, no partial folder).
+128 + N cancelled by signal N (SIGTERM, SIGINT, SIGHUP: LAMMPS stopped, no partial folder;
+``--stop-with PID``: as SIGTERM when process PID ends).
 """
 
 from __future__ import annotations
 
 import argparse
 import json
+import os
+import select
 import signal
 import sys
+import threading
 
 from chuteflow.dem_files import DemFolderError
 
@@ -54,6 +58,9 @@ def _parser() -> argparse.ArgumentParser:
         p.add_argument("--var", type=_var, action="append", default=[], metavar="NAME=VALUE",
                        help="set any deck knob (see the deck's header)")
         p.add_argument("--quiet", action="store_true", help="no progress on stderr")
+        p.add_argument("--stop-with", type=int, metavar="PID",
+                       help="stop as on SIGTERM when process PID ends (the workflow passes "
+                       "the Snakemake that started the run: killed, it leaves no run behind)")
         engine(p)
 
     def engine(p: argparse.ArgumentParser) -> None:
@@ -105,11 +112,28 @@ def _exit_on_signal(signum: int, _frame: object) -> None:
     raise SystemExit(128 + signum)
 
 
+def stop_with(pid: int) -> None:
+    """SIGTERM to this run when process ``pid`` ends (at once if it has): a Snakemake killed
+    with SIGKILL leaves its shell jobs running, so the runner watches it itself."""
+    def watch() -> None:
+        try:
+            handle = os.pidfd_open(pid)
+        except ProcessLookupError:
+            handle = None
+        if handle is not None:
+            select.select([handle], [], [])  # readable once the process has ended
+        os.kill(os.getpid(), signal.SIGTERM)
+
+    threading.Thread(target=watch, name=f"stop-with-{pid}", daemon=True).start()
+
+
 def main(argv: list[str] | None = None) -> int:
     args = _parser().parse_args(argv)
     for sig in STOP_SIGNALS:
         if signal.getsignal(sig) is not signal.SIG_IGN:  # nohup, background jobs: keep ignoring
             signal.signal(sig, _exit_on_signal)
+    if getattr(args, "stop_with", None) is not None:
+        stop_with(args.stop_with)
     try:
         if args.command == "settle":
             info = settle(args.out, args.e_n, args.size, args.seed, ranks=args.np,

@@ -11,7 +11,12 @@ import shutil
 from collections.abc import Callable, Mapping, Sequence
 from pathlib import Path
 
-from chuteflow.atomic_io import atomic_directory, write_text_atomic
+from chuteflow.atomic_io import (
+    OutputBusyError,
+    atomic_directory,
+    output_lock,
+    write_text_atomic,
+)
 from chuteflow.dem_files import DemFolderError, read_run_info
 from chuteflow.path_checks import OutputFolderError, check_name_lengths
 
@@ -79,11 +84,15 @@ def output_kind(folder: Path) -> object:
 
 
 def run_into(out: Path, run: Callable[[Path], dict]) -> dict:
-    """Call ``run(tmp)`` inside an atomic directory for ``out`` (from :func:`check_out`); keep
-    the log if it fails, remove an earlier failure's log if it succeeds."""
+    """Call ``run(tmp)`` inside an atomic directory for ``out`` (from :func:`check_out`), ``out``
+    held for this run alone (a second run writing it now is refused); keep the log if it
+    fails, remove an earlier failure's log if it succeeds."""
     with contextlib.ExitStack() as stack:
         try:
+            stack.enter_context(output_lock(out))
             tmp = stack.enter_context(atomic_directory(out))
+        except OutputBusyError as err:
+            raise DeckInputError(str(err)) from None
         except OSError as err:
             raise DeckInputError(f"cannot write the output folder {out}: "
                                  f"{err.strerror or err}") from None

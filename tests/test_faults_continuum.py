@@ -371,8 +371,9 @@ def test_figure_of_a_missing_run_folder_and_an_unwritable_png(tmp_path, good_run
 
 
 def test_figure_writes_through_a_unique_temporary_file(tmp_path, good_run):
-    """Another writer's temporary file (the old fixed name '.fig.png.tmp') is not touched, two
-    concurrent figures into one folder both land, and no temporary file is left."""
+    """Another writer's temporary file (the old fixed name '.fig.png.tmp') is not touched; of
+    two figures started at once into one path, one lands and the other, if they overlap, is
+    refused (the output is held by the first); no temporary or lock file is left."""
     figs = tmp_path / "figs"
     figs.mkdir()
     other = figs / ".fig.png.tmp"
@@ -380,9 +381,13 @@ def test_figure_writes_through_a_unique_temporary_file(tmp_path, good_run):
     procs = [subprocess.Popen([sys.executable, "-m", "continuum", "figure", str(good_run),
                                "--out", str(figs / "fig.png")], stderr=subprocess.PIPE)
              for _ in range(2)]
+    codes = []
     for proc in procs:
         _, err = proc.communicate(timeout=240)
-        assert proc.returncode == 0, err
+        assert proc.returncode == 0 or (
+            proc.returncode == 2 and b"another run is writing it now" in err), err
+        codes.append(proc.returncode)
+    assert 0 in codes
     assert (figs / "fig.png").read_bytes()[:8] == PNG
     assert other.read_bytes() == b"another run's half-written figure"
     assert sorted(p.name for p in figs.iterdir()) == [".fig.png.tmp", "fig.png"]

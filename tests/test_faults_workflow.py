@@ -527,6 +527,90 @@ def test_an_interrupt_needs_rerun_incomplete_which_make_results_sets(tiny_workfl
         "compare_scene": 2 * N, "compare_continuum": 2 * N, **paper, **PAPER_TABLES}
 
 
+def _start_long_chute(tiny_workflow, tmp_path) -> tuple[Path, subprocess.Popen, Path]:
+    """A copy of the tiny workflow with one case rerun for 300 time units (about 20 s of
+    LAMMPS), Snakemake started as a terminal would (its own session, SIGINT not ignored),
+    returned once the chute's log shows LAMMPS running."""
+    work = copy_workflow(tiny_workflow, tmp_path)
+    config = work / "config" / "config.yaml"
+    config.write_text(config.read_text().replace("t_final: 12", "t_final: 300"))
+    case = "results/dem/en0.5/tiny/theta20"
+    log = work / "results/logs/dem/chute_en0.5_tiny_theta20.log"
+    log.unlink()
+    env = dict(os.environ, PATH=f"{Path(sys.executable).parent}{os.pathsep}{os.environ['PATH']}")
+    job = subprocess.Popen(
+        [str(Path(sys.executable).parent / "snakemake"), "--cores", "1", case, "--forcerun",
+         case], cwd=work, env=env, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL,
+        start_new_session=True, preexec_fn=lambda: signal.signal(signal.SIGINT, signal.SIG_DFL))
+    deadline = time.monotonic() + 180
+    while not (log.is_file() and "t = " in log.read_text()):  # LAMMPS's progress lines
+        assert time.monotonic() < deadline and job.poll() is None, "the chute never ran"
+        time.sleep(0.05)
+    return work, job, work / case
+
+
+def _processes_in(work: Path) -> list[str]:
+    """The command lines of the live processes working in ``work`` (by their cwd)."""
+    found = []
+    for proc in Path("/proc").iterdir():
+        try:
+            if proc.name.isdigit() and os.readlink(proc / "cwd").startswith(str(work)):
+                found.append((proc / "cmdline").read_bytes().replace(b"\0", b" ").decode())
+        except OSError:
+            continue  # gone, or not ours to read
+    return found
+
+
+def _wait_until_no_process_in(work: Path, seconds: float) -> None:
+    deadline = time.monotonic() + seconds
+    while (left := _processes_in(work)) and time.monotonic() < deadline:
+        time.sleep(0.1)
+    assert not left, left
+
+
+@slow
+@pytest.mark.timeout(600)
+def test_snakemake_killed_leaves_no_run_and_the_next_run_recovers(tiny_workflow, tmp_path):
+    """kill -9 of snakemake while a chute runs: the runner stops with it (--stop-with, the
+    Snakemake that started it), LAMMPS too, no partial folder; the next run is refused by
+    Snakemake's lock until `snakemake --unlock`, then `make results`'s profile reruns it."""
+    work, job, case = _start_long_chute(tiny_workflow, tmp_path)
+    job.send_signal(signal.SIGKILL)
+    job.wait(timeout=30)
+    _wait_until_no_process_in(work, 30)
+    assert not case.exists() and not list(case.parent.glob(f".{case.name}.*"))
+    run = snakemake(work, str(case.relative_to(work)))
+    assert run.returncode != 0 and "Directory cannot be locked" in run.stdout + run.stderr
+    assert snakemake(work, "--unlock").returncode == 0
+    planned = planned_jobs(work, "--workflow-profile", "workflow/profiles/default",
+                           str(case.relative_to(work)))
+    assert planned == {"dem_chute": 1}
+
+
+@slow
+@pytest.mark.timeout(600)
+def test_a_second_snakemake_is_refused_and_ctrl_c_stops_the_first_at_once(tiny_workflow,
+                                                                          tmp_path):
+    """While one snakemake runs a chute, a second in the same folder is refused by its lock
+    (and changes nothing); a terminal's Ctrl-C (SIGINT to the process group) then stops the
+    first within seconds, LAMMPS included, and `make results`'s profile reruns the case."""
+    work, job, case = _start_long_chute(tiny_workflow, tmp_path)
+    second = snakemake(work, str(case.relative_to(work)), "--forcerun",
+                       str(case.relative_to(work)))
+    assert job.poll() is None, "the first run ended before the second was refused"
+    assert second.returncode != 0
+    assert "Directory cannot be locked" in second.stdout + second.stderr
+    stopped = time.monotonic()
+    os.killpg(job.pid, signal.SIGINT)
+    job.wait(timeout=60)
+    assert time.monotonic() - stopped < 20
+    _wait_until_no_process_in(work, 30)
+    assert not case.exists() and not list(case.parent.glob(f".{case.name}.*"))
+    planned = planned_jobs(work, "--workflow-profile", "workflow/profiles/default",
+                           str(case.relative_to(work)))
+    assert planned == {"dem_chute": 1}
+
+
 def test_with_the_workflows_own_fit_the_scenes_are_checked_without_it():
     """continuum.parameters: dem: the fit is made later, so an e_n the paper's table lacks
     passes; a bad override is still refused."""

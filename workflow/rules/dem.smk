@@ -66,7 +66,7 @@ rule dem_settle:
         "results/logs/dem/settle_en{en}_{size}.log",
     shell:
         "python -m lammps_inputs settle --e-n {wildcards.en} --size {wildcards.size}"
-        " --seed {params.seed} {params.engine} --out {output} 2> {log}"
+        " --seed {params.seed} {params.engine} --stop-with $PPID --out {output} 2> {log}"
 
 
 rule dem_chute:
@@ -95,4 +95,4 @@ rule dem_chute:
     shell:
         "python -m lammps_inputs chute --bed {input.bed} --theta {wildcards.theta}"
         f" {t_final_auto.chute_time_flags(config['dem'])} {{params.flags}}"
-        " {params.engine} --out {output} 2> {log}"
+        " {params.engine} --stop-with $PPID --out {output} 2> {log}"
