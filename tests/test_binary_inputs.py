@@ -54,7 +54,7 @@ CASES = [
 
 
 @pytest.mark.parametrize(("corrupt", "command"), quick_first(
-    [pytest.param(c, a, id=f"{a[0]} {a[1]}: {Path(c).name}") for c, a in CASES], quick=4))
+    [pytest.param(c, a, id=f"{a[0]} {a[1]}: {Path(c).name}") for c, a in CASES], quick=2))
 def test_a_binary_input_is_named_and_nothing_is_written(tiny_workflow, tmp_path, corrupt,
                                                         command):
     results = _results(tiny_workflow)

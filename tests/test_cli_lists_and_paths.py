@@ -10,6 +10,7 @@ import sys
 from pathlib import Path
 
 import pytest
+from tiers import slow
 
 ROOT = Path(__file__).resolve().parents[1]
 LINEAR = str(ROOT / "config" / "scenes" / "linear.yaml")
@@ -77,6 +78,16 @@ def _too_long(tmp_path: Path) -> Path:
     return tmp_path / ("n" * 300)
 
 
+def test_an_output_name_too_long_for_the_file_system_is_refused(tmp_path):
+    refused(cli("continuum", "run", LINEAR, *RUN, "--out", _too_long(tmp_path)),
+            "300 bytes long; the file system allows 255")
+    last = tmp_path / ("m" * 250)  # a folder name may be 255 bytes, an output 241
+    refused(cli("continuum", "run", LINEAR, *RUN, "--out", last),
+            "250 bytes long; the file system allows 255, and 241 for an output")
+    assert list(tmp_path.iterdir()) == []
+
+
+@slow
 def test_an_output_name_too_long_is_refused_by_every_cli(tmp_path, tiny_bed, steady_files):
     long = _too_long(tmp_path)
     case = steady_files[0].parent
@@ -96,7 +107,4 @@ def test_an_output_name_too_long_is_refused_by_every_cli(tmp_path, tiny_bed, ste
     for name, args in runs.items():
         line = refused(cli(*args), "300 bytes long; the file system allows 255")
         assert "n" * 24 in line, (name, line)
-    last = tmp_path / ("m" * 250)  # a folder name may be 255 bytes, an output 241
-    refused(cli("continuum", "run", LINEAR, *RUN, "--out", last),
-            "250 bytes long; the file system allows 255, and 241 for an output")
     assert list(tmp_path.iterdir()) == []

@@ -14,6 +14,7 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 import pytest
+from tiers import quick_first
 
 from chuteflow.dumps import DumpError, read_dump, write_dump
 
@@ -63,12 +64,12 @@ def under_the_base(data, columns, box):
     return data
 
 
-@pytest.mark.parametrize(("edit", "words"), [
+@pytest.mark.parametrize(("edit", "words"), quick_first([
     (duplicate_row, ["atoms in every snapshot, the bed has", "(atoms lost or added?)"]),
     (repeat_an_id, ["snapshot 0 (step", "atom row 6: id", "repeats (after id"]),
     (far_outside_in_x, ["snapshot 3 (step", "atom row 8: x =", "is outside the box"]),
     (under_the_base, ["snapshot 0 (step", "atom row 10: y = ", "is outside the box"]),
-])
+]))
 def test_a_dump_breaking_its_contract_is_refused_naming_file_snapshot_and_row(case, tmp_path,
                                                                               edit, words):
     rewrite(case / WINDOW, edit)

@@ -12,6 +12,7 @@ import time
 from pathlib import Path
 
 import pytest
+from tiers import slow
 
 from chuteflow.atomic_io import OutputBusyError, output_lock
 
@@ -61,6 +62,7 @@ def steady_files(tiny_workflow) -> list[Path]:
     return sorted((tiny_workflow.work / "results/analysis/en0.5/tiny").glob("theta*/steady.csv"))
 
 
+@slow
 def test_every_cli_refuses_an_output_another_run_is_writing(tmp_path, tiny_bed, steady_files):
     commands = {
         "run": ["continuum", "run", LINEAR, *RUN, "--out", "{out}"],
