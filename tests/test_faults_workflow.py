@@ -493,6 +493,18 @@ def test_override_values_survive_the_continuums_yaml_reading():
     assert yaml.safe_load(settings[-1].split("=", 1)[1]) == 1e-6
 
 
+def _snakemake_forcing(work: Path, case: str, own_session: bool = False) -> subprocess.Popen:
+    """Snakemake rerunning ``case`` in the background with SIGINT at its default, as in a
+    terminal (a background job of a non-interactive shell would ignore it); with
+    ``own_session`` the leader of its own process group, which a test signals as Ctrl-C."""
+    env = dict(os.environ, PATH=f"{Path(sys.executable).parent}{os.pathsep}{os.environ['PATH']}")
+    return subprocess.Popen(
+        [str(Path(sys.executable).parent / "snakemake"), "--cores", "1", case, "--forcerun",
+         case], cwd=work, env=env, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL,
+        start_new_session=own_session,
+        preexec_fn=lambda: signal.signal(signal.SIGINT, signal.SIG_DFL))
+
+
 def test_an_interrupt_needs_rerun_incomplete_which_make_results_sets(tiny_workflow, tmp_path):
     """Ctrl-C while a case runs: Snakemake refuses to go on until told --rerun-incomplete;
     the profile `make results` uses sets it, and plans that case again."""
@@ -500,11 +512,7 @@ def test_an_interrupt_needs_rerun_incomplete_which_make_results_sets(tiny_workfl
     case = "results/dem/en0.5/tiny/theta20"
     log = work / "results/logs/dem/chute_en0.5_tiny_theta20.log"
     log.unlink()
-    env = dict(os.environ, PATH=f"{Path(sys.executable).parent}{os.pathsep}{os.environ['PATH']}")
-    job = subprocess.Popen(
-        [str(Path(sys.executable).parent / "snakemake"), "--cores", "1", case, "--forcerun",
-         case], cwd=work, env=env, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL,
-        preexec_fn=lambda: signal.signal(signal.SIGINT, signal.SIG_DFL))  # as in a terminal
+    job = _snakemake_forcing(work, case)
     deadline = time.monotonic() + 120
     while not (log.is_file() and log.stat().st_size) and time.monotonic() < deadline:
         time.sleep(0.02)  # the runner has started once it writes progress
@@ -537,11 +545,7 @@ def _start_long_chute(tiny_workflow, tmp_path) -> tuple[Path, subprocess.Popen, 
     case = "results/dem/en0.5/tiny/theta20"
     log = work / "results/logs/dem/chute_en0.5_tiny_theta20.log"
     log.unlink()
-    env = dict(os.environ, PATH=f"{Path(sys.executable).parent}{os.pathsep}{os.environ['PATH']}")
-    job = subprocess.Popen(
-        [str(Path(sys.executable).parent / "snakemake"), "--cores", "1", case, "--forcerun",
-         case], cwd=work, env=env, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL,
-        start_new_session=True, preexec_fn=lambda: signal.signal(signal.SIGINT, signal.SIG_DFL))
+    job = _snakemake_forcing(work, case, own_session=True)
     deadline = time.monotonic() + 180
     while not (log.is_file() and "t = " in log.read_text()):  # LAMMPS's progress lines
         assert time.monotonic() < deadline and job.poll() is None, "the chute never ran"
