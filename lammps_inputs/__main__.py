@@ -15,6 +15,7 @@ import select
 import signal
 import sys
 import threading
+import time
 
 from chuteflow.dem_files import DemFolderError
 
@@ -112,6 +113,16 @@ def _exit_on_signal(signum: int, _frame: object) -> None:
     raise SystemExit(128 + signum)
 
 
+def _alive(pid: int) -> bool:
+    try:
+        os.kill(pid, 0)
+    except ProcessLookupError:
+        return False
+    except PermissionError:
+        return True  # someone else's process, alive
+    return True
+
+
 def stop_with(pid: int) -> None:
     """SIGTERM to this run when process ``pid`` ends (at once if it has): a Snakemake killed
     with SIGKILL leaves its shell jobs running, so the runner watches it itself."""
@@ -119,7 +130,11 @@ def stop_with(pid: int) -> None:
         try:
             handle = os.pidfd_open(pid)
         except ProcessLookupError:
+            handle = None  # gone already
+        except OSError:  # no pidfd here: look every second
             handle = None
+            while _alive(pid):
+                time.sleep(1.0)
         if handle is not None:
             select.select([handle], [], [])  # readable once the process has ended
         os.kill(os.getpid(), signal.SIGTERM)

@@ -153,6 +153,29 @@ def test_interrupt_ends_lammps_and_keeps_the_previous_result(bed, tmp_path, sig)
 
 
 @pytest.mark.timeout(120)
+def test_stop_with_ends_the_run_when_that_process_ends(bed, tmp_path):
+    """``--stop-with PID`` (the workflow passes its Snakemake): when PID ends, the run stops
+    as on SIGTERM, LAMMPS included, leaving nothing; a PID already gone stops it at once."""
+    out = tmp_path / "theta28"
+    starter = subprocess.Popen([sys.executable, "-c", "import sys; sys.stdin.read()"],
+                               stdin=subprocess.PIPE)
+    proc = subprocess.Popen([sys.executable, "-m", "lammps_inputs",
+                             *_chute(bed, out, *LONG, "--stop-with", str(starter.pid))],
+                            stderr=subprocess.PIPE, text=True)
+    line = proc.stderr.readline()
+    assert f"[chute {out.name}] t = 0" in line, line + proc.stderr.read()
+    pids = _descendants(proc.pid)
+    starter.kill()
+    starter.wait(timeout=10)
+    assert proc.wait(timeout=30) == 128 + signal.SIGTERM
+    proc.stderr.close()
+    assert _wait_until_gone(pids) == []
+    assert list(tmp_path.iterdir()) == []
+    done = _cli(*_chute(bed, out, *SHORT, "--quiet", "--stop-with", str(starter.pid)))
+    assert done.returncode == 128 + signal.SIGTERM and not out.exists()
+
+
+@pytest.mark.timeout(120)
 def test_a_runner_started_with_sigint_ignored_keeps_ignoring_it(bed, tmp_path):
     """The ``nohup`` / background-job convention: Ctrl-C at the terminal does not cancel a run
     started in the background; SIGTERM (Snakemake, SLURM) still ends it cleanly."""
