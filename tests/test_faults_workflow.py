@@ -615,6 +615,29 @@ def test_a_second_snakemake_is_refused_and_ctrl_c_stops_the_first_at_once(tiny_w
     assert planned == {"dem_chute": 1}
 
 
+@slow
+def test_a_users_parameter_file_reruns_on_its_values_not_its_comments(tiny_workflow, tmp_path):
+    """continuum.parameters: a file of the user's, tracked by its parsed content as scenes
+    are: a comment or spacing edit reruns nothing, a changed value its continuum runs."""
+    work = copy_workflow(tiny_workflow, tmp_path)
+    mine = work / "config" / "my_parameters.yaml"
+    mine.write_text((REPO / "chuteflow" / "data" / "paper_values.yaml").read_text())
+    config = work / "config" / "config.yaml"
+    settings = yaml.safe_load(config.read_text())
+    settings["continuum"]["parameters"] = "config/my_parameters.yaml"
+    config.write_text(yaml.safe_dump(settings))
+    runs = [f"results/continuum/mk_n1/en0.5/theta{a}/summary.json" for a in (28, 36)]
+    done = snakemake(work, *runs)
+    assert done.returncode == 0, done.stderr[-3000:]
+    assert planned_jobs(work, *runs) == {}
+    mine.write_text("# my own copy\n\n" + mine.read_text().replace(": ", ":   ", 3))
+    assert planned_jobs(work, *runs) == {}
+    text, n = re.subn(r"(mu_s:\s*)0\.", r"\g<1>0.0", mine.read_text(), count=1)
+    assert n == 1
+    mine.write_text(text)
+    assert planned_jobs(work, *runs) == {"continuum_run": 2}
+
+
 def test_with_the_workflows_own_fit_the_scenes_are_checked_without_it():
     """continuum.parameters: dem: the fit is made later, so an e_n the paper's table lacks
     passes; a bad override is still refused."""

@@ -129,11 +129,19 @@ def compare_continuum_files(wildcards, name="summary.json"):
 
 
 def continuum_parameter_file(wildcards):
-    """The fit file a run depends on when the config asks for this workflow's own fits."""
+    """The parameter file a run reads: this workflow's own fit (``dem``, made by a rule), the
+    user's file (an input whose modification time alone reruns nothing; its content hash,
+    ``continuum_parameter_digest``, is a params entry), none for the paper's table."""
     source = config["continuum"]["parameters"]
     if source == "dem":
         return [fit_file(wildcards.en, config["dem"]["size"])]
-    return [] if source == "paper" else [source]
+    return [] if source == "paper" else [ancient(source)]
+
+
+def continuum_parameter_digest(wildcards):
+    """Hash of the user's parameter file as parsed (comments do not count); '' otherwise."""
+    source = config["continuum"]["parameters"]
+    return "" if source in ("dem", "paper") else _yaml_digest(source)
 
 
 @cache

@@ -16,6 +16,7 @@ rule continuum_run:
     params:
         out=subpath(output.timeseries, parent=True),
         parameters=continuum_parameter_source,
+        parameter_file=continuum_parameter_digest,
         overrides=continuum_overrides(),
         scene=scene_digest("config/scenes/{scene}.yaml"),
         code=code_digest("continuum"),
