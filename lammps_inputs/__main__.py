@@ -114,12 +114,13 @@ def _exit_on_signal(signum: int, _frame: object) -> None:
 
 
 def _alive(pid: int) -> bool:
+    """Whether process ``pid`` exists (someone else's, which we may not signal, included)."""
     try:
         os.kill(pid, 0)
     except ProcessLookupError:
         return False
     except PermissionError:
-        return True  # someone else's process, alive
+        pass
     return True
 
 

@@ -44,27 +44,30 @@ import paper_compare_cases
 import provenance
 
 
+def _figure_decorators(tree: ast.AST):
+    """(name, call) of every ``@figure("<name>", ...)`` decorating a function of ``tree``."""
+    for node in ast.walk(tree):
+        if isinstance(node, ast.FunctionDef | ast.AsyncFunctionDef):
+            for call in node.decorator_list:
+                if (isinstance(call, ast.Call) and isinstance(call.func, ast.Name)
+                        and call.func.id == "figure" and call.args
+                        and isinstance(call.args[0], ast.Constant)):
+                    yield call.args[0].value, call
+
+
 def registered_specs(package: Path) -> dict[str, dict]:
     """The ``workflow=`` mapping of every ``@figure("figNN_...", ..., workflow={...})`` in the
     package's modules, by figure name in the paper's order: read from the source (a literal),
     so that parsing the workflow imports neither the package nor matplotlib."""
     specs = {}
     for path in sorted(package.glob("*.py")):
-        for node in ast.walk(ast.parse(path.read_text(), str(path))):
-            if not isinstance(node, ast.FunctionDef | ast.AsyncFunctionDef):
-                continue
-            for call in node.decorator_list:
-                if not (isinstance(call, ast.Call) and isinstance(call.func, ast.Name)
-                        and call.func.id == "figure" and call.args
-                        and isinstance(call.args[0], ast.Constant)):
-                    continue
-                for keyword in call.keywords:
-                    if keyword.arg == "workflow":
-                        try:
-                            specs[call.args[0].value] = ast.literal_eval(keyword.value)
-                        except ValueError as error:
-                            raise ValueError(f"{path.name}: figure {call.args[0].value}: "
-                                             "workflow= must be a literal mapping") from error
+        for name, call in _figure_decorators(ast.parse(path.read_text(), str(path))):
+            for keyword in (k for k in call.keywords if k.arg == "workflow"):
+                try:
+                    specs[name] = ast.literal_eval(keyword.value)
+                except ValueError as error:
+                    raise ValueError(f"{path.name}: figure {name}: workflow= must be a "
+                                     "literal mapping") from error
     return dict(sorted(specs.items()))
 
 
