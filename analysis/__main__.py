@@ -2,6 +2,7 @@
 
     python -m analysis case CASE_DIR --out OUT_DIR [--theta DEG] [--e-n E] [...]
     python -m analysis fit --e-n 0.5 --out fit_en0.5.yaml STEADY_CSV [STEADY_CSV ...]
+    python -m analysis ensemble --out ensemble/steady.csv STEADY_CSV [STEADY_CSV ...]
     python -m analysis figure rheology --e-n 0.5 [--fit FIT.yaml] [--no-paper] --out fig.png
            STEADY_CSV [STEADY_CSV ...]
     python -m analysis figure case ANALYSIS_DIR --out fig.png
@@ -25,19 +26,26 @@ from chuteflow.figures import add_figure_commands, draw_figure
 
 from .case import CaseSettings, analyse_case, write_case
 from .case_files import read_steady_files
+from .ensemble import write_ensemble
 from .fits import fit_rheology
-from .series import REST_KE
+from .series import REST_KE, STEADY_ALPHA
 
 
 def _case(args: argparse.Namespace) -> int:
     settings = CaseSettings(
         theta_deg=args.theta, e_n=args.e_n, y0=args.y0, dt=args.dt, rho_p=args.rho_p,
         thickness=args.strip, snapshots=args.snapshots, bulk=(args.bulk[0], args.bulk[1]),
-        steady_block=args.steady_block, steady_tol=args.steady_tol, rest_ke=args.rest_ke,
+        steady_alpha=args.steady_alpha, rest_ke=args.rest_ke,
     )
     tables = analyse_case(args.case_dir, settings)
     for path in write_case(tables, args.out):
         print(f"[analysis] wrote {path}", file=sys.stderr)
+    return 0
+
+
+def _ensemble(args: argparse.Namespace) -> int:
+    path = write_ensemble(args.steady, args.out)
+    print(f"[analysis] wrote {path} ({len(args.steady)} realisations)", file=sys.stderr)
     return 0
 
 
@@ -147,9 +155,9 @@ def build_parser(figures: bool = True) -> argparse.ArgumentParser:
     case.add_argument("--snapshots", type=int, default=SNAPSHOTS_PER_WINDOW,
                       help="snapshots per dump window")
     case.add_argument("--bulk", type=float, nargs=2, default=BULK_BAND, metavar=("LO", "HI"))
-    case.add_argument("--steady-block", type=float, default=20.0, dest="steady_block",
-                      help="block length (time units) of the KE steady test")
-    case.add_argument("--steady-tol", type=float, default=0.05, dest="steady_tol")
+    case.add_argument("--steady-alpha", type=float, default=STEADY_ALPHA, dest="steady_alpha",
+                      help="false-alarm rate of the steady test: the chance that a steady "
+                      "case is called unsteady")
     case.add_argument("--rest-ke", type=float, default=REST_KE, dest="rest_ke",
                       help="KE per disk (m g d) below which a stopped flow is 'at rest'")
     case.set_defaults(func=_case)
@@ -167,10 +175,17 @@ def build_parser(figures: bool = True) -> argparse.ArgumentParser:
                      "say why in fit_info)")
     fit.set_defaults(func=_fit)
 
+    ensemble = sub.add_parser("ensemble", help="one case's realisations (beds of different "
+                              "seeds) combined into one steady.csv")
+    ensemble.add_argument("steady", nargs="+", type=Path,
+                          help="the case's steady.csv files, one per seed")
+    ensemble.add_argument("--out", type=Path, required=True, help="the ensemble's steady.csv")
+    ensemble.set_defaults(func=_ensemble)
+
     figure = sub.add_parser("figure", help="PNG figures of DEM analyses and continuum runs")
     kinds = figure.add_subparsers(dest="figure", required=True)
     if figures:
-        from . import plots_case, plots_rheology  # noqa: F401  lazy: matplotlib, registers
+        from . import plots_case, plots_ensemble, plots_rheology  # noqa: F401  lazy: matplotlib, registers
     add_figure_commands(kinds, "analysis")
     figure.set_defaults(func=_figure)
     return parser

@@ -25,7 +25,7 @@ from chuteflow.dumps import REQUIRED_COLUMNS, STRESS_COLUMNS, DumpError, read_du
 from chuteflow.observables import analysis_columns
 from chuteflow.readers import first_number
 
-from . import bulk_series, chunks, layer, series
+from . import bulk_series, chunks, layer, series, uncertainty
 from .case_files import CASE_TABLES, SPECTRUM_QUANTITIES, check_written_columns
 from .profiles import n_strips_for, strip_profile
 from .reynolds import reynolds_number
@@ -48,8 +48,7 @@ class CaseSettings:
     thickness: float = 1.0
     snapshots: int = SNAPSHOTS_PER_WINDOW
     bulk: tuple[float, float] = layer.BULK_RANGE
-    steady_block: float = 20.0
-    steady_tol: float = 0.05
+    steady_alpha: float = series.STEADY_ALPHA
     rest_ke: float = series.REST_KE
     stress: bool | None = None  # run.json 'stress': the dumps must then carry sxx syy sxy
     n_atoms: int | None = None  # run.json n_flow + n_base: every dump snapshot holds them all
@@ -124,7 +123,7 @@ def resolve_settings(case_dir: Path, settings: CaseSettings) -> CaseSettings:
     if not (math.isfinite(s.rho_p) and s.rho_p > 0):
         raise ValueError(f"rho_p must be > 0 and finite, got {s.rho_p!r}")
     layer.check_bulk_range(*s.bulk)
-    series.check_steady_knobs(s.steady_block, s.steady_tol, s.rest_ke)
+    series.check_steady_knobs(s.steady_alpha, s.rest_ke)
     return s
 
 
@@ -197,6 +196,7 @@ def _layer_measures(prof: pd.DataFrame, report_time: float, h_max: float, total_
         "Re_hbulk": reynolds(h_bulk),
         "n_bulk_strips": int(ok.sum()),
         "bulk_defined": int(defined),
+        "bulk_sparse": int(layer.has_sparse_strip(prof, mask)),
         "has_contact_stress": int(has_stress),
     }
 
@@ -273,32 +273,33 @@ BULK_COLUMNS = ("h_bulk", "I_bulk", "mu_bulk", "P_bulk", "N1_over_P_bulk", "eta_
 #: steady.csv columns that are empty where ``slip_fit_ok = 0`` (fit not determined)
 SLIP_COLUMNS = ("v_ss", "v_ss_err", "t_s", "t_s_err", "v_ss_t_s_corr", "slip_scatter")
 _ERR_COLUMNS = tuple(f"{c}_err" for c in ("I_bulk", "mu_bulk", "N1_over_P_bulk"))
+#: steady.csv errors that are empty where ``errors_determined = 0`` (too few windows)
+_WINDOW_ERRORS = (*_ERR_COLUMNS, "phi_bulk_err", "v_avg_err")
 #: steady.csv: the covariance of I_bulk's mean with each fitted kind's mean (analysis.fits)
 COV_COLUMNS = {c: f"{c}_I_cov" for c in ("mu_bulk", "phi_bulk", "N1_over_P_bulk")}
 LAYER_BLANKS = {"bulk_defined": BULK_COLUMNS}
 STEADY_BLANKS = {"bulk_defined": BULK_COLUMNS + _ERR_COLUMNS + tuple(COV_COLUMNS.values()),
+                 "errors_determined": _WINDOW_ERRORS + tuple(COV_COLUMNS.values()),
                  "slip_fit_ok": SLIP_COLUMNS}
 
 
-def _mean_err(values: pd.Series) -> tuple[float, float]:
-    n = len(values)
-    if n == 0:
-        return math.nan, math.nan
-    mean = float(values.mean())
-    err = float(values.std(ddof=1) / math.sqrt(n)) if n > 1 else 0.0
-    return mean, err
+def window_independence(times: np.ndarray, correlation_time: float) -> float:
+    """How many of the report windows ending at ``times`` are independent: all of them when
+    neighbours lie at least one correlation time of the dense series apart, else in
+    proportion (at least one)."""
+    n = len(times)
+    if n < 2 or correlation_time <= 0:
+        return float(n)
+    spacing = float(np.min(np.diff(np.sort(np.asarray(times, dtype=float)))))
+    return float(max(1.0, n * min(1.0, spacing / correlation_time)))
 
 
-def _mean_cov(x: pd.Series, y: pd.Series, n_y: int) -> float:
-    """The covariance of the mean of ``x`` (over its windows) with the mean of ``y`` over
-    ``n_y`` windows that include them: the windows' sample covariance / n_y (independent
-    windows), 0 for one window. What the fits need to carry I's error into a law's residual."""
-    n = len(x)
-    if n == 0:
-        return math.nan
-    if n == 1:
+def correlation_time(steady: series.Steady, t_end: float) -> float:
+    """The longest integrated correlation time (sqrt(d/g)) of the tested dense series: the
+    span the steady test tested over, per independent sample of its thinnest series."""
+    if steady.n_eff <= 0:
         return 0.0
-    return float(np.cov(x.to_numpy(float), y.to_numpy(float), ddof=1)[0, 1] / n_y)
+    return float((t_end - steady.t_tested) / steady.n_eff)
 
 
 #: steady.csv ``slip_fit_source``: the dense base-strip series, or the report windows' strip 0
@@ -382,33 +383,66 @@ def _spectra(window: pd.DataFrame, dt_series: float, at_rest: bool
         spectrum[f"A_{name}"] = amp
         peak = series.dominant_peak(window[name].to_numpy(), dt_series)
         if at_rest:  # a bed at rest rings elastically; that is no flow oscillation
-            peak = series.Peak(series.NO_PEAK, peak.frequency, peak.amplitude, peak.power_ratio)
+            peak = series.Peak(series.NO_PEAK, peak.frequency, peak.amplitude, peak.power_ratio,
+                                peak.amplitude_err)
         peaks[name] = peak
     return pd.DataFrame(spectrum), peaks
 
 
-def _steady_row(s: CaseSettings, steady, layer_table: pd.DataFrame) -> dict:
-    """The steady-state (or, not steady, last-window) bulk values of steady.csv."""
+def _steady_row(s: CaseSettings, steady, layer_table: pd.DataFrame, tau: float) -> dict:
+    """The steady-state (or, not steady, last-window) values of steady.csv with their
+    errors: means over the report windows in the steady part, windows with a near-empty bulk
+    strip left out of the bulk means, errors from the windows' scatter and how many of them
+    are independent (:func:`window_independence`, analysis/uncertainty.py)."""
     in_steady = layer_table[layer_table["t"] >= steady.t_start] if steady.is_steady else []
     if len(in_steady) == 0:
         in_steady = layer_table.iloc[[-1]]  # not steady: report the last window, flagged
-    defined = in_steady[in_steady["bulk_defined"] == 1]
+    robust = in_steady[in_steady["bulk_sparse"] == 0]
+    defined = robust[robust["bulk_defined"] == 1]
+    n_eff = window_independence(defined["t"].to_numpy(), tau)
     row: dict = {"theta_deg": s.theta_deg, "e_n": s.e_n, "is_steady": int(steady.is_steady),
                  "at_rest": int(steady.at_rest), "t_steady": steady.t_start,
                  "steady_reason": steady.reason, "n_windows": len(in_steady),
+                 "n_windows_sparse": int(len(in_steady) - len(robust)),
                  "ke_steady": steady.mean, "ke_drift": steady.drift,
-                 "ke_drift_err": steady.drift_err, "bulk_defined": int(len(defined) > 0)}
-    for col in ("I_bulk", "mu_bulk", "N1_over_P_bulk"):
-        row[col], row[f"{col}_err"] = _mean_err(defined[col])
-    row["phi_bulk"], row["phi_bulk_err"] = _mean_err(in_steady["phi_bulk"])
-    for col, cov in COV_COLUMNS.items():  # phi's mean is over every steady window
-        n_y = len(in_steady) if col == "phi_bulk" else len(defined)
-        row[cov] = _mean_cov(defined["I_bulk"], defined[col], n_y)
+                 "ke_drift_err": steady.drift_err, "trend_quantity": steady.trend_quantity,
+                 "trend_z": steady.trend_z, "trend_z_critical": steady.z_critical,
+                 "n_eff_series": steady.n_eff, "correlation_time": tau,
+                 "n_eff_windows": n_eff, "bulk_defined": int(len(defined) > 0)}
+    means = {col: uncertainty.window_mean(defined[col].to_numpy(), n_eff)
+             for col in ("I_bulk", "mu_bulk", "N1_over_P_bulk")}
+    means["phi_bulk"] = uncertainty.window_mean(
+        robust["phi_bulk"].to_numpy(), window_independence(robust["t"].to_numpy(), tau))
+    means["v_avg"] = uncertainty.window_mean(
+        in_steady["v_avg"].to_numpy(), window_independence(in_steady["t"].to_numpy(), tau))
+    for col in ("I_bulk", "mu_bulk", "N1_over_P_bulk", "phi_bulk"):
+        row[col], row[f"{col}_err"] = means[col].value, means[col].err
+    undetermined = [f"{col}: {m.reason}" for col, m in means.items() if not m.determined]
+    determined = not undetermined and len(defined) > 0
+    row["errors_determined"] = int(determined)
+    row["errors_reason"] = (f"determined: {n_eff:.1f} independent windows (correlation time "
+                            f"{tau:.3g})" if determined else
+                            undetermined[0] if undetermined else "no bulk window")
+    for col, cov in COV_COLUMNS.items():
+        n_y = len(robust) if col == "phi_bulk" else len(defined)
+        cov_value = uncertainty.window_covariance(defined["I_bulk"], defined[col], n_eff)
+        row[cov] = cov_value * len(defined) / n_y if determined and n_y else math.nan
+    if not determined:
+        for col in (*_ERR_COLUMNS, "phi_bulk_err"):
+            row[col] = math.nan
     for col in ("P_bulk", "eta_bulk", "h_bulk", "Re_hmax", "Re_hbulk"):
         row[col] = float(defined[col].mean()) if len(defined) else math.nan
-    for col in ("v_avg", "h_max", "v_slip"):
+    row["v_avg"], row["v_avg_err"] = means["v_avg"].value, (
+        means["v_avg"].err if determined else math.nan)
+    for col in ("h_max", "v_slip"):
         row[col] = float(in_steady[col].mean())
     return row
+
+
+#: the dense series the steady test checks (those a case has)
+STEADY_SERIES = ("ke", "vcom_x", "h_bulk", "phi_bulk")
+#: the report windows' series it checks too: what the fits use and no dense series holds
+WINDOW_SERIES = ("I_bulk", "mu_bulk", "N1_over_P_bulk")
 
 
 def analyse_case(
@@ -434,12 +468,20 @@ def analyse_case(
     say(f"[analysis] h_bulk(t) from {dense.attrs['h_bulk_source']}")
     t = dense["t"].to_numpy()
     dt_series = float(np.median(np.diff(t)))
-    steady = series.detect_steady(t, dense["ke"].to_numpy(), s.steady_block, s.steady_tol,
-                                  s.rest_ke)
+    tested = tuple(name for name in STEADY_SERIES if name in dense.columns)
+    windows = layer_table[(layer_table["bulk_sparse"] == 0) & (layer_table["bulk_defined"] == 1)]
+    window_series = {name: windows[name].to_numpy() for name in WINDOW_SERIES
+                     if len(windows) >= series.MIN_TREND_WINDOWS
+                     and float(np.ptp(windows[name].to_numpy())) > 0}
+    steady = series.detect_steady(t, {name: dense[name].to_numpy() for name in tested},
+                                  s.steady_alpha, s.rest_ke, window_tests=len(window_series))
+    steady = series.check_window_trends(steady, windows["t"].to_numpy(), window_series,
+                                        s.steady_alpha)
     t_spec = steady.t_start if steady.is_steady else float(t[-1] - 0.25 * (t[-1] - t[0]))
     window = dense[dense["t"] >= t_spec]
     spectrum_table, peaks = _spectra(window, dt_series, steady.at_rest)
-    row = _steady_row(s, steady, layer_table)
+    tau = correlation_time(steady, float(t[-1]))
+    row = _steady_row(s, steady, layer_table, tau)
     row.update(_slip_row(layer_table, dense, say))
     row["spectrum_t_start"] = t_spec
     row["h_bulk_series_source"] = dense.attrs["h_bulk_source"]
@@ -448,6 +490,7 @@ def analyse_case(
         row[f"{name}_verdict"] = peak.verdict
         row[f"{name}_f_peak"] = peak.frequency
         row[f"{name}_A_peak"] = peak.amplitude
+        row[f"{name}_A_peak_err"] = peak.amplitude_err
         row[f"{name}_peak_power_ratio"] = peak.power_ratio
     state = (steady.reason if steady.at_rest else
              f"steady={steady.is_steady} from t={steady.t_start:g}")

@@ -40,7 +40,7 @@ PROFILE_COLUMNS = (
 PROFILES_COLUMNS = ("t", *PROFILE_COLUMNS)
 LAYER_COLUMNS = ("t", "h_max", "h_bulk", "v_avg", "v_slip", "phi_bulk", "I_bulk", "mu_bulk",
                  "P_bulk", "N1_over_P_bulk", "eta_bulk", "Re_hmax", "Re_hbulk",
-                 "n_bulk_strips", "bulk_defined", "has_contact_stress")
+                 "n_bulk_strips", "bulk_defined", "bulk_sparse", "has_contact_stress")
 #: timeseries.csv: always these, then (when the case has them) phi_bulk from the density
 #: series and the series.dat columns passed through
 TIMESERIES_COLUMNS = ("t", *(c for c in analysis_columns("required") if c != "time"),
@@ -50,20 +50,23 @@ TIMESERIES_OPTIONAL = ("phi_bulk", *analysis_columns("passed"))
 SPECTRUM_QUANTITIES = ("com_y", "h_bulk", "ke")
 SPECTRUM_COLUMNS = ("f", *(f"A_{q}" for q in SPECTRUM_QUANTITIES))
 PEAK_COLUMNS = tuple(f"{q}_{k}" for q in SPECTRUM_QUANTITIES
-                     for k in ("verdict", "f_peak", "A_peak", "peak_power_ratio"))
+                     for k in ("verdict", "f_peak", "A_peak", "A_peak_err", "peak_power_ratio"))
 STEADY_COLUMNS = (
     "theta_deg", "e_n", "is_steady", "at_rest", "t_steady", "steady_reason", "n_windows",
-    "ke_steady", "ke_drift", "ke_drift_err", "bulk_defined", "I_bulk", "I_bulk_err", "mu_bulk",
-    "mu_bulk_err", "N1_over_P_bulk", "N1_over_P_bulk_err", "phi_bulk", "phi_bulk_err",
-    "mu_bulk_I_cov", "phi_bulk_I_cov", "N1_over_P_bulk_I_cov", "P_bulk", "eta_bulk", "h_bulk",
-    "Re_hmax", "Re_hbulk", "v_avg", "h_max", "v_slip", "v_ss", "v_ss_err", "t_s", "t_s_err",
+    "n_windows_sparse", "ke_steady", "ke_drift", "ke_drift_err", "trend_quantity", "trend_z",
+    "trend_z_critical", "n_eff_series", "correlation_time", "n_eff_windows", "bulk_defined",
+    "I_bulk", "I_bulk_err", "mu_bulk", "mu_bulk_err", "N1_over_P_bulk", "N1_over_P_bulk_err",
+    "phi_bulk", "phi_bulk_err", "errors_determined", "errors_reason", "mu_bulk_I_cov",
+    "phi_bulk_I_cov", "N1_over_P_bulk_I_cov", "P_bulk", "eta_bulk", "h_bulk", "Re_hmax",
+    "Re_hbulk", "v_avg", "v_avg_err", "h_max", "v_slip", "v_ss", "v_ss_err", "t_s", "t_s_err",
     "v_ss_t_s_corr", "slip_scatter", "slip_fit_ok", "slip_fit_reason", "slip_fit_source",
     "spectrum_t_start", "h_bulk_series_source", "delta_h_bulk", *PEAK_COLUMNS,
 )  # fmt: skip
 #: the written columns of each case table: (always, when the case has them)
 WRITTEN_COLUMNS = {"profiles": (PROFILES_COLUMNS, ()), "layer": (LAYER_COLUMNS, ()),
                    "timeseries": (TIMESERIES_COLUMNS, TIMESERIES_OPTIONAL),
-                   "spectrum": (SPECTRUM_COLUMNS, ()), "steady": (STEADY_COLUMNS, ())}
+                   "spectrum": (SPECTRUM_COLUMNS, ()),
+                   "steady": (STEADY_COLUMNS, ("n_realisations",))}
 
 
 def check_written_columns(name: str, columns: list[str]) -> None:
@@ -78,10 +81,14 @@ def check_written_columns(name: str, columns: list[str]) -> None:
 #: what a steady.csv row must give a rheology fit
 STEADY_NEEDED = ("theta_deg", "I_bulk", "mu_bulk", "phi_bulk", "N1_over_P_bulk")
 #: steady.csv columns that, when present, must be numbers too (the fits' errors and flags)
-STEADY_OPTIONAL = ("e_n", "is_steady", "at_rest", "bulk_defined", "I_bulk_err", "mu_bulk_err",
+STEADY_OPTIONAL = ("e_n", "is_steady", "at_rest", "bulk_defined", "errors_determined",
+                   "I_bulk_err", "mu_bulk_err",
                    "phi_bulk_err", "N1_over_P_bulk_err", "mu_bulk_I_cov", "phi_bulk_I_cov",
                    "N1_over_P_bulk_I_cov")
-FLAGS = ("is_steady", "at_rest", "bulk_defined")
+FLAGS = ("is_steady", "at_rest", "bulk_defined", "errors_determined")
+#: steady.csv errors and covariances that are empty where ``errors_determined = 0``
+WINDOW_ERROR_COLUMNS = ("I_bulk_err", "mu_bulk_err", "phi_bulk_err", "N1_over_P_bulk_err",
+                        "mu_bulk_I_cov", "phi_bulk_I_cov", "N1_over_P_bulk_I_cov")
 
 
 def folder_of(path: str | Path) -> Path:
@@ -271,8 +278,10 @@ def read_steady_files(paths: Iterable[str | Path]) -> pd.DataFrame:
         reasons = []
         for k, row in frame.iterrows():
             reason = why_left_out(row)
+            no_errors = row.get("errors_determined", 1) == 0  # too few windows: no error
             gaps = [c for c in (*STEADY_NEEDED, *STEADY_OPTIONAL)
-                    if c in frame.columns and pd.isna(row[c])]
+                    if c in frame.columns and pd.isna(row[c])
+                    and not (no_errors and c in WINDOW_ERROR_COLUMNS)]
             if reason is None and gaps:
                 raise ValueError(f"{path}: row {int(k) + 1}: {', '.join(gaps)} empty or NaN "
                                  "(a corrupt or truncated steady.csv?)")

@@ -28,6 +28,8 @@ from scipy.optimize import OptimizeWarning, curve_fit
 
 from chuteflow.definitions import BULK_BAND
 
+from . import uncertainty
+
 BULK_RANGE = BULK_BAND
 
 
@@ -56,6 +58,20 @@ def bulk_mask(
     if not mask.any() and not allow_empty:
         raise ValueError(f"no strip centre lies in the bulk [{lo} h, {hi} h] with h = {h:.3g}")
     return mask
+
+
+#: a bulk strip holding less than this fraction of the densest bulk strip's solids is
+#: near-empty: its stress is a few disk fragments, and its I (gdot / sqrt(P)) can be 100x the
+#: layer's
+SPARSE_STRIP_FRACTION = 0.1
+
+
+def has_sparse_strip(profile: pd.DataFrame, mask: np.ndarray,
+                     fraction: float = SPARSE_STRIP_FRACTION) -> bool:
+    """True when a strip of the bulk band ``mask`` is near-empty: its phi below ``fraction``
+    of the largest phi in the band (a window left out of the case's bulk means)."""
+    phi = profile["phi"].to_numpy()[np.asarray(mask, dtype=bool)]
+    return bool(phi.size) and float(np.min(phi)) < fraction * float(np.max(phi))
 
 
 def bulk_average(
@@ -184,26 +200,6 @@ def fit_slip(t: np.ndarray, v_slip: np.ndarray) -> SlipFit:
 MIN_DENSE_POINTS = 20
 
 
-def correlation_inflation(residuals: np.ndarray) -> float:
-    """Integrated autocorrelation time of the residuals in samples, ``1 + 2 sum rho_k``
-    (summed up to the first lag where rho_k <= 0; at least 1).
-
-    Dense DEM samples 0.1 apart are correlated over many samples; least squares treats them
-    as independent, so its covariance is multiplied by this factor (the number of samples
-    per independent one), which makes the 1-sigma errors honest for correlated noise.
-    """
-    r = np.asarray(residuals, dtype=float) - float(np.mean(residuals))
-    n = r.size
-    var = float(np.dot(r, r))
-    if n < 4 or var <= 0:
-        return 1.0
-    spectrum = np.fft.rfft(r, 2 * n)
-    acf = np.fft.irfft(spectrum * np.conj(spectrum))[:n] / var
-    negative = np.nonzero(acf[1:] <= 0.0)[0]
-    stop = int(negative[0]) + 1 if negative.size else n
-    return float(max(1.0, 1.0 + 2.0 * np.sum(acf[1:stop])))
-
-
 def _rise_time_guess(t: np.ndarray, v: np.ndarray) -> float:
     """Start value of t_s: where a running mean of v first reaches 1 - 1/e of the late mean."""
     late = float(np.mean(v[t >= np.median(t)]))
@@ -219,7 +215,9 @@ def fit_slip_dense(t: np.ndarray, v_slip: np.ndarray, n_slip: np.ndarray | None 
     """Fit :func:`slip_law` to the dense base-strip series (series.dat ``v_slip``).
 
     Rows with no disk in the strip (``n_slip = 0``, where v_slip is written as 0) are left
-    out. The covariance is inflated by :func:`correlation_inflation` of the residuals; the
+    out. The covariance is inflated by the residuals' statistical inefficiency (samples per
+    independent one, :func:`analysis.uncertainty.statistical_inefficiency`: dense samples 0.1
+    apart are correlated over many samples, and least squares treats them as independent); the
     scatter is the 95th percentile of ``|v_slip - fit| / v_ss`` over the fitted points.
     """
     t = np.asarray(t, dtype=float)
@@ -233,5 +231,5 @@ def fit_slip_dense(t: np.ndarray, v_slip: np.ndarray, n_slip: np.ndarray | None 
     if not (np.all(np.isfinite(t)) and np.all(np.isfinite(v))):
         raise ValueError("dense slip series holds non-finite values")
     params, cov = _fit_law(t, v, _rise_time_guess(t, v))
-    inflation = correlation_inflation(v - slip_law(t, *params))
+    inflation = uncertainty.statistical_inefficiency(v - slip_law(t, *params))
     return _verdict(t, v, params, cov * inflation, inflation)

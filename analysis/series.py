@@ -1,18 +1,20 @@
-"""Global time series: steady-state detection on KE, amplitude spectra, dominant peak (Sec. V).
+"""Global time series: steady-state detection, amplitude spectra, dominant peak (Sec. V).
 
-* Steady state: if the last half still drifts (linear trend over it larger than ``tol`` of
-  the mean) the series is declared not steady. Otherwise the KE series is cut into blocks;
-  the steady window starts at the first block from which every later block mean stays
-  within ``tol`` (relative) of the mean of the last quarter of the series, and at the latest
-  at the middle of the series: the drift test has just passed on the last half. (Without
-  that bound, a bed whose KE fluctuates by more than ``tol`` over one block, as the 500-disk
-  bed's does, got a window of one or two report times from the block test alone, and bulk
-  means with no standard error.) A flow that stopped (KE per
-  disk below ``rest_ke`` over the whole last quarter) is *at rest*: not a steady flow, and
-  not a drift either. The drift comes with its 1-sigma error: the least-squares slope error
-  times the square root of the residuals' integrated autocorrelation time
-  (:func:`analysis.layer.correlation_inflation`), so a verdict within noise of ``tol`` shows
-  as one (the verdict itself is the drift against ``tol``).
+* Steady state (analysis/uncertainty.py): every series the steady values rest on (KE, the
+  centre-of-mass velocity, h_bulk and phi_bulk where the case has them) is tested. The
+  steady part starts at the latest of their equilibration starts (pymbar's
+  detect_equilibration: the start that maximises the independent samples left), at the
+  latest the middle of the run (the steady part is at least its last half). The case is
+  steady only if, over that part, no series has a straight-line trend beyond its error
+  (|change| / 1-sigma above the two-sided normal quantile of ``alpha / n_series``) and every
+  series holds at least
+  :data:`analysis.uncertainty.MIN_EFFECTIVE` independent samples there ("too short"
+  otherwise). Where a series still drifts from that start (the tail of a slow approach that
+  the equilibration start leaves in), later starts are tried every :data:`START_STEP` of the
+  run up to its middle. A stationary case is called unsteady with probability at most
+  ``alpha`` (4 % measured at alpha = 5 %: tests/test_uncertainty.py,
+  benchmarks/error_coverage.py). A flow that stopped (KE per disk below ``rest_ke`` over
+  the whole last quarter) is *at rest*: not a steady flow, and not a drift either.
 * Amplitude spectrum: single-sided ``A(f) = 2 |FFT(x - trend)| / n``, the least-squares
   straight line removed (a sinusoid of
   amplitude a at a bin frequency shows A = a).
@@ -27,14 +29,16 @@
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
+from collections.abc import Mapping
+from dataclasses import dataclass, replace
 from pathlib import Path
 
 import numpy as np
 import pandas as pd
+from scipy import stats
 from scipy.optimize import minimize_scalar
 
-from analysis.layer import correlation_inflation
+from analysis import uncertainty
 
 NO_PEAK = "no dominant peak"
 PEAK = "dominant peak"
@@ -43,6 +47,8 @@ PEAK = "dominant peak"
 REST_KE = 1e-6
 #: relative variation below which a series has no variance: series.dat prints %.10g
 VARIANCE_RTOL = 1e-10
+#: false-alarm rate of the steady test: the chance that a stationary case is called unsteady
+STEADY_ALPHA = 0.05
 
 
 def read_series(path: str | Path, required: tuple[str, ...] = ("time", "ke")) -> pd.DataFrame:
@@ -87,87 +93,161 @@ class Steady:
     """Result of :func:`detect_steady`."""
 
     is_steady: bool
-    t_start: float  # start of the steady window (end of series if not steady)
-    mean: float  # mean KE over the steady window (or last quarter)
+    t_start: float  # start of the steady part (end of series if not steady)
+    mean: float  # mean KE over the steady part (or last quarter)
     reason: str
     at_rest: bool = False  # the flow stopped (then is_steady is False)
-    drift: float = 0.0  # signed change of KE over the last half (its straight line) / mean
+    drift: float = 0.0  # signed change of KE's straight line over the tested part / its mean
     drift_err: float = 0.0  # 1-sigma error of ``drift`` (correlated residuals)
+    trend_quantity: str = "none"  # the tested series with the largest trend statistic
+    trend_z: float = 0.0  # its |change| / 1-sigma
+    z_critical: float = 0.0  # the test's threshold (false-alarm rate alpha over the series)
+    n_eff: float = 0.0  # fewest independent samples of a tested series in the tested part
+    n_tests: int = 0  # trend tests the threshold is shared over (dense series and windows)
+    t_tested: float = 0.0  # start of the part the trends were tested over (t_start if steady)
 
 
-def check_steady_knobs(block: float, tol: float, rest_ke: float = REST_KE) -> None:
+def check_steady_knobs(alpha: float, rest_ke: float = REST_KE) -> None:
     """Refuse unusable steady-test settings, naming them (before any work)."""
-    if not (math.isfinite(block) and block > 0):
-        raise ValueError(f"steady block length must be > 0 and finite, got {block!r}")
-    if not 0 < tol < 1:
-        raise ValueError(f"steady tolerance must be in (0, 1), got {tol!r}")
+    if not (math.isfinite(alpha) and 0 < alpha < 1):
+        raise ValueError(f"steady false-alarm rate (--steady-alpha) must be in (0, 1), "
+                         f"got {alpha!r}")
     if not (math.isfinite(rest_ke) and rest_ke >= 0):
         raise ValueError(f"rest KE threshold must be >= 0 and finite, got {rest_ke!r}")
 
 
-def last_half_drift(t: np.ndarray, ke: np.ndarray, scale: float) -> tuple[float, float]:
-    """Change of ``ke`` over the last half of the series by its least-squares straight
-    line, relative to ``scale``, and that change's 1-sigma error.
+def _tested(quantities: Mapping[str, np.ndarray], n: int) -> dict[str, np.ndarray]:
+    """The series of ``quantities`` that vary (a constant one has no trend to test)."""
+    out = {}
+    for name, values in quantities.items():
+        x = np.asarray(values, dtype=float)
+        if x.shape != (n,):
+            raise ValueError(f"steady test: {name} has {x.size} samples, the times {n}")
+        if has_variance(x):
+            out[name] = x
+    return out
 
-    The slope's least-squares variance ``s^2 / sum (t - mean t)^2`` treats the samples as
-    independent; it is multiplied by the residuals' integrated autocorrelation time in
-    samples (dense samples 0.1 apart are correlated over hundreds of them).
-    """
-    half = t >= t[-1] - 0.5 * (t[-1] - t[0])
-    th, kh = t[half], ke[half]
-    if th.size < 3:
-        raise ValueError(f"drift needs at least 3 samples in the last half, got {th.size}")
-    slope, intercept = np.polyfit(th, kh, 1)
-    residuals = kh - (slope * th + intercept)
-    spread = float(np.sum((th - th.mean()) ** 2))
-    variance = float(np.dot(residuals, residuals)) / (th.size - 2) / spread
-    slope_err = math.sqrt(variance * correlation_inflation(residuals))
-    length = 0.5 * (t[-1] - t[0])
-    return float(slope) * length / scale, slope_err * length / scale
+
+#: a start is taken once no series trends by more than this many sigma from it
+START_Z = 1.0
+#: later starts tried when the series still drift from the equilibration start: steps of this
+#: fraction of the run, up to its middle
+START_STEP = 0.05
+
+
+def _start_candidates(t: np.ndarray, tested: Mapping[str, np.ndarray]) -> list[int]:
+    """The equilibration start (the latest over the series; at the latest the middle of the
+    run, so a steady part is at least its last half), then later starts every
+    :data:`START_STEP` of the run up to its middle."""
+    middle = int(np.searchsorted(t, t[0] + 0.5 * (t[-1] - t[0])))
+    first = min(max(uncertainty.equilibration_start(x) for x in tested.values()), middle)
+    later = np.searchsorted(t, t[0] + (t[-1] - t[0]) * np.arange(START_STEP, 0.5 + 1e-9,
+                                                                  START_STEP))
+    return [first, *(int(k) for k in later if k > first)]
+
+
+def _steady_start(t: np.ndarray, tested: Mapping[str, np.ndarray], z_crit: float
+                  ) -> tuple[int, dict[str, uncertainty.Trend]]:
+    """The earliest candidate start from which no series trends by more than
+    :data:`START_Z` sigma; failing that, the earliest from which none trends beyond ``z_crit``;
+    failing that, the first candidate. With the trends from it."""
+    found: dict[float, tuple[int, dict]] = {}
+    first = None
+    for start in _start_candidates(t, tested):
+        trends = {name: uncertainty.trend(t[start:], x[start:]) for name, x in tested.items()}
+        z = max(tr.z for tr in trends.values())
+        first = first or (start, trends)
+        if z <= START_Z:
+            return start, trends
+        if z <= z_crit and z_crit not in found:
+            found[z_crit] = (start, trends)
+    return found.get(z_crit, first)
 
 
 def detect_steady(
-    t: np.ndarray, ke: np.ndarray, block: float = 20.0, tol: float = 0.05,
-    rest_ke: float = REST_KE,
+    t: np.ndarray, quantities: Mapping[str, np.ndarray], alpha: float = STEADY_ALPHA,
+    rest_ke: float = REST_KE, window_tests: int = 0,
 ) -> Steady:
-    """Steady window of a KE series (see module docstring)."""
+    """Steady part of a case's dense series (module docstring); ``quantities`` holds ``ke``
+    and every other series the steady values rest on; ``window_tests``: how many window
+    series :func:`check_window_trends` will test too (the false-alarm rate is shared)."""
     t = np.asarray(t, dtype=float)
-    ke = np.asarray(ke, dtype=float)
     if t.size < 8:
         raise ValueError(f"steady detection needs at least 8 samples, got {t.size}")
-    check_steady_knobs(block, tol, rest_ke)
-    span = t[-1] - t[0]
-    ref_mask = t >= t[-1] - 0.25 * span
+    check_steady_knobs(alpha, rest_ke)
+    if "ke" not in quantities:
+        raise ValueError("steady detection needs the KE series")
+    ke = np.asarray(quantities["ke"], dtype=float)
+    ref_mask = t >= t[-1] - 0.25 * (t[-1] - t[0])
     ref = float(np.mean(ke[ref_mask]))
-    scale = max(abs(ref), 1e-300)
-    drift, drift_err = last_half_drift(t, ke, scale)
     if float(np.max(ke[ref_mask])) < rest_ke:
         moving = np.nonzero(ke >= rest_ke)[0]
         t_rest = float(t[moving[-1] + 1]) if moving.size else float(t[0])
         return Steady(False, float(t[-1]), ref,
                       f"at rest: KE per disk < {rest_ke:g} m g d from t = {t_rest:g} "
-                      "(the flow stopped)", at_rest=True, drift=drift, drift_err=drift_err)
-    if abs(drift) > tol:
+                      "(the flow stopped)", at_rest=True)
+    tested = _tested(quantities, t.size)
+    if not tested:
+        return Steady(True, float(t[0]), float(np.mean(ke)), "no tested series varies")
+    n_tests = len(tested) + window_tests
+    z_crit = uncertainty.trend_z(alpha, n_tests)
+    start, trends = _steady_start(t, tested, z_crit)
+    t0 = float(t[start])
+    worst = max(trends, key=lambda name: trends[name].z)
+    thin = min(trends, key=lambda name: trends[name].n_eff)
+    late_ke = float(np.mean(ke[start:]))
+    ke_trend = trends.get("ke", uncertainty.Trend(0.0, 0.0, float(t.size - start)))
+    ke_scale = max(abs(late_ke), 1e-300)
+    common = dict(drift=ke_trend.change / ke_scale, drift_err=ke_trend.err / ke_scale,
+                  trend_quantity=worst, trend_z=trends[worst].z, z_critical=z_crit,
+                  n_eff=trends[thin].n_eff, n_tests=n_tests, t_tested=float(t[start]))
+    scale = max(abs(float(np.mean(tested[worst][start:]))), 1e-300)
+    drift_text = (f"{worst} changes {trends[worst].change / scale:+.1%} +- "
+                  f"{trends[worst].err / scale:.1%} over t >= {t0:g} (z = "
+                  f"{trends[worst].z:.2f}, threshold {z_crit:.2f} at false-alarm rate {alpha:g})")
+    if trends[thin].n_eff < uncertainty.MIN_EFFECTIVE:
         return Steady(False, float(t[-1]), ref,
-                      f"KE still drifts: {drift:+.1%} +- {drift_err:.1%} over last half",
-                      drift=drift, drift_err=drift_err)
-    edges = np.arange(t[0], t[-1] + 1e-9 * span, block)
-    n_blocks = max(len(edges) - 1, 1)
-    ids = np.clip(((t - t[0]) // block).astype(int), 0, n_blocks - 1)
-    sums = np.bincount(ids, weights=ke, minlength=n_blocks)
-    counts = np.bincount(ids, minlength=n_blocks)
-    means = sums / np.maximum(counts, 1)
-    good = np.abs(means - ref) <= tol * scale
-    # first block from which all later blocks are good
-    bad_after = np.nonzero(~good)[0]
-    first = int(bad_after[-1] + 1) if bad_after.size else 0
-    if first >= n_blocks:
-        return Steady(False, float(t[-1]), ref, "last KE block differs from the late mean",
-                      drift=drift, drift_err=drift_err)
-    t_start = min(float(t[0] + first * block), float(t[0] + 0.5 * span))
-    return Steady(True, t_start, float(np.mean(ke[t >= t_start])),
-                  f"KE block means within tol (drift {drift:+.1%} +- {drift_err:.1%} over "
-                  "last half)", drift=drift, drift_err=drift_err)
+                      f"too short: {thin} holds n_eff = {trends[thin].n_eff:.1f} < "
+                      f"{uncertainty.MIN_EFFECTIVE:g} independent samples after t = {t0:g}",
+                      **common)
+    if trends[worst].z > z_crit:
+        return Steady(False, float(t[-1]), ref, f"still drifts: {drift_text}", **common)
+    return Steady(True, t0, late_ke, f"steady from t = {t0:g}: {drift_text}", **common)
+
+
+#: fewest report windows in the steady part for a trend test of the window series
+MIN_TREND_WINDOWS = 4
+
+
+def check_window_trends(steady: Steady, t: np.ndarray, quantities: Mapping[str, np.ndarray],
+                        alpha: float = STEADY_ALPHA) -> Steady:
+    """The steady verdict, also tested on the report windows' series (the bulk I, mu, N1/P the
+    fits use, which have no dense series): not steady if one trends beyond its error over the
+    windows of the steady part. Each test at ``alpha / steady.n_tests``, two-sided, on the
+    Student t of ``n - 2`` degrees of freedom (a handful of windows); fewer than
+    :data:`MIN_TREND_WINDOWS` windows are not tested (the reason says so)."""
+    if not steady.is_steady or not quantities:
+        return steady
+    t = np.asarray(t, dtype=float)
+    part = t >= steady.t_start
+    n = int(part.sum())
+    if n < MIN_TREND_WINDOWS:
+        return replace(steady, reason=f"{steady.reason}; window series not tested ({n} "
+                                      f"windows < {MIN_TREND_WINDOWS})")
+    threshold = float(stats.t.isf(0.5 * alpha / max(steady.n_tests, 1), n - 2))
+    trends = {name: uncertainty.trend(t[part], np.asarray(x, dtype=float)[part])
+              for name, x in quantities.items()}
+    worst = max(trends, key=lambda name: trends[name].z)
+    if trends[worst].z <= threshold:
+        return replace(steady, reason=f"{steady.reason}; windows: {worst} z = "
+                                      f"{trends[worst].z:.2f} (threshold {threshold:.2f})")
+    scale = max(abs(float(np.mean(np.asarray(quantities[worst])[part]))), 1e-300)
+    return replace(steady, is_steady=False, t_start=float(t.max()), trend_quantity=worst,
+                   trend_z=trends[worst].z, z_critical=threshold,
+                   reason=f"still drifts: window {worst} changes "
+                          f"{trends[worst].change / scale:+.1%} +- {trends[worst].err / scale:.1%}"
+                          f" over the {n} windows from t = {steady.t_start:g} (z = "
+                          f"{trends[worst].z:.2f}, threshold {threshold:.2f})")
 
 
 def detrended(x: np.ndarray) -> np.ndarray:
@@ -202,6 +282,7 @@ class Peak:
     frequency: float
     amplitude: float
     power_ratio: float  # peak power / threshold power (> 1 means dominant)
+    amplitude_err: float = 0.0  # 1-sigma of the amplitude: the noise amplitude of one bin
 
 
 def _sinusoid_amplitude(t: np.ndarray, x: np.ndarray, f: float) -> tuple[float, float]:
@@ -223,7 +304,7 @@ def dominant_peak(x: np.ndarray, dt: float, p_false: float = 1e-3) -> Peak:
     """Dominant frequency and amplitude of ``x``, or ``no dominant peak`` (module docstring)."""
     freq, amp = amplitude_spectrum(x, dt)
     if not has_variance(x):
-        return Peak(NO_PEAK, 0.0, 0.0, 0.0)
+        return Peak(NO_PEAK, 0.0, 0.0, 0.0, 0.0)
     power = amp[1:] ** 2
     m_bins = power.size
     scale = float(np.max(np.abs(x)))
@@ -246,4 +327,4 @@ def dominant_peak(x: np.ndarray, dt: float, p_false: float = 1e-3) -> Peak:
     f_best = float(best.x)
     a_best, _ = _sinusoid_amplitude(t, xc, f_best)
     verdict = PEAK if ratio > 1.0 else NO_PEAK
-    return Peak(verdict, f_best, a_best, ratio)
+    return Peak(verdict, f_best, a_best, ratio, math.sqrt(0.5 * noise))

@@ -12,6 +12,10 @@
 # stays within 2 % of steady (python -m continuum predict-steady); the DEM runs 7 times that
 # (t_final_factor), at least t_final_min and at most t_final_cap, with a dump window at every
 # 5 % of its length (about ten inside the steady part: the bulk means' standard errors).
+# The verdicts quoted below were measured with the earlier KE-only steady test (KE drift over
+# the last half within 5 %); the analysis now tests KE, v_com, h_bulk, phi_bulk and the report
+# windows' I, mu, N1/P for a trend beyond their errors (false-alarm rate 5 %,
+# analysis/OUTPUTS.md `is_steady`), so a case may now pass or fail differently.
 # Why 7 and 3000. At 1.5 times the prediction one case of twelve passed the analysis' steady
 # test; at 4 times (min 1000, 20-36 / 20-38 deg) seven of sixteen. Two kinds of failure, read
 # from those runs (the steady test on the first 30-100 % of each series, and steady.csv's

@@ -96,9 +96,12 @@ def case_row(case: pd.Series, scene_path: str | Path) -> dict:
     bulk = case.get("bulk_defined", 1) == 1 and case.get("at_rest", 0) == 0
     if bulk:
         inertial = float(case["I_bulk"])
-        out.update(I_bulk=inertial, mu_bulk=float(case["mu_bulk"]),
-                   I_bulk_err=float(case.get("I_bulk_err", 0.0)),
-                   mu_bulk_err=float(case.get("mu_bulk_err", 0.0)))
+        out.update(I_bulk=inertial, mu_bulk=float(case["mu_bulk"]))
+        for column in ("I_bulk_err", "mu_bulk_err"):  # empty: too few windows for an error
+            error = number(case, column)
+            out[column] = "" if error is None else error
+        if "" in (out["I_bulk_err"], out["mu_bulk_err"]):
+            notes.append(f"errors not determined ({case.get('errors_reason', 'no error')})")
         out.update(balance_row(case))
         mk, dil = _paper_law("mk", e_n), _paper_law("dilatancy", e_n)
         if mk is not None:

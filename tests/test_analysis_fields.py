@@ -110,13 +110,13 @@ def test_steady_detection_on_a_relaxing_ke_series():
     rng = np.random.default_rng(4)
     t = np.arange(0.0, 600.0, 0.1)
     ke = 10.0 * (1.0 - np.exp(-t / 40.0)) + rng.normal(0.0, 0.1, t.size)
-    res = series.detect_steady(t, ke, block=20.0, tol=0.05)
-    assert res.is_steady
-    # 10 exp(-t/40) < 0.5 for t > 120; blocks of 20 => steady from 100..140
-    assert 100.0 <= res.t_start <= 140.0
+    res = series.detect_steady(t, {"ke": ke})
+    assert res.is_steady, res.reason
+    # the transient 10 exp(-t/40) falls to the noise (0.1 over ~ 6000 samples) by t ~ 250
+    assert 100.0 <= res.t_start <= 300.0
     assert res.mean == pytest.approx(10.0, rel=0.01)
-    drifting = series.detect_steady(t, 0.05 * t + 1.0, block=20.0)
-    assert not drifting.is_steady
+    drifting = series.detect_steady(t, {"ke": 0.05 * t + 1.0 + rng.normal(0.0, 0.1, t.size)})
+    assert not drifting.is_steady and "still drifts" in drifting.reason
 
 
 def test_slip_fit_recovers_v_ss_and_t_s():

@@ -156,8 +156,8 @@ def analysed(tmp_path_factory):
     """A synthetic DEM case analysed by the analysis package itself (its own CSV writers)."""
     root = tmp_path_factory.mktemp("figcase")
     bed = synthetic.SyntheticBed(box_length=10, n_rows=10, seed=3)
-    case = synthetic.write_case(root / "case", bed, report_times=(10.0, 20.0, 30.0), t_end=40.0)
-    tables = analyse_case(case, CaseSettings(steady_block=2.0), progress=lambda _: None)
+    case = synthetic.write_case(root / "case", bed, report_times=(10.0, 20.0, 30.0), t_end=100.0)
+    tables = analyse_case(case, CaseSettings(), progress=lambda _: None)
     write_case(tables, root / "an")
     return root / "an"
 

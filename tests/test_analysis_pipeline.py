@@ -45,7 +45,7 @@ def analysed(tmp_path_factory):
           "--t-final", "20", "--report-times", "10,20", "--stress", "--chunks",
           "--out", str(case), "--quiet"], timeout=180)
     proc = _run(["-m", "analysis", "case", str(case), "--out", str(out),
-                 "--steady-block", "2"], timeout=120)
+                 ], timeout=120)
     return out, proc.stderr, case
 
 

@@ -84,7 +84,7 @@ def write_fit(path: Path, e_n: str = "0.5", drop: tuple[str, ...] = ()) -> Path:
 def dem(tmp_path_factory):
     root = tmp_path_factory.mktemp("bridge")
     case = write_dem_case(root / "case", root / "bed")
-    tables = analyse_case(case, CaseSettings(steady_block=2.0), progress=lambda _: None)
+    tables = analyse_case(case, CaseSettings(), progress=lambda _: None)
     write_case(tables, root / "an")
     return root, case, root / "an", write_fit(root / "fit.yaml")
 

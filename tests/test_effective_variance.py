@@ -12,6 +12,7 @@ from tiers import quick_first
 from analysis import fits
 from analysis.case import _steady_row
 from analysis.fit_design import forecast, linearised_covariance
+from analysis.uncertainty import student_factor
 from continuum.laws import LAWS
 from reproduce.fit_forecast import inertial_errors_at, parse_sigmas
 
@@ -202,22 +203,28 @@ def test_steady_csv_gives_the_covariance_of_the_window_means():
         "phi_bulk": 0.66 - 0.3 * (inertial - 0.5) + rng.normal(0, 0.001, n),
         "N1_over_P_bulk": rng.normal(0.1, 0.02, n), "P_bulk": 10.0, "eta_bulk": 1.0,
         "h_bulk": 25.0, "Re_hmax": 1.0, "Re_hbulk": 1.0, "v_avg": 30.0, "h_max": 30.0,
-        "v_slip": 5.0})
+        "v_slip": 5.0, "bulk_sparse": 0})
     settings = SimpleNamespace(theta_deg=30.0, e_n=0.5)
     steady = SimpleNamespace(is_steady=True, at_rest=False, t_start=200.0, reason="",
-                             mean=1.0, drift=0.0, drift_err=0.01)
-    row = _steady_row(settings, steady, layer)
+                             mean=1.0, drift=0.0, drift_err=0.01, trend_quantity="ke",
+                             trend_z=0.5, z_critical=2.0, n_eff=100.0)
+    row = _steady_row(settings, steady, layer, 10.0)  # windows 100 apart: independent
     window = layer[layer["t"] >= 200.0]
     defined = window[window["bulk_defined"] == 1]
     for column in ("mu_bulk", "phi_bulk", "N1_over_P_bulk"):
-        # the mean of I is over the 5 defined windows, phi's over all 6 (mu's, N1's over 5)
+        # the mean of I is over the 5 defined windows, phi's over all 6 (mu's, N1's over 5);
+        # the Student factor of 5 windows squared, as in their errors
         n_mean = len(window) if column == "phi_bulk" else len(defined)
-        expected = np.cov(defined["I_bulk"], defined[column])[0, 1] / n_mean
+        expected = (np.cov(defined["I_bulk"], defined[column])[0, 1] / n_mean
+                    * student_factor(5) ** 2)
         assert row[f"{column}_I_cov"] == pytest.approx(expected, rel=1e-12)
     assert len(defined) == 5 and len(window) == 6
     assert row["phi_bulk_I_cov"] < 0 < row["mu_bulk_I_cov"]
-    one = _steady_row(settings, SimpleNamespace(**{**vars(steady), "is_steady": False}), layer)
-    assert one["n_windows"] == 1 and one["mu_bulk_I_cov"] == 0.0
+    one = _steady_row(settings, SimpleNamespace(**{**vars(steady), "is_steady": False}), layer,
+                      10.0)
+    assert one["n_windows"] == 1 and one["errors_determined"] == 0
+    assert np.isnan(one["mu_bulk_I_cov"]) and np.isnan(one["mu_bulk_err"])
+    assert "too few independent windows" in one["errors_reason"]
 
 
 def test_the_forecast_takes_i_errors_given_or_measured_at_the_nearest_angle():

@@ -132,7 +132,7 @@ def good(tmp_path_factory) -> tuple[Path, Path]:
     case = synthetic_case(root / "case")
     chute_run_json(case)
     out = root / "an"
-    assert_ok(cli("case", case, "--out", out, "--steady-block", "2"))
+    assert_ok(cli("case", case, "--out", out))
     return case, out
 
 
@@ -160,7 +160,7 @@ def test_constant_and_zero_series_through_the_case_cli(tmp_path):
     n = len(pd.read_csv(case / "series.dat", sep=r"\s+", comment="#", header=None))
     set_series(case, com_y=np.full(n, 4.0), h_max=np.full(n, 8.5), ke=np.zeros(n))
     out = tmp_path / "an"
-    proc = cli("case", case, "--out", out, "--steady-block", "2")
+    proc = cli("case", case, "--out", out)
     assert_ok(proc)
     steady = pd.read_csv(out / "steady.csv").iloc[0]
     for q in ("com_y", "h_bulk", "ke"):
@@ -184,7 +184,7 @@ def stopped_flow(tmp_path_factory):
         proc = subprocess.run([sys.executable, "-m", "lammps_inputs", *map(str, args)],
                               capture_output=True, text=True, timeout=300)
         assert proc.returncode == 0, proc.stderr[-3000:]
-    proc = cli("case", case, "--out", out, "--steady-block", "4")
+    proc = cli("case", case, "--out", out)
     return case, out, proc
 
 
@@ -224,7 +224,7 @@ def test_a_layer_with_an_empty_bulk_band_is_undefined_not_an_error(tmp_path):
 
     case = synthetic_case(tmp_path / "case", edit=fly, y_max=70.0)
     out = tmp_path / "an"
-    assert_ok(cli("case", case, "--out", out, "--steady-block", "2"))
+    assert_ok(cli("case", case, "--out", out))
     assert_clean_tables(out)
     layer = pd.read_csv(out / "layer.csv")
     assert (layer["bulk_defined"] == 0).all() and (layer["phi_bulk"] == 0).all()
@@ -262,7 +262,7 @@ def test_a_slip_still_growing_linearly_is_not_determined(tmp_path):
     # measured v_slip (strip 0, centre y = 0.5) = slip + 0.1 = 0.02 t: no curvature at all
     case = synthetic_case(tmp_path / "case", slip=lambda t: 0.02 * t - 0.1)
     out = tmp_path / "an"
-    proc = cli("case", case, "--out", out, "--steady-block", "2")
+    proc = cli("case", case, "--out", out)
     assert_ok(proc)
     assert_clean_tables(out)
     steady = pd.read_csv(out / "steady.csv").iloc[0]
@@ -296,7 +296,7 @@ def test_stress_true_without_stress_columns_is_an_error(tmp_path):
     assert not out.exists()
     # without the claim, kinetic-only stress is allowed and said so in layer.csv
     (case / "run.json").write_text(json.dumps({**run, "stress": False}))
-    assert_ok(cli("case", case, "--out", out, "--steady-block", "2"))
+    assert_ok(cli("case", case, "--out", out))
     assert (pd.read_csv(out / "layer.csv")["has_contact_stress"] == 0).all()
 
 
@@ -395,7 +395,7 @@ def test_case_tables_are_written_all_or_none(good, tmp_path):
 
 def test_a_late_nan_leaves_every_earlier_table_unchanged(good, tmp_path):
     case, _ = good
-    tables = analyse_case(case, CaseSettings(steady_block=2.0), progress=lambda _: None)
+    tables = analyse_case(case, CaseSettings(), progress=lambda _: None)
     out = tmp_path / "an"
     write_case(tables, out)
     (out / "chunk_check.csv").write_text("stale\n")  # from an earlier run with chunks.dat
@@ -541,8 +541,8 @@ CASES = {
                             ["not found", "nothere"]),
     "case --e-n out of range": (lambda r, c, a: ["case", c, "--out", r / "o", "--e-n", "3"],
                                 ["e_n must be in (0, 1]"]),
-    "case --steady-block nan": (lambda r, c, a: ["case", c, "--out", r / "o",
-                                                 "--steady-block", "nan"], ["steady block"]),
+    "case --steady-alpha nan": (lambda r, c, a: ["case", c, "--out", r / "o",
+                                                 "--steady-alpha", "nan"], ["--steady-alpha"]),
     "case --rho-p inf": (lambda r, c, a: ["case", c, "--out", r / "o", "--rho-p", "inf"],
                          ["rho_p"]),
     "case output under a file": (lambda r, c, a: ["case", c, "--out", r / "afile" / "out"],

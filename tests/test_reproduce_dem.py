@@ -348,7 +348,7 @@ def test_real_analysis_tables_feed_every_steady_figure(rp, tmp_path):
     case = write_case(tmp_path / "case", SyntheticBed(box_length=10, n_rows=6),
                       report_times=(10.0, 20.0, 30.0), t_end=60.0)
     subprocess.run([sys.executable, "-m", "analysis", "case", str(case), "--out",
-                    str(tmp_path / "out"), "--steady-block", "2"], check=True, cwd=ROOT,
+                    str(tmp_path / "out")], check=True, cwd=ROOT,
                    capture_output=True)
     steady = str(tmp_path / "out" / "steady.csv")
     for name in ("fig01_rheology_laws", "fig03_linear_rheology", "fig17_oscillations",

@@ -1,0 +1,158 @@
+"""Realisation ensembles: one case (e_n, angle) run on beds of different seeds, combined into
+one steady.csv row (the same columns, so every reader of steady.csv takes it as it is).
+
+* Which realisations: those whose case is steady, if they are a majority (then
+  ``is_steady = 1``); otherwise all of them, flagged ``is_steady = 0``.
+* Value of a quantity with an error column: the mean ``M`` of the realisations' means
+  ``m_i`` (k of them).
+* Its 1-sigma: the realisations are independent, so ``var(M) = var(m_i) / k``, and
+  ``var(m_i)`` holds both a run's own noise and the bed-to-bed (realisation) spread. It is
+  estimated by the larger of the seeds' sample variance ``s^2`` (times the Student factor
+  squared, as for windows) and the runs' own mean variance ``mean(e_i^2)`` (which the
+  spread of a few seeds can understate by chance): ``err = sqrt(max(t^2 s^2,
+  mean(e_i^2)) / k)``. One realisation keeps its own error; without any own error and
+  fewer than 3 seeds there is none (``errors_determined = 0``).
+* Covariances with I (``*_I_cov``): on the footing of the error of the quantity, the
+  realisations' sample covariance of (I, y) times the Student factor squared over ``k``
+  where the spread gives the error, else ``mean(cov_i) / k``.
+* Other numbers: the mean over the realisations used; slip-fit values over those whose fit
+  is determined. Text columns: the first realisation's, the reasons rewritten to say what
+  the ensemble holds.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Sequence
+from pathlib import Path
+
+import numpy as np
+import pandas as pd
+
+from chuteflow.atomic_io import blank_undefined, csv_text, write_files_atomic
+
+from . import uncertainty
+from .case import SLIP_COLUMNS, STEADY_BLANKS
+from .case_files import STEADY_COLUMNS, check_written_columns, read_steady_files
+
+#: steady.csv columns that may be empty in every row of a file (their flag says why)
+STEADY_BLANK_COLUMNS = frozenset(c for columns in STEADY_BLANKS.values() for c in columns)
+#: steady.csv errors a determined ensemble needs (the fits' and the figures')
+NEEDED_ERRORS = ("I_bulk_err", "mu_bulk_err", "phi_bulk_err", "N1_over_P_bulk_err")
+COVARIANCES = ("mu_bulk_I_cov", "phi_bulk_I_cov", "N1_over_P_bulk_I_cov")
+
+
+def combined_error(means: np.ndarray, errors: np.ndarray) -> float:
+    """1-sigma of the mean of ``means`` over independent realisations with their own
+    ``errors`` (NaN where a run has none): module docstring."""
+    m = np.asarray(means, dtype=float)
+    e = np.asarray(errors, dtype=float)
+    defined = np.isfinite(m)  # a realisation without the value (bulk undefined) has no say
+    m, e = m[defined], e[defined]
+    k = m.size
+    if k == 0:
+        return math.nan
+    own = e[np.isfinite(e)]
+    own_var = float(np.mean(own ** 2)) if own.size else math.nan
+    if k == 1:
+        return float(e[0])
+    spread_var = float(np.var(m, ddof=1)) * uncertainty.student_factor(k) ** 2
+    if k < uncertainty.MIN_WINDOWS:
+        return math.sqrt(max(spread_var, own_var) / k) if own.size else math.nan
+    return math.sqrt(max(spread_var, own_var if own.size else 0.0) / k)
+
+
+def _spread_dominates(means: np.ndarray, errors: np.ndarray) -> bool:
+    """Whether :func:`combined_error` takes the seeds' spread (not the runs' own errors)."""
+    own = errors[np.isfinite(errors)]
+    if means.size < 2:
+        return False
+    spread_var = float(np.var(means, ddof=1)) * uncertainty.student_factor(means.size) ** 2
+    return not own.size or spread_var >= float(np.mean(own ** 2))
+
+
+def combined_covariance(rows: pd.DataFrame, column: str) -> float:
+    """Covariance of the ensemble means of I_bulk and ``column``, on the footing of their
+    errors: the realisations' sample covariance (Student factor squared) / k where the spread
+    gives the error of ``column``, else the mean of their own covariances / k."""
+    rows = rows[np.isfinite(rows[column].to_numpy(dtype=float))]
+    k = len(rows)
+    means = rows[column].to_numpy(dtype=float)
+    if _spread_dominates(means, rows[f"{column}_err"].to_numpy(dtype=float)):
+        if k < uncertainty.MIN_WINDOWS:
+            return math.nan
+        return uncertainty.window_covariance(rows["I_bulk"], means, float(k))
+    own = rows[f"{column}_I_cov"].dropna()
+    return float(own.mean()) / k if len(own) else math.nan
+
+
+def _used(rows: pd.DataFrame) -> tuple[pd.DataFrame, bool, str]:
+    steady = rows[rows["is_steady"] == 1]
+    k = len(rows)
+    if 2 * len(steady) > k:
+        return steady, True, f"ensemble of {len(steady)} steady of {k} realisations"
+    return rows, False, (f"not steady: {len(steady)} of {k} realisations steady (the ensemble "
+                         "of all of them, their last windows where not steady)")
+
+
+def combine(rows: pd.DataFrame) -> pd.DataFrame:
+    """The ensemble row of one case's realisations (``rows``: their steady.csv rows)."""
+    if len(rows) == 0:
+        raise ValueError("an ensemble needs at least one realisation")
+    for column in ("theta_deg", "e_n"):
+        if rows[column].nunique() != 1:
+            raise ValueError(f"realisations of one case differ in {column}: "
+                             f"{sorted(rows[column].unique())}")
+    used, steady, reason = _used(rows)
+    k = len(used)
+    slip_ok = used[used["slip_fit_ok"] == 1]
+    out: dict = {}
+    for column in STEADY_COLUMNS:
+        source = slip_ok if column in SLIP_COLUMNS else used
+        values = source[column]
+        if column.endswith("_err") and column[:-4] in rows.columns:
+            continue  # with its value, below
+        if not pd.api.types.is_numeric_dtype(values):
+            out[column] = str(used[column].iloc[0])
+        elif column.endswith("_I_cov"):
+            out[column] = combined_covariance(used, column[: -len("_I_cov")])
+        elif f"{column}_err" in rows.columns:
+            out[column] = float(values.mean()) if len(values) else math.nan
+            out[f"{column}_err"] = (combined_error(values.to_numpy(), source[f"{column}_err"])
+                                    if len(values) else math.nan)
+        else:
+            out[column] = float(values.mean()) if len(values) else math.nan
+    out.update(is_steady=int(steady), at_rest=int((rows["at_rest"] == 1).all()),
+               bulk_defined=int((used["bulk_defined"] == 1).any()),
+               slip_fit_ok=int(len(slip_ok) > 0), n_windows=int(used["n_windows"].sum()),
+               n_windows_sparse=int(used["n_windows_sparse"].sum()),
+               steady_reason=f"{reason}: " + "; ".join(rows["steady_reason"].astype(str)))
+    missing = [c for c in (*NEEDED_ERRORS, *COVARIANCES) if not math.isfinite(out[c])]
+    out["errors_determined"] = int(not missing and out["bulk_defined"] == 1)
+    out["errors_reason"] = (f"determined: {k} realisations, spread and own errors combined"
+                            if out["errors_determined"] else
+                            f"not determined: {', '.join(missing) or 'bulk'} of {k} "
+                            "realisation(s)")
+    if not out["errors_determined"]:
+        for column in (*NEEDED_ERRORS, "v_avg_err", *COVARIANCES):
+            out[column] = math.nan
+    frame = pd.DataFrame([out])[list(STEADY_COLUMNS)]
+    frame["n_realisations"] = k
+    return frame
+
+
+def write_ensemble(paths: Sequence[str | Path], out: str | Path) -> Path:
+    """Combine the steady.csv files ``paths`` (one case, one per seed) into ``out``."""
+    rows = read_steady_files(paths)
+    for path, frame in rows.groupby("source", sort=False):
+        missing = [c for c in STEADY_COLUMNS if frame[c].isna().all() and c not in
+                   STEADY_BLANK_COLUMNS] if set(STEADY_COLUMNS) <= set(frame.columns) else [
+                       c for c in STEADY_COLUMNS if c not in frame.columns]
+        if missing:
+            raise ValueError(f"{path}: lacks column(s) {', '.join(missing)} (written by an "
+                             "older analysis? rerun it)")
+    rows = rows.drop(columns=["source", "left_out"])
+    frame = combine(rows)
+    check_written_columns("steady", list(frame.columns))
+    text = csv_text(blank_undefined(frame, STEADY_BLANKS), out)
+    return write_files_atomic({out: text})[0]
