@@ -6,7 +6,10 @@
 dem:
   size: small                  # lammps_inputs bed: tiny | small (L = 20 d, 500 disks) | paper
   engine: lammps               # lammps | liggghts (twin decks, apt-get install liggghts)
-  seed: 1
+  seed: 1                      # the bed's seed (results/dem/en<e>/<size>/)
+  seeds: []                    # further realisations, e.g. [2, 3]: every angle on each bed
+                               # (.../<size>/seed<k>/), fits on the ensembles; a second seed
+                               # doubles the DEM (grid_cost.py: 0.20 -> 0.35 h on 2 cores)
   t_final: 300                 # sqrt(d/g); about 0.25 s of one core per time unit per case
   report_times: [100, 200, 300]  # each ends a 60-snapshot dump window (6 time units)
   stress: true                 # dump the per-atom contact stress (needed for mu, P, N1 fits)

@@ -52,8 +52,10 @@ Path(sys.argv[1]).write_text(json.dumps(rules))
 
 @pytest.fixture(scope="module")
 def parsed(tmp_path_factory) -> dict[str, dict]:
-    """Every rule of the workflow on the tiny config, as Snakemake parses it."""
-    work = make_workdir(tmp_path_factory.mktemp("parse"), TINY)
+    """Every rule of the workflow on the tiny config with a second seed (whose ensemble
+    figure is then asked for), as Snakemake parses it."""
+    work = make_workdir(tmp_path_factory.mktemp("parse"),
+                        {**TINY, "dem": {**TINY["dem"], "seeds": [2]}})
     out = work / "rules.json"
     env = dict(os.environ, PATH=f"{Path(sys.executable).parent}{os.pathsep}{os.environ['PATH']}")
     run = subprocess.run([sys.executable, "-c", PARSE, str(out)], cwd=work, env=env,

@@ -1,4 +1,6 @@
-"""Analysis of every DEM case, and the rheology fits over the angles of one e_n.
+"""Analysis of every DEM case (on every realisation's bed, and the ensemble of the
+realisations of each case when dem.seeds asks for more than one), and the rheology fits over
+the angles of one e_n.
 
 Every file a CLI reads is an input (the case figure reads all five tables of its case);
 the analysis code is an input and a hash in params (workflow/lib/provenance.py).
@@ -23,6 +25,22 @@ rule analysis_case:
         "results/logs/analysis/case_en{en}_{size}_theta{theta}.log",
     shell:
         "python -m analysis case {input.case} --out {params.out} 2> {log}"
+
+
+rule analysis_ensemble:
+    input:
+        steady=realisation_steady_files,
+        code=code_inputs("analysis"),
+    output:
+        "results/analysis/en{en}/{size}/ensemble/theta{theta}/steady.csv",
+    params:
+        code=code_digest("analysis"),
+    conda:
+        "../envs/chuteflow.yaml"
+    log:
+        "results/logs/analysis/ensemble_en{en}_{size}_theta{theta}.log",
+    shell:
+        "python -m analysis ensemble --out {output} {input.steady} 2> {log}"
 
 
 rule analysis_fit:
@@ -90,3 +108,30 @@ rule analysis_rheology_figure:
 
 
 FIGURES.append((rules.analysis_rheology_figure, dem_e_n_wildcards))
+
+
+rule analysis_ensemble_figure:
+    input:
+        ensemble=dem_steady_files,
+        realisations=lambda w: [f for bed in realisation_beds()
+                                for f in dem_case_files(w, "steady.csv", bed)],
+        code=code_inputs("analysis"),
+    output:
+        report(
+            "results/figures/ensemble_en{en}_{size}.png",
+            caption="../report/ensemble.rst",
+            category="Rheology",
+            labels={"e_n": "{en}", "bed": "{size}", "figure": "realisations"},
+        ),
+    params:
+        code=code_digest("analysis"),
+    conda:
+        "../envs/chuteflow.yaml"
+    log:
+        "results/logs/figures/ensemble_en{en}_{size}.log",
+    shell:
+        "python -m analysis figure ensemble --out {output} {input.ensemble}"
+        " --realisations {input.realisations} 2> {log}"
+
+
+FIGURES.append((rules.analysis_ensemble_figure, ensemble_wildcards))

@@ -34,6 +34,7 @@ def mem_of(job_cost):
 
 localrules:
     all,
+    analysis_ensemble,
     analysis_fit,
     analysis_case_figure,
     analysis_rheology_figure,

@@ -85,16 +85,34 @@ def continuum_wildcards():
     return [{"scene": s, "en": e} for s, e in sorted({(s, e) for s, e, _ in continuum_runs()})]
 
 
-def dem_case_wildcards():
-    """{en, size, theta} of every DEM case."""
+def dem_seeds():
+    """The seeds of the realisations: dem.seed first, then dem.seeds (without it)."""
+    first = config["dem"]["seed"]
+    return [first, *(k for k in dict.fromkeys(config["dem"].get("seeds", [])) if k != first)]
+
+
+def realisation_beds():
+    """The {size} wildcard of every realisation: the bed size for dem.seed, and
+    ``<size>/seed<k>`` for each further seed (its folders nest in the first one's)."""
     size = config["dem"]["size"]
-    return [{"en": e, "size": size, "theta": a} for e, a in sorted(set(dem_cases()))]
+    return [size, *(f"{size}/seed{k}" for k in dem_seeds()[1:])]
+
+
+def dem_case_wildcards():
+    """{en, size, theta} of every DEM case, on every realisation's bed."""
+    return [{"en": e, "size": bed, "theta": a} for e, a in sorted(set(dem_cases()))
+            for bed in realisation_beds()]
 
 
 def dem_e_n_wildcards():
     """{en, size} of every e_n of the DEM grid."""
     size = config["dem"]["size"]
     return [{"en": e, "size": size} for e in sorted({e for e, _ in dem_cases()})]
+
+
+def ensemble_wildcards():
+    """{en, size} of every e_n when dem.seeds asks for realisations (else none)."""
+    return dem_e_n_wildcards() if len(dem_seeds()) > 1 else []
 
 
 def compare_wildcards():
@@ -192,14 +210,17 @@ def dem_flags():
 
 def dem_targets():
     """Every result of the DEM side but its figures (figure_targets()), so a deleted one is
-    made again: per case its analysis tables, comparison scene and continuum run; per e_n
-    the fit and its forecast."""
+    made again: per case its analysis tables (on every realisation's bed, and their ensemble),
+    comparison scene and continuum run; per e_n the fit and its forecast."""
     size = config["dem"]["size"]
     scene = check_scene(config["compare"]["scene"], "compare.scene")
     cases = sorted(set(dem_cases()))
     targets = []
     for e, a in cases:
-        targets.extend(case_tables(f"results/analysis/en{e}/{size}/theta{a}").values())
+        for bed in realisation_beds():
+            targets.extend(case_tables(f"results/analysis/en{e}/{bed}/theta{a}").values())
+        if len(dem_seeds()) > 1:
+            targets.append(f"results/analysis/en{e}/{size}/ensemble/theta{a}/steady.csv")
         compare = f"results/compare/{scene}/en{e}/{size}/theta{a}"
         targets.append(f"{compare}/scene.yaml")
         targets.extend(f"{compare}/continuum/{name}" for name in CONTINUUM_FILES)
@@ -209,18 +230,28 @@ def dem_targets():
     return targets
 
 
-def dem_case_files(wildcards, name):
-    """Analysis table ``name`` of every angle of one e_n."""
+def dem_case_files(wildcards, name, bed=None):
+    """Analysis table ``name`` of every angle of one e_n (on the bed of {size}, or ``bed``)."""
     return [
-        f"results/analysis/en{e}/{wildcards.size}/theta{a}/{name}"
+        f"results/analysis/en{e}/{bed or wildcards.size}/theta{a}/{name}"
         for e, a in sorted(set(dem_cases()))
         if e == wildcards.en
     ]
 
 
 def dem_steady_files(wildcards):
-    """The steady.csv of every angle of one e_n: the input of its rheology fit."""
+    """The steady.csv of every angle of one e_n: the input of its rheology fit (with further
+    seeds, the ensembles of the realisations of each case)."""
+    if len(dem_seeds()) > 1 and wildcards.size == config["dem"]["size"]:
+        return [f"results/analysis/en{e}/{wildcards.size}/ensemble/theta{a}/steady.csv"
+                for e, a in sorted(set(dem_cases())) if e == wildcards.en]
     return dem_case_files(wildcards, "steady.csv")
+
+
+def realisation_steady_files(wildcards):
+    """The steady.csv of one case (e_n, angle) on every realisation's bed."""
+    return [f"results/analysis/en{wildcards.en}/{bed}/theta{wildcards.theta}/steady.csv"
+            for bed in realisation_beds()]
 
 
 #: The tables `python -m analysis case` writes into one case folder.
@@ -236,7 +267,7 @@ wildcard_constraints:
     en=r"[0-9.]+",
     theta=r"[0-9.]+",
     scene=r"[A-Za-z0-9_]+",
-    size=r"[a-z]+",
+    size=r"[a-z]+(/seed[0-9]+)?",
 
 
 def dem_engine():

@@ -86,7 +86,7 @@ rule compare_band:
 
 rule compare_figure:
     input:
-        dem=dem_steady_files,
+        dem=lambda w: dem_case_files(w, "steady.csv"),  # dem.seed's bed, beside its layers
         dem_layers=lambda w: dem_case_files(w, "layer.csv"),
         continuum=lambda w: compare_continuum_files(w, "summary.json"),
         continuum_series=lambda w: compare_continuum_files(w, "timeseries.csv"),

@@ -1,5 +1,6 @@
 """DEM: settle one bed per (e_n, size), then tilt it once per angle (dem.engine: LAMMPS or
-LIGGGHTS).
+LIGGGHTS); with dem.seeds, one more bed per further seed (``<size>/seed<k>/``), each tilted
+at every angle too.
 
 The decks and the runner's code are inputs (ancient: their times alone rerun nothing) and
 hashes in params (an edited value reruns; a comment does not): see workflow/lib/provenance.py.
@@ -45,12 +46,21 @@ checkpoint dem_t_final:
         " --out {output.plan} --args-out {output.args} 2> {log}"
 
 
+#: the settle command of both bed rules (the bed of dem.seed, and those of dem.seeds)
+SETTLE_SHELL = (
+    "python -m lammps_inputs settle --e-n {wildcards.en} --size {wildcards.size}"
+    " --seed {params.seed} {params.engine} --stop-with $PPID --out {output} 2> {log}"
+)
+
+
 rule dem_settle:
     input:
         decks=deck_inputs("settle.in"),
         code=code_inputs("lammps_inputs"),
     output:
         directory("results/dem/en{en}/{size}/bed"),
+    wildcard_constraints:
+        size=r"[a-z]+",
     params:
         seed=config["dem"]["seed"],
         decks=deck_digest("settle.in"),
@@ -65,8 +75,33 @@ rule dem_settle:
     log:
         "results/logs/dem/settle_en{en}_{size}.log",
     shell:
-        "python -m lammps_inputs settle --e-n {wildcards.en} --size {wildcards.size}"
-        " --seed {params.seed} {params.engine} --stop-with $PPID --out {output} 2> {log}"
+        SETTLE_SHELL
+
+
+rule dem_settle_realisation:
+    input:
+        decks=deck_inputs("settle.in"),
+        code=code_inputs("lammps_inputs"),
+    output:
+        directory("results/dem/en{en}/{size}/seed{seed}/bed"),
+    wildcard_constraints:
+        size=r"[a-z]+",
+        seed=r"[0-9]+",
+    params:
+        seed=lambda w: int(w.seed),
+        decks=deck_digest("settle.in"),
+        code=code_digest("lammps_inputs"),
+        engine=f"--engine {dem_engine()}",
+    threads: 1
+    resources:
+        runtime=runtime_of(settle_cost),
+        mem_mb=mem_of(settle_cost),
+    conda:
+        "../envs/chuteflow.yaml"
+    log:
+        "results/logs/dem/settle_en{en}_{size}_seed{seed}.log",
+    shell:
+        SETTLE_SHELL
 
 
 rule dem_chute:

@@ -38,7 +38,16 @@ properties:
         description: "DEM engine: lammps, or liggghts (the twin decks in lammps_inputs/liggghts/, needs apt-get install liggghts)"
         enum: [lammps, liggghts]
         default: lammps
-      seed: {type: integer, minimum: 1}
+      seed:
+        description: seed of the bed every case runs on (its results sit under results/dem/en<e>/<size>/)
+        type: integer
+        minimum: 1
+      seeds:
+        description: "realisations: beds of these seeds besides dem.seed, every angle run on each (results/dem/en<e>/<size>/seed<k>/); each case's steady values are then their ensemble (results/analysis/en<e>/<size>/ensemble/), which the fits use"
+        type: array
+        items: {type: integer, minimum: 1}
+        uniqueItems: true
+        default: []
       t_final:
         description: end of each chute run in sqrt(d/g), or auto (a multiple of the case's predicted time to steady state)
         oneOf:

@@ -38,6 +38,7 @@ CLUSTER_SMK = REPO / "workflow" / "rules" / "cluster.smk"
 #: The rules that run as SLURM jobs, in DAG order, with their cost given the config.
 CLUSTER_RULES = {
     "dem_settle": lambda dem: cost.settle(dem["size"]),
+    "dem_settle_realisation": lambda dem: cost.settle(dem["size"]),
     "dem_chute": cost.chute_for,
     "analysis_case": cost.analysis_for,
 }
