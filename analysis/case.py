@@ -398,11 +398,15 @@ def _steady_row(s: CaseSettings, steady, layer_table: pd.DataFrame, tau: float) 
     if len(in_steady) == 0:
         in_steady = layer_table.iloc[[-1]]  # not steady: report the last window, flagged
     robust = in_steady[in_steady["bulk_sparse"] == 0]
+    reason = steady.reason
+    if len(robust) == 0:  # no window to keep: the paper's definition over all of them
+        robust = in_steady
+        reason += "; every window has a near-empty bulk strip (kept: none left otherwise)"
     defined = robust[robust["bulk_defined"] == 1]
     n_eff = window_independence(defined["t"].to_numpy(), tau)
     row: dict = {"theta_deg": s.theta_deg, "e_n": s.e_n, "is_steady": int(steady.is_steady),
                  "at_rest": int(steady.at_rest), "t_steady": steady.t_start,
-                 "steady_reason": steady.reason, "n_windows": len(in_steady),
+                 "steady_reason": reason, "n_windows": len(in_steady),
                  "n_windows_sparse": int(len(in_steady) - len(robust)),
                  "ke_steady": steady.mean, "ke_drift": steady.drift,
                  "ke_drift_err": steady.drift_err, "trend_quantity": steady.trend_quantity,

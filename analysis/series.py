@@ -12,8 +12,14 @@
   otherwise). Where a series still drifts from that start (the tail of a slow approach that
   the equilibration start leaves in), later starts are tried every :data:`START_STEP` of the
   run up to its middle. A stationary case is called unsteady with probability at most
-  ``alpha`` (4 % measured at alpha = 5 %: tests/test_uncertainty.py,
-  benchmarks/error_coverage.py). A flow that stopped (KE per disk below ``rest_ke`` over
+  ``alpha`` (measured at alpha = 5 % on 600-unit cases of three AR(1) series: 0.5 % at
+  phi = 0.9, 4.5 % at phi = 0.98; tests/test_uncertainty.py, benchmarks/error_coverage.py).
+  Its power is that of a straight-line trend: the tail of a slow approach whose change over
+  the steady part is within ~2.5 sigma of its error passes, and then biases the steady mean
+  by up to about 4 of the mean's own sigmas (measured: KE approaching as 3 sd exp(-t / tau)
+  over 600 units passes 99 % / 86 % / 43 % of the time at tau = 60 / 150 / 300, and its
+  steady mean covers the asymptote within 2 sigma 92 % / 22 % / 0 % of those times). Runs
+  several approach times long are what make a steady mean honest. A flow that stopped (KE per disk below ``rest_ke`` over
   the whole last quarter) is *at rest*: not a steady flow, and not a drift either.
 * Amplitude spectrum: single-sided ``A(f) = 2 |FFT(x - trend)| / n``, the least-squares
   straight line removed (a sinusoid of

@@ -247,3 +247,21 @@ def test_the_forecast_takes_i_errors_given_or_measured_at_the_nearest_angle():
     with pytest.raises(ValueError, match="one finite I sigma"):
         linearised_covariance("dilatancy", DILATANCY, INERTIAL, np.full(9, 0.002),
                               inertial_sigma=[0.01])
+
+
+def test_windows_with_a_near_empty_bulk_strip_are_left_out_of_the_bulk_means():
+    layer = pd.DataFrame({
+        "t": [100.0, 200.0, 300.0, 400.0], "bulk_defined": 1, "bulk_sparse": [0, 1, 0, 0],
+        "I_bulk": [0.5, 256.0, 0.52, 0.48], "mu_bulk": 0.5, "phi_bulk": 0.6,
+        "N1_over_P_bulk": 0.1, "P_bulk": 10.0, "eta_bulk": 1.0, "h_bulk": 25.0, "Re_hmax": 1.0,
+        "Re_hbulk": 1.0, "v_avg": 30.0, "h_max": 30.0, "v_slip": 5.0})
+    steady = SimpleNamespace(is_steady=True, at_rest=False, t_start=100.0, reason="steady",
+                             mean=1.0, drift=0.0, drift_err=0.01, trend_quantity="ke",
+                             trend_z=0.5, z_critical=2.0, n_eff=100.0)
+    settings = SimpleNamespace(theta_deg=34.0, e_n=0.5)
+    row = _steady_row(settings, steady, layer, 10.0)
+    assert row["n_windows"] == 4 and row["n_windows_sparse"] == 1
+    assert row["I_bulk"] == pytest.approx(0.5) and row["errors_determined"] == 1
+    every = _steady_row(settings, steady, layer.assign(bulk_sparse=1), 10.0)
+    assert every["n_windows_sparse"] == 0 and every["I_bulk"] > 60
+    assert "every window has a near-empty bulk strip" in every["steady_reason"]
