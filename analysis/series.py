@@ -19,8 +19,9 @@
   by up to about 4 of the mean's own sigmas (measured: KE approaching as 3 sd exp(-t / tau)
   over 600 units passes 99 % / 86 % / 43 % of the time at tau = 60 / 150 / 300, and its
   steady mean covers the asymptote within 2 sigma 92 % / 22 % / 0 % of those times). Runs
-  several approach times long are what make a steady mean honest. A flow that stopped (KE per disk below ``rest_ke`` over
-  the whole last quarter) is *at rest*: not a steady flow, and not a drift either.
+  several approach times long are what make a steady mean honest. A flow that stopped (KE
+  per disk below ``rest_ke`` over the whole last quarter) is *at rest*: not a steady flow,
+  and not a drift either.
 * Amplitude spectrum: single-sided ``A(f) = 2 |FFT(x - trend)| / n``, the least-squares
   straight line removed (a sinusoid of
   amplitude a at a bin frequency shows A = a).
