@@ -212,13 +212,14 @@ def detect_steady(
     drift_text = (f"{worst} changes {trends[worst].change / scale:+.1%} +- "
                   f"{trends[worst].err / scale:.1%} over t >= {t0:g} (z = "
                   f"{trends[worst].z:.2f}, threshold {z_crit:.2f} at false-alarm rate {alpha:g})")
-    if trends[thin].n_eff < uncertainty.MIN_EFFECTIVE:
-        return Steady(False, float(t[-1]), ref,
-                      f"too short: {thin} holds n_eff = {trends[thin].n_eff:.1f} < "
-                      f"{uncertainty.MIN_EFFECTIVE:g} independent samples after t = {t0:g}",
-                      **common)
+    too_short = (f"too short: {thin} holds n_eff = {trends[thin].n_eff:.1f} < "
+                 f"{uncertainty.MIN_EFFECTIVE:g} independent samples after t = {t0:g}"
+                 if trends[thin].n_eff < uncertainty.MIN_EFFECTIVE else "")
     if trends[worst].z > z_crit:
-        return Steady(False, float(t[-1]), ref, f"still drifts: {drift_text}", **common)
+        return Steady(False, float(t[-1]), ref, f"still drifts: {drift_text}"
+                      + (f"; {too_short}" if too_short else ""), **common)
+    if too_short:
+        return Steady(False, float(t[-1]), ref, too_short, **common)
     return Steady(True, t0, late_ke, f"steady from t = {t0:g}: {drift_text}", **common)
 
 

@@ -118,7 +118,7 @@ def test_steady_test_names_the_drifting_series_and_the_too_short_one():
     assert res.trend_z > res.z_critical == pytest.approx(uncertainty.trend_z(0.05, 2))
     slow_noise = 10.0 + ar1(rng, 0.995, 1000)
     short = series.detect_steady(t[:1000], {"ke": slow_noise})
-    assert not short.is_steady and short.reason.startswith("too short: ke holds n_eff = ")
+    assert not short.is_steady and "too short: ke holds n_eff = " in short.reason
     with pytest.raises(ValueError, match="--steady-alpha"):
         series.detect_steady(t, {"ke": ke}, alpha=1.5)
     with pytest.raises(ValueError, match="samples, the times"):
