@@ -185,7 +185,7 @@ def build_parser(figures: bool = True) -> argparse.ArgumentParser:
     figure = sub.add_parser("figure", help="PNG figures of DEM analyses and continuum runs")
     kinds = figure.add_subparsers(dest="figure", required=True)
     if figures:
-        from . import plots_case, plots_ensemble, plots_rheology  # noqa: F401  lazy: matplotlib, registers
+        from . import plots_case, plots_ensemble, plots_rheology  # noqa: F401  lazy: registers
     add_figure_commands(kinds, "analysis")
     figure.set_defaults(func=_figure)
     return parser

@@ -26,7 +26,12 @@ from chuteflow.observables import analysis_columns
 from chuteflow.readers import first_number
 
 from . import bulk_series, chunks, layer, series, uncertainty
-from .case_files import CASE_TABLES, SPECTRUM_QUANTITIES, check_written_columns
+from .case_files import (
+    CASE_TABLES,
+    SPECTRUM_QUANTITIES,
+    WINDOW_ERROR_COLUMNS,
+    check_written_columns,
+)
 from .profiles import n_strips_for, strip_profile
 from .reynolds import reynolds_number
 
@@ -273,13 +278,11 @@ BULK_COLUMNS = ("h_bulk", "I_bulk", "mu_bulk", "P_bulk", "N1_over_P_bulk", "eta_
 #: steady.csv columns that are empty where ``slip_fit_ok = 0`` (fit not determined)
 SLIP_COLUMNS = ("v_ss", "v_ss_err", "t_s", "t_s_err", "v_ss_t_s_corr", "slip_scatter")
 _ERR_COLUMNS = tuple(f"{c}_err" for c in ("I_bulk", "mu_bulk", "N1_over_P_bulk"))
-#: steady.csv errors that are empty where ``errors_determined = 0`` (too few windows)
-_WINDOW_ERRORS = (*_ERR_COLUMNS, "phi_bulk_err", "v_avg_err")
 #: steady.csv: the covariance of I_bulk's mean with each fitted kind's mean (analysis.fits)
 COV_COLUMNS = {c: f"{c}_I_cov" for c in ("mu_bulk", "phi_bulk", "N1_over_P_bulk")}
 LAYER_BLANKS = {"bulk_defined": BULK_COLUMNS}
 STEADY_BLANKS = {"bulk_defined": BULK_COLUMNS + _ERR_COLUMNS + tuple(COV_COLUMNS.values()),
-                 "errors_determined": _WINDOW_ERRORS + tuple(COV_COLUMNS.values()),
+                 "errors_determined": WINDOW_ERROR_COLUMNS,
                  "slip_fit_ok": SLIP_COLUMNS}
 
 
@@ -476,7 +479,7 @@ def analyse_case(
     windows = layer_table[(layer_table["bulk_sparse"] == 0) & (layer_table["bulk_defined"] == 1)]
     window_series = {name: windows[name].to_numpy() for name in WINDOW_SERIES
                      if len(windows) >= series.MIN_TREND_WINDOWS
-                     and float(np.ptp(windows[name].to_numpy())) > 0}
+                     and uncertainty.varies(windows[name].to_numpy())}
     steady = series.detect_steady(t, {name: dense[name].to_numpy() for name in tested},
                                   s.steady_alpha, s.rest_ke, window_tests=len(window_series))
     steady = series.check_window_trends(steady, windows["t"].to_numpy(), window_series,

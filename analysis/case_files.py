@@ -88,7 +88,7 @@ STEADY_OPTIONAL = ("e_n", "is_steady", "at_rest", "bulk_defined", "errors_determ
 FLAGS = ("is_steady", "at_rest", "bulk_defined", "errors_determined")
 #: steady.csv errors and covariances that are empty where ``errors_determined = 0``
 WINDOW_ERROR_COLUMNS = ("I_bulk_err", "mu_bulk_err", "phi_bulk_err", "N1_over_P_bulk_err",
-                        "mu_bulk_I_cov", "phi_bulk_I_cov", "N1_over_P_bulk_I_cov")
+                        "v_avg_err", "mu_bulk_I_cov", "phi_bulk_I_cov", "N1_over_P_bulk_I_cov")
 
 
 def folder_of(path: str | Path) -> Path:

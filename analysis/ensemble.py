@@ -32,14 +32,19 @@ import pandas as pd
 from chuteflow.atomic_io import blank_undefined, csv_text, write_files_atomic
 
 from . import uncertainty
-from .case import SLIP_COLUMNS, STEADY_BLANKS
-from .case_files import STEADY_COLUMNS, check_written_columns, read_steady_files
+from .case import COV_COLUMNS, SLIP_COLUMNS, STEADY_BLANKS
+from .case_files import (
+    STEADY_COLUMNS,
+    WINDOW_ERROR_COLUMNS,
+    check_written_columns,
+    read_steady_files,
+)
 
 #: steady.csv columns that may be empty in every row of a file (their flag says why)
 STEADY_BLANK_COLUMNS = frozenset(c for columns in STEADY_BLANKS.values() for c in columns)
 #: steady.csv errors a determined ensemble needs (the fits' and the figures')
 NEEDED_ERRORS = ("I_bulk_err", "mu_bulk_err", "phi_bulk_err", "N1_over_P_bulk_err")
-COVARIANCES = ("mu_bulk_I_cov", "phi_bulk_I_cov", "N1_over_P_bulk_I_cov")
+COVARIANCES = tuple(COV_COLUMNS.values())
 
 
 def combined_error(means: np.ndarray, errors: np.ndarray) -> float:
@@ -52,23 +57,28 @@ def combined_error(means: np.ndarray, errors: np.ndarray) -> float:
     k = m.size
     if k == 0:
         return math.nan
-    own = e[np.isfinite(e)]
-    own_var = float(np.mean(own ** 2)) if own.size else math.nan
     if k == 1:
         return float(e[0])
-    spread_var = float(np.var(m, ddof=1)) * uncertainty.student_factor(k) ** 2
+    spread_var, own_var = _variances(m, e)
     if k < uncertainty.MIN_WINDOWS:
-        return math.sqrt(max(spread_var, own_var) / k) if own.size else math.nan
-    return math.sqrt(max(spread_var, own_var if own.size else 0.0) / k)
+        return math.sqrt(max(spread_var, own_var) / k) if math.isfinite(own_var) else math.nan
+    return math.sqrt(max(spread_var, own_var if math.isfinite(own_var) else 0.0) / k)
+
+
+def _variances(means: np.ndarray, errors: np.ndarray) -> tuple[float, float]:
+    """The seeds' sample variance times the Student factor squared (``means``: two or more),
+    and the runs' own mean variance (NaN where no run has an error)."""
+    own = errors[np.isfinite(errors)]
+    spread = float(np.var(means, ddof=1)) * uncertainty.student_factor(means.size) ** 2
+    return spread, float(np.mean(own ** 2)) if own.size else math.nan
 
 
 def _spread_dominates(means: np.ndarray, errors: np.ndarray) -> bool:
     """Whether :func:`combined_error` takes the seeds' spread (not the runs' own errors)."""
-    own = errors[np.isfinite(errors)]
     if means.size < 2:
         return False
-    spread_var = float(np.var(means, ddof=1)) * uncertainty.student_factor(means.size) ** 2
-    return not own.size or spread_var >= float(np.mean(own ** 2))
+    spread_var, own_var = _variances(means, errors)
+    return not math.isfinite(own_var) or spread_var >= own_var
 
 
 def combined_covariance(rows: pd.DataFrame, column: str) -> float:
@@ -108,10 +118,10 @@ def combine(rows: pd.DataFrame) -> pd.DataFrame:
     slip_ok = used[used["slip_fit_ok"] == 1]
     out: dict = {}
     for column in STEADY_COLUMNS:
-        source = slip_ok if column in SLIP_COLUMNS else used
-        values = source[column]
         if column.endswith("_err") and column[:-4] in rows.columns:
             continue  # with its value, below
+        source = slip_ok if column in SLIP_COLUMNS else used
+        values = source[column]
         if not pd.api.types.is_numeric_dtype(values):
             out[column] = str(used[column].iloc[0])
         elif column.endswith("_I_cov"):
@@ -134,7 +144,7 @@ def combine(rows: pd.DataFrame) -> pd.DataFrame:
                             f"not determined: {', '.join(missing) or 'bulk'} of {k} "
                             "realisation(s)")
     if not out["errors_determined"]:
-        for column in (*NEEDED_ERRORS, "v_avg_err", *COVARIANCES):
+        for column in WINDOW_ERROR_COLUMNS:
             out[column] = math.nan
     frame = pd.DataFrame([out])[list(STEADY_COLUMNS)]
     frame["n_realisations"] = k
@@ -145,9 +155,9 @@ def write_ensemble(paths: Sequence[str | Path], out: str | Path) -> Path:
     """Combine the steady.csv files ``paths`` (one case, one per seed) into ``out``."""
     rows = read_steady_files(paths)
     for path, frame in rows.groupby("source", sort=False):
-        missing = [c for c in STEADY_COLUMNS if frame[c].isna().all() and c not in
-                   STEADY_BLANK_COLUMNS] if set(STEADY_COLUMNS) <= set(frame.columns) else [
-                       c for c in STEADY_COLUMNS if c not in frame.columns]
+        # a column one file lacks reads as empty in its rows of the concatenation
+        missing = [c for c in STEADY_COLUMNS if c not in frame.columns
+                   or (frame[c].isna().all() and c not in STEADY_BLANK_COLUMNS)]
         if missing:
             raise ValueError(f"{path}: lacks column(s) {', '.join(missing)} (written by an "
                              "older analysis? rerun it)")

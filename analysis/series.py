@@ -158,17 +158,16 @@ def _steady_start(t: np.ndarray, tested: Mapping[str, np.ndarray], z_crit: float
     """The earliest candidate start from which no series trends by more than
     :data:`START_Z` sigma; failing that, the earliest from which none trends beyond ``z_crit``;
     failing that, the first candidate. With the trends from it."""
-    found: dict[float, tuple[int, dict]] = {}
-    first = None
+    first = passing = None
     for start in _start_candidates(t, tested):
         trends = {name: uncertainty.trend(t[start:], x[start:]) for name, x in tested.items()}
         z = max(tr.z for tr in trends.values())
-        first = first or (start, trends)
         if z <= START_Z:
             return start, trends
-        if z <= z_crit and z_crit not in found:
-            found[z_crit] = (start, trends)
-    return found.get(z_crit, first)
+        first = first or (start, trends)
+        if z <= z_crit:
+            passing = passing or (start, trends)
+    return passing or first
 
 
 def detect_steady(
@@ -207,7 +206,7 @@ def detect_steady(
     ke_scale = max(abs(late_ke), 1e-300)
     common = dict(drift=ke_trend.change / ke_scale, drift_err=ke_trend.err / ke_scale,
                   trend_quantity=worst, trend_z=trends[worst].z, z_critical=z_crit,
-                  n_eff=trends[thin].n_eff, n_tests=n_tests, t_tested=float(t[start]))
+                  n_eff=trends[thin].n_eff, n_tests=n_tests, t_tested=t0)
     scale = max(abs(float(np.mean(tested[worst][start:]))), 1e-300)
     drift_text = (f"{worst} changes {trends[worst].change / scale:+.1%} +- "
                   f"{trends[worst].err / scale:.1%} over t >= {t0:g} (z = "

@@ -51,7 +51,8 @@ def _timeseries():
     return timeseries
 
 
-def _has_variance(x: np.ndarray) -> bool:
+def varies(x: np.ndarray) -> bool:
+    """True for a series with more than one distinct value (a straight line varies too)."""
     scale = float(np.max(np.abs(x))) if x.size else 0.0
     return x.size > 1 and float(np.ptp(x)) > 1e-12 * max(scale, 1e-300)
 
@@ -59,7 +60,7 @@ def _has_variance(x: np.ndarray) -> bool:
 def statistical_inefficiency(x: np.ndarray) -> float:
     """Samples per independent sample of ``x`` (>= 1; 1 for a series without variance)."""
     x = np.asarray(x, dtype=float)
-    if x.size < 4 or not _has_variance(x):
+    if x.size < 4 or not varies(x):
         return 1.0
     return max(1.0, float(_timeseries().statistical_inefficiency(x, fast=False)))
 
@@ -85,7 +86,7 @@ def time_mean(x: np.ndarray, min_effective: float = MIN_EFFECTIVE) -> Mean:
     if x.size == 0:
         return Mean(math.nan, math.nan, 0, 0.0, "not determined: no samples")
     mean = float(np.mean(x))
-    if not _has_variance(x):
+    if not varies(x):
         return Mean(mean, 0.0, x.size, float(x.size), "determined (no variance)")
     g = statistical_inefficiency(x)
     n_eff = x.size / g
@@ -136,7 +137,7 @@ def equilibration_start(x: np.ndarray) -> int:
     """Index where the steady part of ``x`` starts (pymbar's detect_equilibration, start
     candidates every 1 % of the series)."""
     x = np.asarray(x, dtype=float)
-    if x.size < 8 or not _has_variance(x):
+    if x.size < 8 or not varies(x):
         return 0
     start, _, _ = _timeseries().detect_equilibration(x, fast=True, nskip=max(1, x.size // 100))
     return int(start)
@@ -162,7 +163,7 @@ def trend(t: np.ndarray, x: np.ndarray) -> Trend:
     t, x = np.asarray(t, dtype=float), np.asarray(x, dtype=float)
     if t.size < 3:
         raise ValueError(f"a trend needs at least 3 samples, got {t.size}")
-    if not _has_variance(x):
+    if not varies(x):
         return Trend(0.0, 0.0, float(t.size))
     slope, intercept = np.polyfit(t, x, 1)
     residuals = x - (slope * t + intercept)
