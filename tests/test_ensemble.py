@@ -11,9 +11,10 @@ import pytest
 
 from analysis import synthetic, uncertainty
 from analysis.case import CaseSettings, analyse_case, write_case
-from analysis.case_files import STEADY_COLUMNS
+from analysis.case_files import STEADY_COLUMNS, read_steady_files
 from analysis.ensemble import combine, combined_error, write_ensemble
 from analysis.fits import fit_rheology
+from analysis.plots_ensemble import plot_ensemble
 
 
 def test_the_combined_error_is_the_larger_of_spread_and_own_errors():
@@ -91,3 +92,10 @@ def test_an_ensemble_of_an_older_steady_csv_is_refused_naming_the_columns(realis
     with pytest.raises(ValueError, match="old.csv: lacks column.*trend_z"):
         write_ensemble([old, realisations[1]], tmp_path / "e.csv")
     assert not (tmp_path / "e.csv").exists()
+
+
+def test_the_ensemble_figure_draws_each_bed_and_the_ensembles_band(realisations, tmp_path):
+    ensemble = write_ensemble(realisations, tmp_path / "e" / "steady.csv")
+    fig = plot_ensemble(read_steady_files(realisations), read_steady_files([ensemble]))
+    gids = {a.get_gid() for ax in fig.axes for a in [*ax.lines, *ax.collections]}
+    assert {"ensemble:I_bulk", "ensemble-mean:mu_bulk", "seed:dem.seed:phi_bulk"} <= gids
