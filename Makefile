@@ -39,4 +39,4 @@ bench: $(STAMP)
 	for b in benchmarks/*.py; do python $$b || exit 1; done
 
 clean:
-	rm -rf results .snakemake
+	rm -rf results results-* .snakemake

@@ -374,7 +374,7 @@ def test_a_bad_config_is_refused_before_any_job_naming_its_key(tmp_path, changes
     for text in (message,) if isinstance(message, str) else message:
         assert text in said, said[-3000:]
     assert "rule " not in said  # no job was planned, none started
-    assert not (work / "results").exists()
+    assert not list(work.glob("results*"))
 
 
 @slow
@@ -393,7 +393,7 @@ def test_a_key_given_twice_in_a_config_file_is_refused_naming_both_lines(tmp_pat
     run = snakemake(work, "-n")
     assert run.returncode != 0
     assert "duplicate key 'compare'" in run.stdout + run.stderr
-    assert not (work / "results").exists()
+    assert not list(work.glob("results*"))
 
 
 def test_scenes_are_looked_for_in_the_working_directory_and_the_error_says_so(tmp_path):
@@ -408,7 +408,7 @@ def test_scenes_are_looked_for_in_the_working_directory_and_the_error_says_so(tm
     assert run.returncode != 0
     assert (f"scene 'mk_n1': no folder config/scenes in the working directory {elsewhere}; run "
             "snakemake in the project's folder or pass --directory") in said, said[-2000:]
-    assert not (elsewhere / "results").exists()
+    assert not list(elsewhere.glob("results*"))
 
 
 def test_a_misspelled_section_in_a_users_config_is_refused(tmp_path):
@@ -421,7 +421,7 @@ def test_a_misspelled_section_in_a_users_config_is_refused(tmp_path):
     assert run.returncode != 0
     assert "config key continum: unknown key; allowed keys at the top level" in (
         run.stdout + run.stderr)
-    assert not (work / "results").exists()
+    assert not list(work.glob("results*"))
 
 
 # The helpers behind the checks above, on exact inputs.

@@ -115,7 +115,7 @@ def test_a_package_keeps_its_figure_command_without_a_name(registry):
 
 
 def test_every_figure_rule_adds_itself_to_the_figure_targets():
-    """A rule writing a PNG under results/figures/ or results/paper/ is a target of `rule all`
+    """A rule writing a PNG under <results>/figures/ or <results>/paper/ is a target of `rule all`
     through its FIGURES line. The paper's Figs. 1-21 are rules made in a loop, one per entry
     of workflow/lib/paper_figures.py: tests/test_workflow_figures.py checks those (and every
     figure rule) against the workflow Snakemake parses."""
@@ -124,7 +124,7 @@ def test_every_figure_rule_adds_itself_to_the_figure_targets():
         text = smk.read_text()
         for name, body in re.findall(r"^rule (\w+):\n((?:[ \t]+.*\n|\n)*)", text, re.M):
             output = body.split("params:")[0].split("output:")[-1]
-            if re.search(r'"results/(figures|paper)/[^"]*\.png', output):
+            if re.search(r'results_path\("(figures|paper)/[^"]*\.png', output):
                 rules.add(name)
         added.update(re.findall(r"^FIGURES\.append\(\(rules\.(\w+),", text, re.M))
     paper = {"paper_steady_bulk_figure"}

@@ -67,9 +67,9 @@ def parsed(tmp_path_factory) -> dict[str, dict]:
 def test_every_figure_of_the_table_is_a_local_rule_with_its_caption_and_a_target(parsed):
     for figure in paper_figures.figures():
         rule = parsed[figure.rule]
-        assert rule["output"] == [figure.output], figure.name
+        assert rule["output"] == [figure.output()], figure.name
         assert rule["local"], f"{figure.rule} is not in the localrules"
-        assert rule["targets"] == [figure.output], f"{figure.rule} is not a target of rule all"
+        assert rule["targets"] == [figure.output()], f"{figure.rule} is not a target of rule all"
         caption = REPO / "workflow" / "report" / "paper" / f"{figure.name}.rst"
         assert caption.is_file() and caption.read_text().strip(), caption
         assert [Path(c).name for c in rule["captions"]] == [caption.name]

@@ -260,7 +260,7 @@ def compare_slip(config: Mapping) -> str:
     return value
 
 
-def check_continuum(config: Mapping, scene_dir: Path) -> list[str]:
+def check_continuum(config: Mapping, scene_dir: Path, root: str = "results") -> list[str]:
     """Load every continuum run's scene (template + run settings + overrides) as the rule
     will, and the comparison's template; return the override settings. With
     ``continuum.parameters: dem`` the fit is made later: everything but it is checked."""
@@ -283,7 +283,7 @@ def check_continuum(config: Mapping, scene_dir: Path) -> list[str]:
         check = load_scene
         used = source
         if source == "dem":
-            check, used = check_scene, f"results/analysis/en{e_n:g}/{size}/fit.yaml"
+            check, used = check_scene, f"{root}/analysis/en{e_n:g}/{size}/fit.yaml"
         for angle in run["angles"]:
             base = [("angle", angle), ("e_n", e_n), ("parameters", used)]
             where = f"continuum.runs[{i}] (scene {run['scene']}, e_n {e_n:g}, angle {angle:g})"

@@ -23,13 +23,13 @@ def by_angle(cases: Iterable[tuple[str, str]], e_n: str | None = None) -> list[t
 
 
 def analysis_files(cases: Iterable[tuple[str, str]], size: str, name: str,
-                   e_n: str | None = None) -> list[str]:
-    """Analysis table ``name`` of every case (of one e_n)."""
-    return [f"results/analysis/en{e}/{size}/theta{a}/{name}" for e, a in by_angle(cases, e_n)]
+                   e_n: str | None = None, root: str = "results") -> list[str]:
+    """Analysis table ``name`` of every case (of one e_n), under the results folder ``root``."""
+    return [f"{root}/analysis/en{e}/{size}/theta{a}/{name}" for e, a in by_angle(cases, e_n)]
 
 
 def nearest_case(cases: Iterable[tuple[str, str]], size: str, theta: float,
-                 e_n: str = PAPER_E_N) -> str:
+                 e_n: str = PAPER_E_N, root: str = "results") -> str:
     """The DEM case folder standing for the paper's (e_n, theta): the nearest angle of that
     e_n (ties: the steeper), or of any e_n if the config has none of that e_n."""
     cases = list(cases)
@@ -37,12 +37,13 @@ def nearest_case(cases: Iterable[tuple[str, str]], size: str, theta: float,
     if not pool:
         raise ValueError("the config has no DEM case (dem.cases is empty)")
     e, a = min(pool, key=lambda c: (abs(float(c[1]) - theta), -float(c[1])))
-    return f"results/dem/en{e}/{size}/theta{a}"
+    return f"{root}/dem/en{e}/{size}/theta{a}"
 
 
-def bed(cases: Iterable[tuple[str, str]], size: str, e_n: str = PAPER_E_N) -> list[str]:
+def bed(cases: Iterable[tuple[str, str]], size: str, e_n: str = PAPER_E_N,
+        root: str = "results") -> list[str]:
     """The settled bed of e_n (t = 0 of its runs, h_min of Fig. 18); none without cases."""
-    return [f"results/dem/en{e_n}/{size}/bed"] if by_angle(cases, e_n) else []
+    return [f"{root}/dem/en{e_n}/{size}/bed"] if by_angle(cases, e_n) else []
 
 
 def bed_of(case_folder: str) -> str:
@@ -57,17 +58,17 @@ def fit(cases: Iterable[tuple[str, str]], size: str, fit_file: Callable[[str, st
 
 
 def scene_runs(runs: Iterable[tuple[str, str, str]], scene: str, name: str,
-               e_n: str = PAPER_E_N) -> list[str]:
+               e_n: str = PAPER_E_N, root: str = "results") -> list[str]:
     """File ``name`` of every continuum run (scene, e_n, angle) of ``scene`` and e_n, by angle."""
     chosen = sorted({r for r in runs if r[0] == scene and r[1] == e_n},
                     key=lambda r: float(r[2]))
-    return [f"results/continuum/{s}/en{e}/theta{a}/{name}" for s, e, a in chosen]
+    return [f"{root}/continuum/{s}/en{e}/theta{a}/{name}" for s, e, a in chosen]
 
 
 def linear_runs(runs: Iterable[tuple[str, str, str]], name: str,
-                e_n: str = PAPER_E_N) -> list[str]:
+                e_n: str = PAPER_E_N, root: str = "results") -> list[str]:
     """File ``name`` of every continuum run of the linear scene of e_n (Fig. 4)."""
-    return scene_runs(runs, "linear", name, e_n)
+    return scene_runs(runs, "linear", name, e_n, root)
 
 
 def wildcards(**values: str) -> SimpleNamespace:

@@ -122,13 +122,13 @@ class Figure:
     def rule(self) -> str:
         return f"paper_{self.name.split('_')[0]}"
 
-    @property
-    def output(self) -> str:
-        return f"results/paper/{self.name}.png"
+    def output(self, root: str = "results") -> str:
+        """The figure's PNG under the results folder ``root``."""
+        return f"{root}/paper/{self.name}.png"
 
-    @property
-    def log(self) -> str:
-        return f"results/logs/paper/{self.name}.log"
+    def log(self, root: str = "results") -> str:
+        """The log of the figure's rule under the results folder ``root``."""
+        return f"{root}/logs/paper/{self.name}.log"
 
     @property
     def caption(self) -> str:
@@ -169,6 +169,7 @@ class Study:
     compare_scene: str  # the comparison's scene, compare.scene
     fit_file: Callable[[str, str], str]  # this workflow's fit of (e_n, size)
     parameter_files: Callable[[str], list[str]]  # what a continuum run of e_n reads
+    root: str = "results"  # the run's results folder (workflow/lib/results_root.py)
 
 
 def _flag(option: str, name: str):
@@ -180,18 +181,20 @@ def dem_inputs(figure: Figure, study: Study) -> dict[str, str | list[str]]:
     """The files a dem figure reads, by input name."""
     spec, e_n, inputs = figure.spec, figure.e_n, {}
     for table in spec.get("cases", ()):
-        inputs[table] = paper_cases.analysis_files(study.cases, study.size, f"{table}.csv", e_n)
+        inputs[table] = paper_cases.analysis_files(study.cases, study.size, f"{table}.csv", e_n,
+                                                    study.root)
     if spec.get("fit"):
         inputs["fit"] = paper_cases.fit(study.cases, study.size, study.fit_file, e_n)
     if "snapshot" in spec:
         inputs["case"] = paper_cases.nearest_case(study.cases, study.size,
-                                                  float(spec["snapshot"]), e_n)
+                                                  float(spec["snapshot"]), e_n, study.root)
     if spec.get("bed"):
         inputs["bed"] = (paper_cases.bed_of(inputs["case"]) if "snapshot" in spec
-                         else paper_cases.bed(study.cases, study.size, e_n))
+                         else paper_cases.bed(study.cases, study.size, e_n, study.root))
     if "continuum" in spec:
         for name, file in DEM_RUN_FILES.items():
-            inputs[name] = paper_cases.scene_runs(study.runs, spec["continuum"], file, e_n)
+            inputs[name] = paper_cases.scene_runs(study.runs, spec["continuum"], file, e_n,
+                                                  study.root)
         inputs["parameters"] = study.parameter_files(e_n)
     return inputs
 
@@ -233,7 +236,7 @@ def _compare_angles(figure: Figure, study: Study) -> list[str]:
 
 
 def _dem_folders(figure: Figure, study: Study) -> list[str]:
-    return [f"results/analysis/en{figure.e_n}/{study.size}/theta{a}"
+    return [f"{study.root}/analysis/en{figure.e_n}/{study.size}/theta{a}"
             for a in _compare_angles(figure, study)]
 
 
@@ -245,10 +248,10 @@ def _line_folders(figure: Figure, study: Study, role: str) -> list[str]:
     e_n = figure.e_n
     if kind == "twin":
         scene = study.compare_scene if scene == "compare" else scene
-        return [f"results/compare/{scene}/en{e_n}/{study.size}/theta{a}/continuum"
+        return [f"{study.root}/compare/{scene}/en{e_n}/{study.size}/theta{a}/continuum"
                 for a in _compare_angles(figure, study)]
     available = [a for s, e, a in study.runs if s == scene and e == e_n]
-    return [f"results/continuum/{scene}/en{e_n}/theta{a}"
+    return [f"{study.root}/continuum/{scene}/en{e_n}/theta{a}"
             for a in paper_compare_cases.exact(available, figure.spec["runs"])]
 
 

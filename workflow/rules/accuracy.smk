@@ -18,7 +18,7 @@ rule accuracy_continuum:
         code=code_inputs("continuum"),
     output:
         report(
-            "results/accuracy/continuum_{study}.csv",
+            results_path("accuracy/continuum_{study}.csv"),
             caption="../report/accuracy.rst",
             category="Accuracy and cost",
             labels={"study": "{study}", "kind": "table"},
@@ -28,7 +28,7 @@ rule accuracy_continuum:
     conda:
         "../envs/chuteflow.yaml"
     log:
-        "results/logs/accuracy/continuum_{study}.log",
+        results_path("logs/accuracy/continuum_{study}.log"),
     shell:
         "python -m continuum.accuracy measure --scene {wildcards.study}"
         " --settings {input.settings} --out {output} 2> {log}"
@@ -37,13 +37,13 @@ rule accuracy_continuum:
 rule accuracy_continuum_figure:
     input:
         tables=lambda w: expand(
-            "results/accuracy/continuum_{study}.csv",
+            results_path("accuracy/continuum_{study}.csv"),
             study=accuracy_settings()["continuum"]["scenes"],
         ),
         code=code_inputs("continuum"),
     output:
         report(
-            "results/accuracy/continuum.png",
+            results_path("accuracy/continuum.png"),
             caption="../report/accuracy.rst",
             category="Accuracy and cost",
             labels={"study": "all scenes", "kind": "figure"},
@@ -53,7 +53,7 @@ rule accuracy_continuum_figure:
     conda:
         "../envs/chuteflow.yaml"
     log:
-        "results/logs/accuracy/continuum_figure.log",
+        results_path("logs/accuracy/continuum_figure.log"),
     shell:
         "python -m continuum.accuracy figure {input.tables} --out {output} 2> {log}"
 
@@ -66,7 +66,7 @@ rule accuracy_dem:
         code=code_inputs("lammps_inputs") + code_inputs("analysis"),
     output:
         report(
-            "results/accuracy/dem.csv",
+            results_path("accuracy/dem.csv"),
             caption="../report/accuracy_dem.rst",
             category="Accuracy and cost",
             labels={"study": "DEM", "kind": "table"},
@@ -78,7 +78,7 @@ rule accuracy_dem:
     conda:
         "../envs/chuteflow.yaml"
     log:
-        "results/logs/accuracy/dem.log",
+        results_path("logs/accuracy/dem.log"),
     shell:
         "python -m analysis.dem_accuracy measure --settings {input.settings}"
         " --out {output} 2> {log}"
@@ -86,11 +86,11 @@ rule accuracy_dem:
 
 rule accuracy_dem_figure:
     input:
-        table="results/accuracy/dem.csv",
+        table=results_path("accuracy/dem.csv"),
         code=code_inputs("analysis"),
     output:
         report(
-            "results/accuracy/dem.png",
+            results_path("accuracy/dem.png"),
             caption="../report/accuracy_dem.rst",
             category="Accuracy and cost",
             labels={"study": "DEM", "kind": "figure"},
@@ -100,6 +100,6 @@ rule accuracy_dem_figure:
     conda:
         "../envs/chuteflow.yaml"
     log:
-        "results/logs/accuracy/dem_figure.log",
+        results_path("logs/accuracy/dem_figure.log"),
     shell:
         "python -m analysis.dem_accuracy figure {input.table} --out {output} 2> {log}"

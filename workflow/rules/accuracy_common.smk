@@ -11,10 +11,10 @@ def accuracy_settings():
 def accuracy_targets():
     scenes = accuracy_settings()["continuum"]["scenes"]
     return [
-        *expand("results/accuracy/continuum_{study}.csv", study=scenes),
-        "results/accuracy/continuum.png",
+        *expand(results_path("accuracy/continuum_{study}.csv"), study=scenes),
+        results_path("accuracy/continuum.png"),
         *(
-            ["results/accuracy/dem.csv", "results/accuracy/dem.png"]
+            [results_path("accuracy/dem.csv"), results_path("accuracy/dem.png")]
             if "dem" in accuracy_settings()
             else []
         ),

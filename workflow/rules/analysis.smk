@@ -9,10 +9,10 @@ the analysis code is an input and a hash in params (workflow/lib/provenance.py).
 
 rule analysis_case:
     input:
-        case="results/dem/en{en}/{size}/theta{theta}",
+        case=results_path("dem/en{en}/{size}/theta{theta}"),
         code=code_inputs("analysis"),
     output:
-        **case_tables("results/analysis/en{en}/{size}/theta{theta}"),
+        **case_tables(results_path("analysis/en{en}/{size}/theta{theta}")),
     params:
         out=subpath(output.steady, parent=True),
         code=code_digest("analysis"),
@@ -22,7 +22,7 @@ rule analysis_case:
     conda:
         "../envs/chuteflow.yaml"
     log:
-        "results/logs/analysis/case_en{en}_{size}_theta{theta}.log",
+        results_path("logs/analysis/case_en{en}_{size}_theta{theta}.log"),
     shell:
         "python -m analysis case {input.case} --out {params.out} 2> {log}"
 
@@ -32,13 +32,13 @@ rule analysis_ensemble:
         steady=realisation_steady_files,
         code=code_inputs("analysis"),
     output:
-        "results/analysis/en{en}/{size}/ensemble/theta{theta}/steady.csv",
+        results_path("analysis/en{en}/{size}/ensemble/theta{theta}/steady.csv"),
     params:
         code=code_digest("analysis"),
     conda:
         "../envs/chuteflow.yaml"
     log:
-        "results/logs/analysis/ensemble_en{en}_{size}_theta{theta}.log",
+        results_path("logs/analysis/ensemble_en{en}_{size}_theta{theta}.log"),
     shell:
         "python -m analysis ensemble --out {output} {input.steady} 2> {log}"
 
@@ -50,13 +50,13 @@ rule analysis_points:
                           for f in dem_case_files(w, name)],
         code=code_inputs("analysis"),
     output:
-        "results/analysis/en{en}/{size}/points.csv",
+        results_path("analysis/en{en}/{size}/points.csv"),
     params:
         code=code_digest("analysis"),
     conda:
         "../envs/chuteflow.yaml"
     log:
-        "results/logs/analysis/points_en{en}_{size}.log",
+        results_path("logs/analysis/points_en{en}_{size}.log"),
     shell:
         "python -m analysis points --out {output} {input.cases} 2> {log}"
 
@@ -66,15 +66,15 @@ rule analysis_fit:
         unpack(fit_inputs),
         code=code_inputs("analysis"),
     output:
-        fit="results/analysis/en{en}/{size}/fit.yaml",
-        points="results/analysis/en{en}/{size}/fit_points.csv",
+        fit=results_path("analysis/en{en}/{size}/fit.yaml"),
+        points=results_path("analysis/en{en}/{size}/fit_points.csv"),
     params:
         inputs=fit_arguments,
         code=code_digest("analysis"),
     conda:
         "../envs/chuteflow.yaml"
     log:
-        "results/logs/analysis/fit_en{en}_{size}.log",
+        results_path("logs/analysis/fit_en{en}_{size}.log"),
     shell:
         "python -m analysis fit --e-n {wildcards.en} --out {output.fit}"
         " --points-out {output.points} {params.inputs} 2> {log}"
@@ -82,11 +82,11 @@ rule analysis_fit:
 
 rule analysis_case_figure:
     input:
-        **case_tables("results/analysis/en{en}/{size}/theta{theta}"),
+        **case_tables(results_path("analysis/en{en}/{size}/theta{theta}")),
         code=code_inputs("analysis"),
     output:
         report(
-            "results/figures/dem_en{en}_{size}_theta{theta}.png",
+            results_path("figures/dem_en{en}_{size}_theta{theta}.png"),
             caption="../report/dem_case.rst",
             category="DEM cases",
             subcategory="e_n = {en}",
@@ -97,7 +97,7 @@ rule analysis_case_figure:
     conda:
         "../envs/chuteflow.yaml"
     log:
-        "results/logs/figures/dem_en{en}_{size}_theta{theta}.log",
+        results_path("logs/figures/dem_en{en}_{size}_theta{theta}.log"),
     shell:
         "python -m analysis figure case {input.steady} --out {output} 2> {log}"
 
@@ -107,13 +107,13 @@ FIGURES.append((rules.analysis_case_figure, dem_case_wildcards))
 
 rule analysis_rheology_figure:
     input:
-        fit="results/analysis/en{en}/{size}/fit.yaml",
+        fit=results_path("analysis/en{en}/{size}/fit.yaml"),
         steady=dem_steady_files,
         points=rheology_points_files,
         code=code_inputs("analysis"),
     output:
         report(
-            "results/figures/rheology_en{en}_{size}.png",
+            results_path("figures/rheology_en{en}_{size}.png"),
             caption="../report/rheology.rst",
             category="Rheology",
             labels={"e_n": "{en}", "bed": "{size}"},
@@ -123,7 +123,7 @@ rule analysis_rheology_figure:
     conda:
         "../envs/chuteflow.yaml"
     log:
-        "results/logs/figures/rheology_en{en}_{size}.log",
+        results_path("logs/figures/rheology_en{en}_{size}.log"),
     shell:
         "python -m analysis figure rheology --e-n {wildcards.en} --fit {input.fit}"
         " --points {input.points} --out {output} {input.steady} 2> {log}"
@@ -140,7 +140,7 @@ rule analysis_ensemble_figure:
         code=code_inputs("analysis"),
     output:
         report(
-            "results/figures/ensemble_en{en}_{size}.png",
+            results_path("figures/ensemble_en{en}_{size}.png"),
             caption="../report/ensemble.rst",
             category="Rheology",
             labels={"e_n": "{en}", "bed": "{size}", "figure": "realisations"},
@@ -150,7 +150,7 @@ rule analysis_ensemble_figure:
     conda:
         "../envs/chuteflow.yaml"
     log:
-        "results/logs/figures/ensemble_en{en}_{size}.log",
+        results_path("logs/figures/ensemble_en{en}_{size}.log"),
     shell:
         "python -m analysis figure ensemble --out {output} {input.ensemble}"
         " --realisations {input.realisations} 2> {log}"

@@ -13,10 +13,22 @@ import fit_notes  # noqa: E402
 import paper_cases  # noqa: E402
 import paper_figures  # noqa: E402
 import provenance  # noqa: E402
+import results_root  # noqa: E402
 
 #: Our packages as the rules' `python -m` imports them from the working directory.
 PACKAGES = provenance.locate_packages(
     ("chuteflow", "lammps_inputs", "continuum", "analysis", "compare", "reproduce"))
+
+
+#: This run's results folder: results/ for config/config.yaml on LAMMPS, results-<config>[-<engine>]/
+#: otherwise, so runs of different config files and engines never replace each other's files.
+RESULTS = results_root.results_root(workflow.overwrite_configfiles or [],
+                                    (config.get("dem") or {}).get("engine", "lammps"), Path.cwd())
+
+
+def results_path(path):
+    """``path`` (wildcards kept as they are) under this run's results folder."""
+    return f"{RESULTS}/{path}"
 
 
 def fmt(value):
@@ -41,7 +53,7 @@ def check_scene(name, key):
 
 def fit_file(e_n, size):
     """This workflow's own rheology fit of one (e_n, bed size)."""
-    return f"results/analysis/en{e_n}/{size}/fit.yaml"
+    return results_path(f"analysis/en{e_n}/{size}/fit.yaml")
 
 
 def first_or_paper(files):
@@ -59,7 +71,7 @@ def continuum_runs():
 
 def continuum_targets():
     """Every file of every continuum run (its figures are figure_targets())."""
-    return [f"results/continuum/{s}/en{e}/theta{a}/{name}"
+    return [results_path(f"continuum/{s}/en{e}/theta{a}/{name}")
             for s, e, a in sorted(set(continuum_runs())) for name in CONTINUUM_FILES]
 
 
@@ -138,7 +150,7 @@ def compare_fit_source(wildcards):
 
 def compare_continuum_files(wildcards, name="summary.json"):
     """File ``name`` of the comparison's continuum run of every angle of one e_n."""
-    root = f"results/compare/{wildcards.scene}/en{wildcards.en}/{wildcards.size}"
+    root = results_path(f"compare/{wildcards.scene}/en{wildcards.en}/{wildcards.size}")
     return [
         f"{root}/theta{a}/continuum/{name}"
         for e, a in sorted(set(dem_cases()))
@@ -172,6 +184,7 @@ def paper_study():
         compare_scene=config["compare"]["scene"],
         fit_file=fit_file,
         parameter_files=lambda e_n: continuum_parameter_file(paper_cases.wildcards(en=e_n)),
+        root=RESULTS,
     )
 
 
@@ -188,7 +201,7 @@ def continuum_overrides():
 def continuum_angles(wildcards, name="timeseries.csv"):
     """File ``name`` of every run of one (scene, e_n) figure."""
     return [
-        f"results/continuum/{s}/en{e}/theta{a}/{name}"
+        results_path(f"continuum/{s}/en{e}/theta{a}/{name}")
         for s, e, a in sorted(set(continuum_runs()))
         if s == wildcards.scene and e == wildcards.en
     ]
@@ -218,18 +231,18 @@ def dem_targets():
     targets = []
     for e, a in cases:
         for bed in realisation_beds():
-            targets.extend(case_tables(f"results/analysis/en{e}/{bed}/theta{a}").values())
+            targets.extend(case_tables(results_path(f"analysis/en{e}/{bed}/theta{a}")).values())
         if len(dem_seeds()) > 1:
-            targets.append(f"results/analysis/en{e}/{size}/ensemble/theta{a}/steady.csv")
-        compare = f"results/compare/{scene}/en{e}/{size}/theta{a}"
+            targets.append(results_path(f"analysis/en{e}/{size}/ensemble/theta{a}/steady.csv"))
+        compare = results_path(f"compare/{scene}/en{e}/{size}/theta{a}")
         targets.append(f"{compare}/scene.yaml")
         targets.extend(f"{compare}/continuum/{name}" for name in CONTINUUM_FILES)
     for e_n in sorted({e for e, _ in cases}):
         targets.append(fit_file(e_n, size))
-        targets.append(f"results/analysis/en{e_n}/{size}/fit_forecast.csv")
-        targets.append(f"results/analysis/en{e_n}/{size}/points.csv")
+        targets.append(results_path(f"analysis/en{e_n}/{size}/fit_forecast.csv"))
+        targets.append(results_path(f"analysis/en{e_n}/{size}/points.csv"))
         if e_n in {e for e, _ in rheometer_cases()}:
-            targets.append(f"results/analysis/en{e_n}/{size}/locality.csv")
+            targets.append(results_path(f"analysis/en{e_n}/{size}/locality.csv"))
     for e_n in sorted({e for e, _ in rheometer_cases()}):
         targets.append(rheometer_table(e_n))
     return targets
@@ -238,7 +251,7 @@ def dem_targets():
 def dem_case_files(wildcards, name, bed=None):
     """Analysis table ``name`` of every angle of one e_n (on the bed of {size}, or ``bed``)."""
     return [
-        f"results/analysis/en{e}/{bed or wildcards.size}/theta{a}/{name}"
+        results_path(f"analysis/en{e}/{bed or wildcards.size}/theta{a}/{name}")
         for e, a in sorted(set(dem_cases()))
         if e == wildcards.en
     ]
@@ -248,14 +261,14 @@ def dem_steady_files(wildcards):
     """The steady.csv of every angle of one e_n: the input of its rheology fit (with further
     seeds, the ensembles of the realisations of each case)."""
     if len(dem_seeds()) > 1 and wildcards.size == config["dem"]["size"]:
-        return [f"results/analysis/en{e}/{wildcards.size}/ensemble/theta{a}/steady.csv"
+        return [results_path(f"analysis/en{e}/{wildcards.size}/ensemble/theta{a}/steady.csv")
                 for e, a in sorted(set(dem_cases())) if e == wildcards.en]
     return dem_case_files(wildcards, "steady.csv")
 
 
 def realisation_steady_files(wildcards):
     """The steady.csv of one case (e_n, angle) on every realisation's bed."""
-    return [f"results/analysis/en{wildcards.en}/{bed}/theta{wildcards.theta}/steady.csv"
+    return [results_path(f"analysis/en{wildcards.en}/{bed}/theta{wildcards.theta}/steady.csv")
             for bed in realisation_beds()]
 
 
@@ -355,7 +368,7 @@ def check_config():
         check_scene(run["scene"], f"continuum.runs[{i}].scene")
     check_scene(config["compare"]["scene"], "compare.scene")
     config_checks.check_dem_times(config["dem"], provenance.deck_defaults(deck_files("chute.in")))
-    config_checks.check_continuum(config, Path("config/scenes"))
+    config_checks.check_continuum(config, Path("config/scenes"), RESULTS)
     check_rheometer_config()
 
 
@@ -380,7 +393,7 @@ def rheometer_cases():
 def rheometer_folder(e_n):
     """The folder of one e_n's rheometer runs (the cell size and pressure in its path)."""
     section = config["rheometer"]
-    return f"results/rheometer/en{e_n}/{section['size']}/P{fmt(section['pressure'])}"
+    return results_path(f"rheometer/en{e_n}/{section['size']}/P{fmt(section['pressure'])}")
 
 
 def rheometer_runs(wildcards):
@@ -392,7 +405,7 @@ def rheometer_runs(wildcards):
 def rheometer_table(e_n):
     """The rheometer points of one e_n (analysis of its sweep)."""
     section = config["rheometer"]
-    folder = f"results/analysis/rheometer/en{e_n}/{section['size']}/P{fmt(section['pressure'])}"
+    folder = results_path(f"analysis/rheometer/en{e_n}/{section['size']}/P{fmt(section['pressure'])}")
     return f"{folder}/rheometer.csv"
 
 
@@ -411,7 +424,7 @@ def fit_inputs(wildcards):
     if "rheometer" in sources:
         files["rheometer"] = rheometer_table(wildcards.en)
     if {"chute_window", "chute_steady"} & set(sources):
-        files["chute"] = f"results/analysis/en{wildcards.en}/{wildcards.size}/points.csv"
+        files["chute"] = results_path(f"analysis/en{wildcards.en}/{wildcards.size}/points.csv")
     return files
 
 
@@ -448,7 +461,7 @@ def check_rheometer_config():
 def rheology_points_files(wildcards):
     """The points the rheology figure of one e_n draws: the rheometer's (when swept) and the
     chute cases' windows."""
-    files = [f"results/analysis/en{wildcards.en}/{wildcards.size}/points.csv"]
+    files = [results_path(f"analysis/en{wildcards.en}/{wildcards.size}/points.csv")]
     if wildcards.en in {e for e, _ in rheometer_cases()}:
         files.insert(0, rheometer_table(wildcards.en))
     return files

@@ -19,14 +19,14 @@ include: "compare_common.smk"
 rule compare_scene:
     input:
         template=scene_input("config/scenes/{scene}.yaml"),
-        case="results/dem/en{en}/{size}/theta{theta}",
-        steady="results/analysis/en{en}/{size}/theta{theta}/steady.csv",
-        layer="results/analysis/en{en}/{size}/theta{theta}/layer.csv",
+        case=results_path("dem/en{en}/{size}/theta{theta}"),
+        steady=results_path("analysis/en{en}/{size}/theta{theta}/steady.csv"),
+        layer=results_path("analysis/en{en}/{size}/theta{theta}/layer.csv"),
         series=compare_slip_series,
         fit=compare_fit_file,
         code=code_inputs("compare"),
     output:
-        "results/compare/{scene}/en{en}/{size}/theta{theta}/scene.yaml",
+        results_path("compare/{scene}/en{en}/{size}/theta{theta}/scene.yaml"),
     params:
         fit=compare_fit_source,
         slip=config_checks.compare_slip(config),
@@ -35,7 +35,7 @@ rule compare_scene:
     conda:
         "../envs/chuteflow.yaml"
     log:
-        "results/logs/compare/scene_{scene}_en{en}_{size}_theta{theta}.log",
+        results_path("logs/compare/scene_{scene}_en{en}_{size}_theta{theta}.log"),
     shell:
         "python -m compare scene --template {input.template} --dem-case {input.case}"
         " --analysis {input.steady} --fit {params.fit} --fallback paper --slip {params.slip}"
@@ -44,41 +44,41 @@ rule compare_scene:
 
 rule compare_continuum:
     input:
-        scene="results/compare/{scene}/en{en}/{size}/theta{theta}/scene.yaml",
+        scene=results_path("compare/{scene}/en{en}/{size}/theta{theta}/scene.yaml"),
         series=compare_slip_series,
         fit=compare_fit_file,
         code=code_inputs("continuum"),
     output:
-        timeseries="results/compare/{scene}/en{en}/{size}/theta{theta}/continuum/timeseries.csv",
-        profiles="results/compare/{scene}/en{en}/{size}/theta{theta}/continuum/profiles.csv",
-        summary="results/compare/{scene}/en{en}/{size}/theta{theta}/continuum/summary.json",
+        timeseries=results_path("compare/{scene}/en{en}/{size}/theta{theta}/continuum/timeseries.csv"),
+        profiles=results_path("compare/{scene}/en{en}/{size}/theta{theta}/continuum/profiles.csv"),
+        summary=results_path("compare/{scene}/en{en}/{size}/theta{theta}/continuum/summary.json"),
     params:
         out=subpath(output.summary, parent=True),
         code=code_digest("continuum"),
     conda:
         "../envs/chuteflow.yaml"
     log:
-        "results/logs/compare/continuum_{scene}_en{en}_{size}_theta{theta}.log",
+        results_path("logs/compare/continuum_{scene}_en{en}_{size}_theta{theta}.log"),
     shell:
         "python -m continuum run {input.scene} --out {params.out} 2> {log}"
 
 
 rule compare_band:
     input:
-        scene="results/compare/{scene}/en{en}/{size}/theta{theta}/scene.yaml",
+        scene=results_path("compare/{scene}/en{en}/{size}/theta{theta}/scene.yaml"),
         fit=lambda w: fit_file(w.en, w.size),
-        steady="results/analysis/en{en}/{size}/theta{theta}/steady.csv",
+        steady=results_path("analysis/en{en}/{size}/theta{theta}/steady.csv"),
         code=code_inputs("compare"),
     output:
-        band="results/compare/{scene}/en{en}/{size}/theta{theta}/band/band.csv",
-        summary="results/compare/{scene}/en{en}/{size}/theta{theta}/band/band.json",
+        band=results_path("compare/{scene}/en{en}/{size}/theta{theta}/band/band.csv"),
+        summary=results_path("compare/{scene}/en{en}/{size}/theta{theta}/band/band.json"),
     params:
         samples=band_samples(),
         code=code_digest("compare"),
     conda:
         "../envs/chuteflow.yaml"
     log:
-        "results/logs/compare/band_{scene}_en{en}_{size}_theta{theta}.log",
+        results_path("logs/compare/band_{scene}_en{en}_{size}_theta{theta}.log"),
     shell:
         "python -m compare band {input.scene} --fit {input.fit} --steady {input.steady}"
         " --samples {params.samples} --seed 0 --out {output.band} 2> {log}"
@@ -95,7 +95,7 @@ rule compare_figure:
         code=code_inputs("compare"),
     output:
         report(
-            "results/figures/compare_{scene}_en{en}_{size}.png",
+            results_path("figures/compare_{scene}_en{en}_{size}.png"),
             caption="../report/compare.rst",
             category="DEM vs continuum",
             labels={"scene": "{scene}", "e_n": "{en}", "bed": "{size}"},
@@ -106,7 +106,7 @@ rule compare_figure:
     conda:
         "../envs/chuteflow.yaml"
     log:
-        "results/logs/figures/compare_{scene}_en{en}_{size}.log",
+        results_path("logs/figures/compare_{scene}_en{en}_{size}.log"),
     shell:
         "python -m compare figure --dem {input.dem} --continuum {input.continuum}"
         " {params.bands} --out {output} 2> {log}"

@@ -11,7 +11,7 @@ def compare_band_files(wildcards, name="band.csv"):
     """File ``name`` of the band of every angle of one e_n (none when bands are off)."""
     if band_samples() == 0:
         return []
-    root = f"results/compare/{wildcards.scene}/en{wildcards.en}/{wildcards.size}"
+    root = results_path(f"compare/{wildcards.scene}/en{wildcards.en}/{wildcards.size}")
     return [f"{root}/theta{a}/band/{name}" for e, a in sorted(set(dem_cases()))
             if e == wildcards.en]
 
@@ -27,4 +27,4 @@ def compare_slip_series(wildcards):
     if config_checks.compare_slip(config) != "series":
         return []
     case = f"en{wildcards.en}/{wildcards.size}/theta{wildcards.theta}"
-    return [f"results/analysis/{case}/timeseries.csv"]
+    return [results_path(f"analysis/{case}/timeseries.csv")]

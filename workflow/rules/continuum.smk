@@ -10,9 +10,9 @@ rule continuum_run:
         parameters=continuum_parameter_file,
         code=code_inputs("continuum"),
     output:
-        timeseries="results/continuum/{scene}/en{en}/theta{theta}/timeseries.csv",
-        profiles="results/continuum/{scene}/en{en}/theta{theta}/profiles.csv",
-        summary="results/continuum/{scene}/en{en}/theta{theta}/summary.json",
+        timeseries=results_path("continuum/{scene}/en{en}/theta{theta}/timeseries.csv"),
+        profiles=results_path("continuum/{scene}/en{en}/theta{theta}/profiles.csv"),
+        summary=results_path("continuum/{scene}/en{en}/theta{theta}/summary.json"),
     params:
         out=subpath(output.timeseries, parent=True),
         parameters=continuum_parameter_source,
@@ -23,7 +23,7 @@ rule continuum_run:
     conda:
         "../envs/chuteflow.yaml"
     log:
-        "results/logs/continuum/{scene}_en{en}_theta{theta}.log",
+        results_path("logs/continuum/{scene}_en{en}_theta{theta}.log"),
     shell:
         "python -m continuum run {input.scene} --out {params.out}"
         " --set angle={wildcards.theta} --set e_n={wildcards.en}"
@@ -38,7 +38,7 @@ rule continuum_figure:
         code=code_inputs("continuum"),
     output:
         report(
-            "results/figures/continuum_{scene}_en{en}.png",
+            results_path("figures/continuum_{scene}_en{en}.png"),
             caption="../report/continuum.rst",
             category="Continuum",
             labels={"scene": "{scene}", "e_n": "{en}"},
@@ -48,7 +48,7 @@ rule continuum_figure:
     conda:
         "../envs/chuteflow.yaml"
     log:
-        "results/logs/continuum/figure_{scene}_en{en}.log",
+        results_path("logs/continuum/figure_{scene}_en{en}.log"),
     shell:
         "python -m continuum figure {input.timeseries} --out {output} 2> {log}"
 

@@ -24,12 +24,12 @@ T_FINAL_SCENE = "config/scenes/mk_n1.yaml"
 
 checkpoint dem_t_final:
     input:
-        bed="results/dem/en{en}/{size}/bed",
+        bed=results_path("dem/en{en}/{size}/bed"),
         scene=scene_input(T_FINAL_SCENE),
         code=code_inputs("continuum"),
     output:
-        plan="results/dem/en{en}/{size}/t_final/theta{theta}.json",
-        args="results/dem/en{en}/{size}/t_final/theta{theta}.args",
+        plan=results_path("dem/en{en}/{size}/t_final/theta{theta}.json"),
+        args=results_path("dem/en{en}/{size}/t_final/theta{theta}.args"),
     params:
         settings=lambda w: t_final_auto.predict_settings(
             config["dem"], provenance.deck_defaults(deck_files("chute.in")), w),
@@ -38,7 +38,7 @@ checkpoint dem_t_final:
     conda:
         "../envs/chuteflow.yaml"
     log:
-        "results/logs/dem/t_final_en{en}_{size}_theta{theta}.log",
+        results_path("logs/dem/t_final_en{en}_{size}_theta{theta}.log"),
     shell:
         "python -m continuum predict-steady {input.scene} --set angle={wildcards.theta}"
         " --set e_n={wildcards.en} --set parameters=paper --set effects.slip=none"
@@ -58,7 +58,7 @@ rule dem_settle:
         decks=deck_inputs("settle.in"),
         code=code_inputs("lammps_inputs"),
     output:
-        directory("results/dem/en{en}/{size}/bed"),
+        directory(results_path("dem/en{en}/{size}/bed")),
     wildcard_constraints:
         size=r"[a-z]+",
     params:
@@ -73,7 +73,7 @@ rule dem_settle:
     conda:
         "../envs/chuteflow.yaml"
     log:
-        "results/logs/dem/settle_en{en}_{size}.log",
+        results_path("logs/dem/settle_en{en}_{size}.log"),
     shell:
         SETTLE_SHELL
 
@@ -83,7 +83,7 @@ rule dem_settle_realisation:
         decks=deck_inputs("settle.in"),
         code=code_inputs("lammps_inputs"),
     output:
-        directory("results/dem/en{en}/{size}/seed{seed}/bed"),
+        directory(results_path("dem/en{en}/{size}/seed{seed}/bed")),
     wildcard_constraints:
         size=r"[a-z]+",
         seed=r"[0-9]+",
@@ -99,19 +99,19 @@ rule dem_settle_realisation:
     conda:
         "../envs/chuteflow.yaml"
     log:
-        "results/logs/dem/settle_en{en}_{size}_seed{seed}.log",
+        results_path("logs/dem/settle_en{en}_{size}_seed{seed}.log"),
     shell:
         SETTLE_SHELL
 
 
 rule dem_chute:
     input:
-        bed="results/dem/en{en}/{size}/bed",
+        bed=results_path("dem/en{en}/{size}/bed"),
         plan=ancient(t_final_auto.plan_inputs(config["dem"], checkpoints)),
         decks=deck_inputs("chute.in"),
         code=code_inputs("lammps_inputs"),
     output:
-        directory("results/dem/en{en}/{size}/theta{theta}"),
+        directory(results_path("dem/en{en}/{size}/theta{theta}")),
     params:
         t_final=t_final_auto.t_final_param(config["dem"], checkpoints),
         report_times=t_final_auto.report_times_text(config["dem"], fmt),
@@ -126,7 +126,7 @@ rule dem_chute:
     conda:
         "../envs/chuteflow.yaml"
     log:
-        "results/logs/dem/chute_en{en}_{size}_theta{theta}.log",
+        results_path("logs/dem/chute_en{en}_{size}_theta{theta}.log"),
     shell:
         "python -m lammps_inputs chute --bed {input.bed} --theta {wildcards.theta}"
         f" {t_final_auto.chute_time_flags(config['dem'])} {{params.flags}}"

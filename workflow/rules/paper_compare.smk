@@ -15,7 +15,7 @@ for figure in paper_figures.figures("compare"):
             **paper_figures.compare_inputs(figure, paper_study()),
             code=code_inputs("reproduce"),
         output:
-            report(figure.output, caption=figure.caption, category="Paper figures"),
+            report(figure.output(RESULTS), caption=figure.caption, category="Paper figures"),
         params:
             figure=figure.name,
             args=paper_figures.compare_args(figure, paper_study()),
@@ -24,7 +24,7 @@ for figure in paper_figures.figures("compare"):
         conda:
             "../envs/chuteflow.yaml"
         log:
-            figure.log,
+            figure.log(RESULTS),
         shell:
             paper_figures.COMMAND
 

@@ -18,7 +18,7 @@ for figure in paper_figures.figures("dem"):
             **paper_figures.dem_inputs(figure, paper_study()),
             code=code_inputs("reproduce"),
         output:
-            report(figure.output, caption=figure.caption, category="Paper figures"),
+            report(figure.output(RESULTS), caption=figure.caption, category="Paper figures"),
         params:
             figure=figure.name,
             args=paper_figures.dem_arguments(figure),
@@ -27,7 +27,7 @@ for figure in paper_figures.figures("dem"):
         conda:
             "../envs/chuteflow.yaml"
         log:
-            figure.log,
+            figure.log(RESULTS),
         shell:
             paper_figures.COMMAND
 

@@ -16,19 +16,19 @@ import paper_inputs  # workflow/lib (on sys.path: common.smk)
 rule paper_comparison_table:
     input:
         fits=fit_files(),
-        steady=paper_inputs.steady_files(dem_cases(), config["dem"]["size"]),
+        steady=paper_inputs.steady_files(dem_cases(), config["dem"]["size"], RESULTS),
         scene=scene_input(PAPER_MODEL_SCENE),
         code=code_inputs("reproduce"),
     output:
-        table="results/paper/comparison.csv",
-        steady_bulk="results/paper/steady_bulk.csv",
+        table=results_path("paper/comparison.csv"),
+        steady_bulk=results_path("paper/steady_bulk.csv"),
     params:
         scene=scene_digest(PAPER_MODEL_SCENE),
         code=code_digest("reproduce"),
     conda:
         "../envs/chuteflow.yaml"
     log:
-        "results/logs/paper/comparison_table.log",
+        results_path("logs/paper/comparison_table.log"),
     shell:
         "python -m reproduce table --fit {input.fits} --steady {input.steady}"
         " --scene {input.scene} --out {output.table}"
@@ -39,11 +39,11 @@ rule paper_comparison_table:
 rule paper_fit_forecast:
     input:
         steady=dem_steady_files,
-        fit="results/analysis/en{en}/{size}/fit.yaml",
+        fit=results_path("analysis/en{en}/{size}/fit.yaml"),
         scene=scene_input(PAPER_MODEL_SCENE),
         code=code_inputs("reproduce"),
     output:
-        "results/analysis/en{en}/{size}/fit_forecast.csv",
+        results_path("analysis/en{en}/{size}/fit_forecast.csv"),
     params:
         angles=lambda w: " ".join(a for e, a in sorted(set(dem_cases())) if e == w.en),
         scene=scene_digest(PAPER_MODEL_SCENE),
@@ -51,7 +51,7 @@ rule paper_fit_forecast:
     conda:
         "../envs/chuteflow.yaml"
     log:
-        "results/logs/paper/fit_forecast_en{en}_{size}.log",
+        results_path("logs/paper/fit_forecast_en{en}_{size}.log"),
     shell:
         "python -m reproduce fit-design --e-n {wildcards.en} --angles {params.angles}"
         " --scene {input.scene} --measured {input.steady} --unsteady-fallback"
@@ -60,11 +60,11 @@ rule paper_fit_forecast:
 
 rule paper_steady_bulk_figure:
     input:
-        table="results/paper/steady_bulk.csv",
+        table=results_path("paper/steady_bulk.csv"),
         code=code_inputs("reproduce"),
     output:
         report(
-            "results/paper/steady_bulk_vs_laws.png",
+            results_path("paper/steady_bulk_vs_laws.png"),
             caption="../report/paper_tables_steady_bulk.rst",
             category="Paper figures",
         ),
@@ -73,7 +73,7 @@ rule paper_steady_bulk_figure:
     conda:
         "../envs/chuteflow.yaml"
     log:
-        "results/logs/paper/steady_bulk_vs_laws.log",
+        results_path("logs/paper/steady_bulk_vs_laws.log"),
     shell:
         "python -m reproduce figure steady_bulk_vs_laws {input.table} --out {output} 2> {log}"
 

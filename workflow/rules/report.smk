@@ -12,7 +12,7 @@ rule report_config:
         code=code_inputs("analysis"),
     output:
         report(
-            "results/report/config.html",
+            results_path("report/config.html"),
             caption="../report/config.rst",
             category="Configuration",
         ),
@@ -23,7 +23,7 @@ rule report_config:
     conda:
         "../envs/chuteflow.yaml"
     log:
-        "results/logs/report/config.log",
+        results_path("logs/report/config.log"),
     shell:
         "python -m analysis.report_tables config --json {params.config:q}"
         " --source {params.sources} --out {output} 2> {log}"
@@ -31,11 +31,11 @@ rule report_config:
 
 rule report_fit_table:
     input:
-        fit="results/analysis/en{en}/{size}/fit.yaml",
+        fit=results_path("analysis/en{en}/{size}/fit.yaml"),
         code=code_inputs("analysis"),
     output:
         report(
-            "results/report/fit_en{en}_{size}.html",
+            results_path("report/fit_en{en}_{size}.html"),
             caption="../report/fit_table.rst",
             category="Rheology fits",
             labels={"e_n": "{en}", "bed": "{size}"},
@@ -45,7 +45,7 @@ rule report_fit_table:
     conda:
         "../envs/chuteflow.yaml"
     log:
-        "results/logs/report/fit_en{en}_{size}.log",
+        results_path("logs/report/fit_en{en}_{size}.log"),
     shell:
         "python -m analysis.report_tables fit {input.fit} --out {output} 2> {log}"
 
@@ -53,11 +53,11 @@ rule report_fit_table:
 # The comparison with the paper (its CSV: workflow/rules/paper_tables.smk).
 rule report_comparison_table:
     input:
-        table="results/paper/comparison.csv",
+        table=results_path("paper/comparison.csv"),
         code=code_inputs("reproduce"),
     output:
         report(
-            "results/report/comparison.html",
+            results_path("report/comparison.html"),
             caption="../report/paper_tables_comparison.rst",
             category="Comparison with the paper",
         ),
@@ -66,6 +66,6 @@ rule report_comparison_table:
     conda:
         "../envs/chuteflow.yaml"
     log:
-        "results/logs/report/comparison.log",
+        results_path("logs/report/comparison.log"),
     shell:
         "python -m reproduce table-html {input.table} --out {output} 2> {log}"

@@ -5,10 +5,10 @@ def report_targets():
     """The config page and one fit table per e_n of the DEM grid."""
     size = config["dem"]["size"]
     e_ns = sorted({e for e, _ in dem_cases()})
-    return ["results/report/config.html",
-            *(f"results/report/fit_en{e}_{size}.html" for e in e_ns),
+    return [results_path("report/config.html"),
+            *(results_path(f"report/fit_en{e}_{size}.html") for e in e_ns),
             *COMPARISON_REPORT]
 
 
 #: the comparison with the paper (report.smk's report_comparison_table)
-COMPARISON_REPORT = ["results/report/comparison.html"]
+COMPARISON_REPORT = [results_path("report/comparison.html")]

@@ -11,7 +11,7 @@ rule dem_rheometer:
         decks=deck_inputs("rheometer.in", "lammps"),
         code=code_inputs("lammps_inputs.rheometer_cli"),
     output:
-        directory("results/rheometer/en{en}/{rsize}/P{pressure}/I{inertial}"),
+        directory(results_path("rheometer/en{en}/{rsize}/P{pressure}/I{inertial}")),
     wildcard_constraints:
         rsize=r"[a-z]+",
     params:
@@ -26,7 +26,7 @@ rule dem_rheometer:
     conda:
         "../envs/chuteflow.yaml"
     log:
-        "results/logs/dem/rheometer_en{en}_{rsize}_P{pressure}_I{inertial}.log",
+        results_path("logs/dem/rheometer_en{en}_{rsize}_P{pressure}_I{inertial}.log"),
     shell:
         "python -m lammps_inputs.rheometer_cli --e-n {wildcards.en}"
         " --inertial-number {wildcards.inertial} --pressure {wildcards.pressure}"
@@ -40,13 +40,13 @@ rule analysis_rheometer:
         runs=rheometer_runs,
         code=code_inputs("analysis"),
     output:
-        "results/analysis/rheometer/en{en}/{rsize}/P{pressure}/rheometer.csv",
+        results_path("analysis/rheometer/en{en}/{rsize}/P{pressure}/rheometer.csv"),
     params:
         code=code_digest("analysis"),
     conda:
         "../envs/chuteflow.yaml"
     log:
-        "results/logs/analysis/rheometer_en{en}_{rsize}_P{pressure}.log",
+        results_path("logs/analysis/rheometer_en{en}_{rsize}_P{pressure}.log"),
     shell:
         "python -m analysis rheometer --out {output} {input.runs} 2> {log}"
 
@@ -54,17 +54,17 @@ rule analysis_rheometer:
 rule analysis_locality:
     input:
         rheometer=lambda w: rheometer_table(w.en),
-        chute="results/analysis/en{en}/{size}/points.csv",
+        chute=results_path("analysis/en{en}/{size}/points.csv"),
         code=code_inputs("analysis"),
     output:
-        table="results/analysis/en{en}/{size}/locality.csv",
-        where="results/analysis/en{en}/{size}/locality_where.csv",
+        table=results_path("analysis/en{en}/{size}/locality.csv"),
+        where=results_path("analysis/en{en}/{size}/locality_where.csv"),
     params:
         code=code_digest("analysis"),
     conda:
         "../envs/chuteflow.yaml"
     log:
-        "results/logs/analysis/locality_en{en}_{size}.log",
+        results_path("logs/analysis/locality_en{en}_{size}.log"),
     shell:
         "python -m analysis locality --out {output.table} --where {output.where}"
         " {input.rheometer} {input.chute} 2> {log}"
@@ -72,12 +72,12 @@ rule analysis_locality:
 
 rule analysis_locality_figure:
     input:
-        table="results/analysis/en{en}/{size}/locality.csv",
-        where="results/analysis/en{en}/{size}/locality_where.csv",
+        table=results_path("analysis/en{en}/{size}/locality.csv"),
+        where=results_path("analysis/en{en}/{size}/locality_where.csv"),
         code=code_inputs("analysis"),
     output:
         report(
-            "results/figures/locality_en{en}_{size}.png",
+            results_path("figures/locality_en{en}_{size}.png"),
             caption="../report/locality.rst",
             category="Rheology",
             labels={"e_n": "{en}", "bed": "{size}", "figure": "locality"},
@@ -87,7 +87,7 @@ rule analysis_locality_figure:
     conda:
         "../envs/chuteflow.yaml"
     log:
-        "results/logs/figures/locality_en{en}_{size}.log",
+        results_path("logs/figures/locality_en{en}_{size}.log"),
     shell:
         "python -m analysis figure locality {input.table} --where {input.where}"
         " --out {output} 2> {log}"

@@ -1,0 +1,84 @@
+"""Runs of different config files and engines land in folders of their own
+(workflow/lib/results_root.py) and never replace each other's results."""
+
+from __future__ import annotations
+
+import hashlib
+import re
+import sys
+from pathlib import Path
+
+import pytest
+import yaml
+from workflow_helpers import REPO, TINY, copy_workflow, make_workdir, snakemake
+
+sys.path.insert(0, str(REPO / "workflow" / "lib"))
+
+from results_root import config_name, results_root  # noqa: E402
+
+
+def digest(folder: Path) -> dict[str, str]:
+    return {str(p.relative_to(folder)): hashlib.sha256(p.read_bytes()).hexdigest()
+            for p in sorted(folder.rglob("*")) if p.is_file()}
+
+
+@pytest.mark.parametrize(("files", "engine", "root"), [
+    ([], "lammps", "results"),
+    (["config/config.yaml"], "lammps", "results"),
+    (["config/paper.yaml"], "lammps", "results-paper"),
+    (["config/steady.yaml", "/elsewhere/my study.yaml"], "lammps", "results-steady-my_study"),
+    ([], "liggghts", "results-liggghts"),
+    (["config/paper.yaml"], "liggghts", "results-paper-liggghts"),
+    (["/tmp/liggghts.yaml"], "liggghts", "results-liggghts"),  # said once
+    (["/elsewhere/config.yaml"], "lammps", "results-config"),  # not the workflow's own
+])
+def test_each_config_file_and_engine_has_its_own_results_folder(tmp_path, files, engine, root):
+    assert results_root(files, engine, tmp_path) == root
+
+
+def test_the_workflows_own_config_file_is_known_by_its_path_not_its_name(tmp_path):
+    assert config_name(tmp_path / "config" / "config.yaml", tmp_path) is None
+    assert config_name("./config/../config/config.yaml", tmp_path) is None
+    assert config_name(tmp_path / "other" / "config.yaml", tmp_path) == "config"
+
+
+def planned_outputs(work: Path, *args: str) -> list[str]:
+    """Every output and log path a forced dry run plans."""
+    run = snakemake(work, "-n", "--forceall", *args)
+    assert run.returncode == 0, run.stderr[-3000:]
+    paths = []
+    for line in (run.stdout + run.stderr).splitlines():
+        match = re.match(r"\s+(output|log): (.*)$", line)
+        if match:
+            paths += [p.strip() for p in match.group(2).split(",")]
+    assert paths
+    return paths
+
+
+def test_a_users_config_file_and_another_engine_plan_only_under_their_own_folders(tmp_path):
+    work = make_workdir(tmp_path, TINY)
+    mine = tmp_path / "mine.yaml"
+    mine.write_text(yaml.safe_dump({"dem": {"t_final": 14, "report_times": [14]}}))
+    engine = tmp_path / "second_engine.yaml"
+    engine.write_text(yaml.safe_dump({"dem": {"engine": "liggghts"}}))
+    for args, root in [((), "results/"), (("--configfile", str(mine)), "results-mine/"),
+                       (("--configfile", str(engine)), "results-second_engine-liggghts/"),
+                       (("--configfile", str(mine), str(engine)),
+                        "results-mine-second_engine-liggghts/")]:
+        outside = [p for p in planned_outputs(work, *args) if not p.startswith(root)]
+        assert not outside, (root, outside[:5])
+
+
+def test_a_second_config_runs_beside_the_default_and_replaces_nothing(tiny_workflow, tmp_path):
+    work = copy_workflow(tiny_workflow, tmp_path)
+    before = digest(work / "results")
+    mine = tmp_path / "mine.yaml"
+    mine.write_text(yaml.safe_dump({"continuum": {
+        "parameters": "paper", "runs": [{"scene": "mk_n1", "e_n": 0.5, "angles": [28]}]}}))
+    target = "results-mine/continuum/mk_n1/en0.5/theta28/summary.json"
+    run = snakemake(work, target, "--configfile", str(mine))  # it takes every word after it
+    assert run.returncode == 0, run.stderr[-3000:]
+    assert (work / target).stat().st_size > 0
+    assert digest(work / "results") == before
+    run = snakemake(work, "-n")
+    assert "Nothing to be done" in run.stdout + run.stderr
