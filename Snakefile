@@ -42,5 +42,9 @@ rule all:
         report_targets(),
 
 
+short_banners()
+
+
 onsuccess:
     report_unfitted()
+    report_where()

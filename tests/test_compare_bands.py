@@ -509,7 +509,7 @@ def test_workflow_makes_a_band_per_case_and_the_figure_draws_them_all(tiny_workf
     log = (work / "results" / "logs" / "figures" / "compare_mk_n1_en0.5_tiny.log").read_text()
     n = len(angles)
     assert f"uncertainty bands drawn: {n} of {n} continuum runs" in log
-    assert run.stderr.count("rule compare_band:") == n
+    assert run.stderr.count("compare_band -> ") == n
     config["compare"]["band_samples"] = 0
     (work / "config" / "config.yaml").write_text(yaml.safe_dump(config))
     assert planned_jobs(work) == {"compare_figure": 1, "report_config": 1}

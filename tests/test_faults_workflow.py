@@ -373,7 +373,7 @@ def test_a_bad_config_is_refused_before_any_job_naming_its_key(tmp_path, changes
     assert run.returncode != 0
     for text in (message,) if isinstance(message, str) else message:
         assert text in said, said[-3000:]
-    assert "rule " not in said  # no job was planned, none started
+    assert "Job stats" not in said and " -> " not in said  # no job planned, none started
     assert not list(work.glob("results*"))
 
 

@@ -48,9 +48,9 @@ def planned_outputs(work: Path, *args: str) -> list[str]:
     assert run.returncode == 0, run.stderr[-3000:]
     paths = []
     for line in (run.stdout + run.stderr).splitlines():
-        match = re.match(r"\s+(output|log): (.*)$", line)
+        match = re.match(r"Job \d+: \w+ -> (.*?)(?: \(log (.*)\))?$", line)  # short_banners()
         if match:
-            paths += [p.strip() for p in match.group(2).split(",")]
+            paths += " ".join(m for m in match.groups() if m).split()
     assert paths
     return paths
 

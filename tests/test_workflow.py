@@ -63,8 +63,8 @@ def test_tiny_workflow_end_to_end_then_noop(tiny_workflow, tmp_path):
         assert f"[reproduce] {png.stem}: wrote results/paper/{png.name}" in log, png.stem
     assert len({png.read_bytes() for png in paper}) == len(paper)
     # The settle step runs once for all five angles.
-    assert tiny_workflow.log.count("rule dem_settle:") == 1
-    assert tiny_workflow.log.count("rule dem_chute:") == 5
+    assert tiny_workflow.log.count("dem_settle -> ") == 1
+    assert tiny_workflow.log.count("dem_chute -> ") == 5
 
     again = snakemake(copy_workflow(tiny_workflow, tmp_path), "-n")
     assert again.returncode == 0
@@ -100,7 +100,7 @@ def test_t_final_auto_runs_the_plan_then_noop_and_reruns_only_a_new_plan(tmp_pat
     (work / "config" / "config.yaml").write_text(yaml.safe_dump(_auto_tiny(14)))
     again = snakemake(work, steady)
     assert again.returncode == 0, again.stderr[-4000:]
-    assert again.stderr.count("rule dem_chute:") == 1
+    assert again.stderr.count("dem_chute -> ") == 1
     ran = json.loads((case / "run.json").read_text())
     assert ran["t_final"] == 14.0 and ran["report_times"] == [7.0, 14.0]
     assert planned_jobs(work, steady) == {}

@@ -12,6 +12,7 @@ import config_checks  # noqa: E402
 import fit_notes  # noqa: E402
 import paper_cases  # noqa: E402
 import paper_figures  # noqa: E402
+import parse_memo  # noqa: E402
 import provenance  # noqa: E402
 import results_root  # noqa: E402
 
@@ -323,22 +324,44 @@ def deck_digest(deck, engine=None):
     return provenance.deck_hash(deck_files(deck, engine))
 
 
+#: Closures, hashes and checks kept between invocations under the content of what made them.
+PARSE_MEMO = parse_memo.ParseMemo(Path(".snakemake/chuteflow_parse_memo.json"))
+
+
+@cache
+def code_key():
+    """Content hash of our packages and of the code that follows their imports."""
+    return parse_memo.content_key(
+        {name: str(path) for name, path in PACKAGES.items()}, provenance.COMMAND_ENTRIES,
+        folders=PACKAGES.values(), files=[Path(provenance.__file__)])
+
+
 @cache
 def code_files(command):
     """The Python modules (and package data) ``python -m <command>`` runs."""
     package = command.split(".")[0]
     entries = provenance.COMMAND_ENTRIES.get(command)
-    return tuple(provenance.module_closure(PACKAGES, package, entries))
+    files = PARSE_MEMO.get(f"closure {command}", code_key(), lambda: [
+        str(p) for p in provenance.module_closure(PACKAGES, package, entries)])
+    return tuple(Path(p) for p in files)
+
+
+@cache
+def _code_paths(command):
+    return tuple(provenance.as_input(p) for p in code_files(command))
 
 
 def code_inputs(command):
-    return ancient([provenance.as_input(p) for p in code_files(command)])
+    """The modules ``python -m <command>`` runs, as inputs whose modification time alone never
+    reruns anything (their hash, code_digest, is a params entry)."""
+    return ancient(list(_code_paths(command)))
 
 
 @cache
 def code_digest(command):
     """Hash of the code without comments and docstrings: a params entry, so an edit reruns."""
-    return provenance.source_hash(code_files(command), PACKAGES)
+    return PARSE_MEMO.get(f"digest {command}", code_key(),
+                          lambda: provenance.source_hash(code_files(command), PACKAGES))
 
 
 def scene_input(pattern):
@@ -368,8 +391,20 @@ def check_config():
         check_scene(run["scene"], f"continuum.runs[{i}].scene")
     check_scene(config["compare"]["scene"], "compare.scene")
     config_checks.check_dem_times(config["dem"], provenance.deck_defaults(deck_files("chute.in")))
-    config_checks.check_continuum(config, Path("config/scenes"), RESULTS)
+    check_continuum_scenes()
     check_rheometer_config()
+
+
+def check_continuum_scenes():
+    """Every continuum scene as its rule will load it (config_checks.check_continuum), checked
+    anew only when the config, the scenes, a parameter file or our code changed: a passed
+    check is kept (PARSE_MEMO), a failing one is never stored and fails every time."""
+    source = str(config["continuum"]["parameters"])
+    files = [] if source in ("dem", "paper") else [Path(source)]
+    key = parse_memo.content_key(code_key(), config, RESULTS, folders=[Path("config/scenes")],
+                                 files=files)
+    PARSE_MEMO.get("continuum scenes checked", key, lambda: bool(
+        config_checks.check_continuum(config, Path("config/scenes"), RESULTS) or True))
 
 
 def fit_files():
@@ -381,6 +416,24 @@ def report_unfitted():
     """After a successful run: which laws each fit left out, and why."""
     for line in fit_notes.report(Path(f) for f in fit_files()):
         print(line, file=sys.stderr)
+
+
+def report_where():
+    """The run's last lines: where its results are and the command that makes its report."""
+    files = " ".join(shlex.quote(str(f)) for f in workflow.overwrite_configfiles or [])
+    again = f" --configfile {files}" if files else ""
+    print(f"Results: {RESULTS}/ (the paper's figures and comparison.csv in {RESULTS}/paper/).\n"
+          f"Report: snakemake --report {RESULTS}/report.html{again}", file=sys.stderr)
+
+
+def short_banners():
+    """Each job's console banner: its rule, outputs and log, without the dozens of code and
+    deck files every rule reads (`snakemake --summary` and an error's banner still list them)."""
+    for each in workflow.rules:
+        if each.message or not each.output:
+            continue
+        log = " (log {log})" if each.log else ""
+        each.message = f"{each.name} -> {{output}}{log}"
 
 
 def rheometer_cases():

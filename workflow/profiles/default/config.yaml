@@ -7,4 +7,3 @@ cores: 2
 # A failed case (say a LAMMPS run that lost atoms) fails alone; the other cases go on.
 keep-going: true
 rerun-incomplete: true
-printshellcmds: true
