@@ -2,7 +2,7 @@
 
     python -m reproduce figure NAME --out results/paper/figNN_name.png INPUTS...
     python -m reproduce table --fit FIT.yaml... --steady STEADY.csv... --scene SCENE.yaml
-        --out comparison.csv [--steady-bulk-out steady_bulk.csv]
+        --out comparison.csv [--steady-bulk-out steady_bulk.csv] [--summary-out summary.csv]
     python -m reproduce table-html comparison.csv --out comparison.html
     python -m reproduce fit-design --e-n 0.5 --angles 24 26 28 30 34 36
         [--measured STEADY_CSV ...] [--sigma mu=0.004 ...] [--fit fit.yaml] --out plan.csv
@@ -42,6 +42,7 @@ from .fit_forecast import (
     sigmas_at,
 )
 from .steady_bulk import steady_bulk_table
+from .summary_table import summary_table
 
 #: the modules that register the package's figures (imported only for `figure`)
 FIGURE_MODULES = (*(f"reproduce.plots_{name}" for name in (
@@ -70,6 +71,9 @@ def _table(args: argparse.Namespace) -> int:
     if args.steady_bulk_out:
         bulk = steady_bulk_table(steady, args.scene)
         files[args.steady_bulk_out] = csv_text(bulk, args.steady_bulk_out, index=False)
+    if args.summary_out:
+        summary = summary_table(steady)
+        files[args.summary_out] = csv_text(summary, args.summary_out, index=False)
     for path in write_files_atomic(files):
         _say(f"wrote {path}")
     return 0
@@ -152,6 +156,8 @@ def build_parser(figures: bool = True) -> argparse.ArgumentParser:
                        help="the paper's full model (steady state at each angle)")
     table.add_argument("--out", type=Path, required=True, help="comparison.csv")
     table.add_argument("--steady-bulk-out", type=Path, help="steady_bulk.csv")
+    table.add_argument("--summary-out", type=Path, help="summary.csv: per case the headline "
+                       "numbers (v_avg, h, slip, bulk rheology, frequencies) and verdicts")
     table.set_defaults(func=_table)
     page = sub.add_parser("table-html", help="comparison.csv as an HTML page (the report)")
     page.add_argument("table", type=Path)

@@ -1,6 +1,7 @@
 """results/paper/comparison.csv (and its report table): our fits and measured numbers against
 the paper's Tables I-IV and the numbers its text states; results/paper/steady_bulk.csv and its
 figure: the steady DEM bulk I, mu, phi at each angle against the paper's laws at that angle;
+results/summary.csv: per case the headline numbers and verdicts side by side;
 results/analysis/en<e>/<size>/fit_forecast.csv: could the config's angles determine each law
 (`python -m reproduce fit-design`, beside what the fit got).
 Thin rules over `python -m reproduce table` and `python -m reproduce figure`; the tables are
@@ -22,6 +23,7 @@ rule paper_comparison_table:
     output:
         table=results_path("paper/comparison.csv"),
         steady_bulk=results_path("paper/steady_bulk.csv"),
+        summary=results_path("summary.csv"),
     params:
         scene=scene_digest(PAPER_MODEL_SCENE),
         code=code_digest("reproduce"),
@@ -32,7 +34,7 @@ rule paper_comparison_table:
     shell:
         "python -m reproduce table --fit {input.fits} --steady {input.steady}"
         " --scene {input.scene} --out {output.table}"
-        " --steady-bulk-out {output.steady_bulk} 2> {log}"
+        " --steady-bulk-out {output.steady_bulk} --summary-out {output.summary} 2> {log}"
 
 
 

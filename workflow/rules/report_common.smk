@@ -2,12 +2,13 @@
 
 
 def report_targets():
-    """The config page and one fit table per e_n of the DEM grid."""
+    """The config page, one fit table per e_n of the DEM grid, the comparison with the paper
+    and the per-case summary (summary.csv, made with the comparison)."""
     size = config["dem"]["size"]
     e_ns = sorted({e for e, _ in dem_cases()})
     return [results_path("report/config.html"),
             *(results_path(f"report/fit_en{e}_{size}.html") for e in e_ns),
-            *COMPARISON_REPORT]
+            *COMPARISON_REPORT, results_path("summary.csv")]
 
 
 #: the comparison with the paper (report.smk's report_comparison_table)
