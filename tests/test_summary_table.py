@@ -75,7 +75,8 @@ def test_the_workflow_writes_it_beside_the_comparison(tiny_workflow):
     assert len(summary) == len(steady) == 5
     assert list(summary["theta_deg"]) == [20, 23, 26, 29, 32]
     assert set(summary["flow"]) <= {"steady", "not steady", "at rest"}
-    assert "nan" not in summary.to_string().lower()
+    cells = {str(v).lower() for v in summary.to_numpy().ravel()}
+    assert not cells & {"nan", "inf", "-inf"}
 
 
 def test_the_command_names_a_missing_file():

@@ -65,6 +65,16 @@ def test_tiny_workflow_end_to_end_then_noop(tiny_workflow, tmp_path):
     # The settle step runs once for all five angles.
     assert tiny_workflow.log.count("dem_settle -> ") == 1
     assert tiny_workflow.log.count("dem_chute -> ") == 5
+    # A quiet console: a job's banner names its outputs and log, not the code files it reads,
+    # and the run ends saying where its results and its report are.
+    log = tiny_workflow.log
+    assert "    input: " not in log and "Shell command:" not in log
+    jobs = log.count("Finished jobid")
+    banners = [line for line in log.splitlines() if not line.startswith("Reason: ")]
+    assert jobs > 50 and sum(map(len, banners)) < 500 * jobs
+    assert max(map(len, banners)) < 600
+    assert "Results: results/ (the paper's figures and comparison.csv in results/paper/)" in log
+    assert "Report: snakemake --report results/report.html\n" in log
 
     again = snakemake(copy_workflow(tiny_workflow, tmp_path), "-n")
     assert again.returncode == 0

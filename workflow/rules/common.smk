@@ -430,7 +430,10 @@ def short_banners():
     """Each job's console banner: its rule, outputs and log, without the dozens of code and
     deck files every rule reads (`snakemake --summary` and an error's banner still list them)."""
     for each in workflow.rules:
-        if each.message or not each.output:
+        if each.message:
+            continue
+        if not each.output:  # a target rule such as `all`: its inputs are every result
+            each.message = f"{each.name}: its targets are made"
             continue
         log = " (log {log})" if each.log else ""
         each.message = f"{each.name} -> {{output}}{log}"

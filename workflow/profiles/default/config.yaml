@@ -7,3 +7,6 @@ cores: 2
 # A failed case (say a LAMMPS run that lost atoms) fails alone; the other cases go on.
 keep-going: true
 rerun-incomplete: true
+# One banner per job (its rule, outputs and log) and the progress; why each job runs is left
+# out here (`snakemake -n` lists it; the last job's reason would list every result).
+quiet: [reason]
