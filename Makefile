@@ -6,7 +6,7 @@ BIN     := $(VENV)/bin
 CORES   ?= 2
 STAMP   := $(VENV)/.installed
 
-.PHONY: venv results test test-all lint bench clean
+.PHONY: venv results report test test-all lint bench clean
 
 $(STAMP): pyproject.toml
 	test -x $(BIN)/python || $(PY) -m venv $(VENV)
@@ -21,6 +21,10 @@ export PATH := $(abspath $(BIN)):$(PATH)
 
 results: $(STAMP)
 	snakemake --cores $(CORES) --workflow-profile workflow/profiles/default
+
+# One HTML file with every figure, table and caption of the default run.
+report: $(STAMP)
+	snakemake --report results/report.html
 
 # pytest-xdist: one worker per core; a shared set-up is made once for all (tests/conftest.py)
 PYTEST  := python -m pytest -q -n $(CORES) --dist load
