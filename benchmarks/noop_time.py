@@ -33,7 +33,8 @@ def timed(command: list[str], cwd: Path) -> tuple[float, str]:
     said = done.stdout + done.stderr
     if done.returncode != 0:
         return wall, f"failed: {said.strip().splitlines()[-1:]}"
-    return wall, "no-op" if "Nothing to be done" in said or "--version" in command else "planned jobs"
+    noop = "Nothing to be done" in said or "--version" in command
+    return wall, "no-op" if noop else "planned jobs"
 
 
 def main(argv: list[str] | None = None) -> int:
