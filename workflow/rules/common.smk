@@ -432,7 +432,7 @@ def short_banners():
     for each in workflow.rules:
         if each.message:
             continue
-        if not each.output:  # a target rule such as `all`: its inputs are every result
+        if not each.output:  # `all` and the like, whose inputs are every result
             each.message = f"{each.name}: its targets are made"
             continue
         log = " (log {log})" if each.log else ""
