@@ -11,7 +11,8 @@ Draws every figure of the paper our data can make under its number
 * tables: ``against_paper`` (the table and its HTML page), ``against_paper_rows`` (its rows
   and verdicts), ``reported`` (the numbers the paper's text states), ``steady_bulk`` (the
   steady bulk against the paper's laws, its table and figure), ``fit_forecast`` (could the
-  config's angles determine each law).
+  config's angles determine each law), ``summary_table`` (summary.csv: each case's headline
+  numbers and verdicts).
 
 It imports chuteflow, continuum, analysis and compare, and nothing imports it.
 """

@@ -10,6 +10,7 @@ from pathlib import Path
 
 import pytest
 import yaml
+from tiers import slow
 from workflow_helpers import REPO, TINY, copy_workflow, make_workdir, snakemake
 
 sys.path.insert(0, str(REPO / "workflow" / "lib"))
@@ -55,18 +56,32 @@ def planned_outputs(work: Path, *args: str) -> list[str]:
     return paths
 
 
-def test_a_users_config_file_and_another_engine_plan_only_under_their_own_folders(tmp_path):
-    work = make_workdir(tmp_path, TINY)
+def config_files(tmp_path):
     mine = tmp_path / "mine.yaml"
     mine.write_text(yaml.safe_dump({"dem": {"t_final": 14, "report_times": [14]}}))
     engine = tmp_path / "second_engine.yaml"
     engine.write_text(yaml.safe_dump({"dem": {"engine": "liggghts"}}))
-    for args, root in [((), "results/"), (("--configfile", str(mine)), "results-mine/"),
-                       (("--configfile", str(engine)), "results-second_engine-liggghts/"),
-                       (("--configfile", str(mine), str(engine)),
-                        "results-mine-second_engine-liggghts/")]:
-        outside = [p for p in planned_outputs(work, *args) if not p.startswith(root)]
-        assert not outside, (root, outside[:5])
+    return mine, engine
+
+
+def test_a_users_config_and_another_engine_plan_every_output_under_their_own_folder(tmp_path):
+    work = make_workdir(tmp_path, TINY)
+    mine, engine = config_files(tmp_path)
+    planned = planned_outputs(work, "--configfile", str(mine), str(engine))
+    outside = [p for p in planned if not p.startswith("results-mine-second_engine-liggghts/")]
+    assert not outside, outside[:5]
+
+
+@slow
+@pytest.mark.parametrize(("files", "root"), [
+    ((), "results/"), (("mine",), "results-mine/"),
+    (("engine",), "results-second_engine-liggghts/")])
+def test_each_config_alone_plans_under_its_own_folder(tmp_path, files, root):
+    work = make_workdir(tmp_path, TINY)
+    paths = dict(zip(("mine", "engine"), config_files(tmp_path), strict=True))
+    args = ("--configfile", *(str(paths[f]) for f in files)) if files else ()
+    outside = [p for p in planned_outputs(work, *args) if not p.startswith(root)]
+    assert not outside, outside[:5]
 
 
 def test_a_second_config_runs_beside_the_default_and_replaces_nothing(tiny_workflow, tmp_path):
