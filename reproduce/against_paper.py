@@ -18,6 +18,7 @@ from __future__ import annotations
 
 import html
 
+import numpy as np
 import pandas as pd
 
 from analysis.fit_files import FitFile
@@ -122,6 +123,14 @@ def comparison_table(fits: list[FitFile], steady: pd.DataFrame) -> pd.DataFrame:
     return pd.DataFrame(rows, columns=list(COLUMNS))
 
 
+def cell_text(value: object) -> str:
+    """A table cell as a reader takes it in: numbers to 4 significant digits (scientific
+    notation beyond 1e5 or below 1e-4, as ``%.4g`` does), text as it is."""
+    if isinstance(value, bool) or not isinstance(value, int | float | np.number):
+        return str(value)
+    return f"{float(value):.4g}"
+
+
 def table_html(frame: pd.DataFrame, source: str) -> str:
     """The comparison table as one HTML page for the workflow report (verdicts coloured)."""
     def css(verdict: str) -> str:
@@ -132,13 +141,14 @@ def table_html(frame: pd.DataFrame, source: str) -> str:
     head = "".join(f"<th>{html.escape(c)}</th>" for c in COLUMNS)
     body = "".join(
         f"<tr class=\"{css(str(r['verdict']))}\">"
-        + "".join(f"<td>{html.escape(str(r[c]))}</td>" for c in COLUMNS) + "</tr>\n"
+        + "".join(f"<td>{html.escape(cell_text(r[c]))}</td>" for c in COLUMNS) + "</tr>\n"
         for _, r in frame.iterrows())
     counts = frame["verdict"].map(css).value_counts()
     summary = (f"{counts.get('ok', 0)} agree, {counts.get('bad', 0)} off, "
                f"{counts.get('na', 0)} not fitted / not measured / no paper value")
     style = ("body{font-family:sans-serif;font-size:13px;margin:1em}table{border-collapse:"
-             "collapse}th,td{border:1px solid #bbb;padding:2px 6px;text-align:left}th{"
+             "collapse}th,td{border:1px solid #bbb;padding:2px 6px;text-align:left;"
+             "max-width:24em;overflow-wrap:anywhere}th{"
              "background:#eee}tr.ok td{background:#eef8ee}tr.bad td{background:#fbeaea}"
              "tr.na td{color:#777}")
     return (f"<!DOCTYPE html>\n<html><head><meta charset=\"utf-8\"><title>Comparison with the "

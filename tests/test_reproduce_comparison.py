@@ -215,3 +215,11 @@ def test_steady_bulk_checks_mu_against_the_momentum_balance(table):
     assert row["mu_balance_dev_sigma"] == pytest.approx((mu / expected - 1.0) / sigma, rel=1e-9)
     undefined = bulk[bulk["theta_deg"] == 36.0].iloc[0]
     assert np.isnan(undefined["mu_momentum_balance"]) and np.isnan(undefined["N1_over_P_bulk"])
+
+
+def test_the_report_page_gives_numbers_to_four_digits_and_huge_ones_in_scientific_notation():
+    from reproduce.against_paper import cell_text
+    assert cell_text(67880.0) == "6.788e+04" and cell_text(51420000000.0) == "5.142e+10"
+    assert cell_text(0.2449871) == "0.245" and cell_text(np.float64(1.5e-5)) == "1.5e-05"
+    assert cell_text(3) == "3" and cell_text("agrees within 1 sigma") == "agrees within 1 sigma"
+    assert cell_text("") == ""

@@ -90,10 +90,10 @@ def test_a_second_config_runs_beside_the_default_and_replaces_nothing(tiny_workf
     mine = tmp_path / "mine.yaml"
     mine.write_text(yaml.safe_dump({"continuum": {
         "parameters": "paper", "runs": [{"scene": "mk_n1", "e_n": 0.5, "angles": [28]}]}}))
-    target = "results-mine/continuum/mk_n1/en0.5/theta28/summary.json"
+    target = "results-mine/report/config.html"  # the config it ran under, in its own folder
     run = snakemake(work, target, "--configfile", str(mine))  # it takes every word after it
     assert run.returncode == 0, run.stderr[-3000:]
-    assert (work / target).stat().st_size > 0
+    assert str(mine) in (work / target).read_text()
     assert digest(work / "results") == before
     run = snakemake(work, "-n")
     assert "Nothing to be done" in run.stdout + run.stderr
