@@ -420,7 +420,8 @@ def report_unfitted():
 
 def report_where():
     """The run's last lines: where its results are and the command that makes its report."""
-    files = " ".join(shlex.quote(str(f)) for f in workflow.overwrite_configfiles or [])
+    files = " ".join(shlex.quote(provenance.as_input(Path(f)))
+                     for f in workflow.overwrite_configfiles or [])
     again = f" --configfile {files}" if files else ""
     print(f"Results: {RESULTS}/ (the paper's figures and comparison.csv in {RESULTS}/paper/).\n"
           f"Report: snakemake --report {RESULTS}/report.html{again}", file=sys.stderr)
