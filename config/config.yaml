@@ -1,6 +1,6 @@
-# Default (laptop) scenes: `snakemake --cores 2` regenerates every result below in minutes.
-# The paper's full grid is config/paper.yaml. Every quantity is dimensionless
-# (d, sqrt(d/g), sqrt(g d), rho_p g d).
+# Default (laptop) scenes: `snakemake --cores 2` regenerates every result below (about 18 min on
+# 2 cores; results in results/). The paper's full grid is config/paper.yaml. Every quantity
+# is dimensionless (d, sqrt(d/g), sqrt(g d), rho_p g d).
 
 # DEM and its analysis: one settled bed per e_n, tilted once per angle.
 dem:
