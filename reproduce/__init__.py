@@ -12,7 +12,9 @@ Draws every figure of the paper our data can make under its number
   and verdicts), ``reported`` (the numbers the paper's text states), ``steady_bulk`` (the
   steady bulk against the paper's laws, its table and figure), ``fit_forecast`` (could the
   config's angles determine each law), ``summary_table`` (summary.csv: each case's headline
-  numbers and verdicts).
+  numbers and verdicts);
+* the flow as a movie (``dem.movie``): ``movie`` (mp4 of a movie run, like the paper's
+  supplementary video).
 
 It imports chuteflow, continuum, analysis and compare, and nothing imports it.
 """

@@ -4,6 +4,7 @@
     python -m reproduce table --fit FIT.yaml... --steady STEADY.csv... --scene SCENE.yaml
         --out comparison.csv [--steady-bulk-out steady_bulk.csv] [--summary-out summary.csv]
     python -m reproduce table-html comparison.csv --out comparison.html
+    python -m reproduce movie MOVIE_RUN_DIR --out movie.mp4 [--fps 10]
     python -m reproduce fit-design --e-n 0.5 --angles 24 26 28 30 34 36
         [--measured STEADY_CSV ...] [--sigma mu=0.004 ...] [--fit fit.yaml] --out plan.csv
 
@@ -41,6 +42,7 @@ from .fit_forecast import (
     parse_sigmas,
     sigmas_at,
 )
+from .movie import FPS, write_movie
 from .steady_bulk import steady_bulk_table
 from .summary_table import summary_table
 
@@ -76,6 +78,12 @@ def _table(args: argparse.Namespace) -> int:
         files[args.summary_out] = csv_text(summary, args.summary_out, index=False)
     for path in write_files_atomic(files):
         _say(f"wrote {path}")
+    return 0
+
+
+def _movie(args: argparse.Namespace) -> int:
+    frames = write_movie(args.case, args.out, fps=args.fps)
+    _say(f"movie: wrote {args.out} ({frames} frames, {frames / args.fps:g} s at {args.fps} fps)")
     return 0
 
 
@@ -159,6 +167,12 @@ def build_parser(figures: bool = True) -> argparse.ArgumentParser:
     table.add_argument("--summary-out", type=Path, help="summary.csv: per case the headline "
                        "numbers (v_avg, h, slip, bulk rheology, frequencies) and verdicts")
     table.set_defaults(func=_table)
+    movie = sub.add_parser("movie", help="mp4 of a DEM movie run (dem.movie): every snapshot, "
+                           "disks coloured by v_x")
+    movie.add_argument("case", type=Path, help="the movie run's folder (one dump window)")
+    movie.add_argument("--out", type=Path, required=True, help="movie.mp4")
+    movie.add_argument("--fps", type=int, default=FPS, help="frames per second")
+    movie.set_defaults(func=_movie)
     page = sub.add_parser("table-html", help="comparison.csv as an HTML page (the report)")
     page.add_argument("table", type=Path)
     page.add_argument("--out", type=Path, required=True)

@@ -210,6 +210,35 @@ def check_dem_times(dem: Mapping, knobs: Mapping[str, str]) -> None:
         _check_fixed_times(dem, n_snap, snap_dt, series_dt, dt)
 
 
+#: dem.movie's defaults: a snapshot every 0.5 from the start to t = 60
+MOVIE_DEFAULTS = {"every": 0.5, "from": 0.0, "to": 60.0}
+
+
+def movie_plan(movie: Mapping, knobs: Mapping[str, str]) -> dict[str, float | int]:
+    """The movie run of ``dem.movie`` on the chute deck's grids (``knobs``: its defaults): a run
+    to ``to`` with one dump window of ``n_snap`` snapshots ``every`` apart ending there, so the
+    first is at ``from``. Refused by key: ``to`` not after ``from``, ``to - from`` not a whole
+    number of ``every``, ``every`` off the time step, ``to`` off the series spacing."""
+    every, start, end = (float(movie.get(k, MOVIE_DEFAULTS[k])) for k in ("every", "from", "to"))
+    series_dt, dt = float(knobs["series_dt"]), float(knobs["dt"])
+    if end <= start:
+        raise ConfigError(f"config key dem.movie.to = {end:g}: must come after dem.movie.from = "
+                          f"{start:g}")
+    frames = (end - start) / every
+    if abs(frames - round(frames)) > 1e-9 * max(1.0, frames):
+        raise ConfigError(f"config key dem.movie.every = {every:g}: to - from = {end - start:g} "
+                          "must be a whole number of it")
+    if not is_multiple(end, series_dt):
+        raise ConfigError(f"config key dem.movie.to = {end:g}: must be a multiple of the series "
+                          f"spacing series_dt = {series_dt:g} (chute.in)")
+    n_snap = int(round(frames)) + 1
+    try:
+        check_report_times([end], end, n_snap, every, dt)
+    except DeckInputError as err:
+        raise ConfigError(f"config key dem.movie: {err}") from None
+    return {"t_final": end, "n_snap": n_snap, "snap_dt": every}
+
+
 #: fewest sampled runs of an uncertainty band: the standard error of an estimated 16 %
 #: quantile is sqrt(0.16 * 0.84 / n) / pdf(z_0.16) = 1.5 sigma / sqrt(n), 0.38 sigma at n = 16
 #: (and the 2.5 % quantile is then interpolated between the two lowest runs)

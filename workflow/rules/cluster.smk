@@ -55,6 +55,12 @@ localrules:
     paper_comparison_table,
     paper_fit_forecast,
     paper_steady_bulk_figure,
+    movie_render,
+
+
+def movie_cost(wildcards):
+    movie = {**config_checks.MOVIE_DEFAULTS, **config["dem"]["movie"]}
+    return cost.chute(wildcards.size, float(movie["to"]))
 
 
 def rheometer_cost(wildcards):

@@ -246,7 +246,25 @@ def dem_targets():
             targets.append(results_path(f"analysis/en{e_n}/{size}/locality.csv"))
     for e_n in sorted({e for e, _ in rheometer_cases()}):
         targets.append(rheometer_table(e_n))
-    return targets
+    return targets + movie_targets()
+
+
+def movie_targets():
+    """The mp4 of every angle of dem.movie (none without the key: nothing is run for it)."""
+    movie = config["dem"].get("movie")
+    if not movie:
+        return []
+    size, e_n = config["dem"]["size"], fmt(movie["e_n"])
+    return [results_path(f"movie/en{e_n}/{size}/theta{fmt(a)}.mp4") for a in movie["angles"]]
+
+
+def movie_flags(wildcards=None):
+    """The chute runner's flags of the movie run: t_final, one report window of regular
+    snapshots (config_checks.movie_plan, checked before any job starts)."""
+    plan = config_checks.movie_plan(config["dem"]["movie"],
+                                    provenance.deck_defaults(deck_files("chute.in", "lammps")))
+    return (f"--t-final {plan['t_final']:g} --report-times {plan['t_final']:g}"
+            f" --var n_snap={plan['n_snap']} --var snap_dt={plan['snap_dt']:g}")
 
 
 def dem_case_files(wildcards, name, bed=None):
@@ -391,6 +409,8 @@ def check_config():
         check_scene(run["scene"], f"continuum.runs[{i}].scene")
     check_scene(config["compare"]["scene"], "compare.scene")
     config_checks.check_dem_times(config["dem"], provenance.deck_defaults(deck_files("chute.in")))
+    if config["dem"].get("movie"):
+        movie_flags()
     check_continuum_scenes()
     check_rheometer_config()
 

@@ -133,6 +133,25 @@ properties:
         items: {type: number, exclusiveMinimum: 0, maximum: 1}
       stress: {type: boolean, description: dump the per-atom contact stress}
       chunks: {type: boolean, description: also write LAMMPS's own bin/1d profiles}
+      movie:
+        description: "a movie of the flow, only when asked: for each angle, a LAMMPS run of the settled bed of e_n from rest to `to` writing a snapshot every `every` from `from` on (results/movie/en<e>/<size>/theta<a>/), rendered to results/movie/en<e>/<size>/theta<a>.mp4 (ffmpeg)"
+        type: object
+        required: [e_n, angles]
+        additionalProperties: false
+        properties:
+          e_n:
+            description: restitution coefficient of the bed
+            type: number
+            exclusiveMinimum: 0
+            maximum: 1
+          angles:
+            description: inclination angles in degrees, each in (0, 90)
+            type: array
+            minItems: 1
+            items: {type: number, exclusiveMinimum: 0, exclusiveMaximum: 90}
+          every: {type: number, exclusiveMinimum: 0, default: 0.5, description: "time between frames, sqrt(d/g)"}
+          from: {type: number, minimum: 0, default: 0, description: "time of the first frame, sqrt(d/g)"}
+          to: {type: number, exclusiveMinimum: 0, default: 60, description: "time of the last frame and end of the run, sqrt(d/g)"}
       cases:
         type: array
         minItems: 1
