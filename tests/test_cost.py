@@ -84,16 +84,10 @@ def test_the_rules_request_what_the_cost_model_says():
         cwd=REPO, capture_output=True, text=True, timeout=120)
     assert run.returncode == 0, run.stderr[-3000:]
     requests: dict[str, set[tuple[int, int]]] = {}
-    rule = None
+    banner = re.compile(r"Job \d+: (\w+) -> .*; runtime (\d+) min, mem_mb (\d+)\)$")
     for line in (run.stdout + run.stderr).splitlines():
-        if header := re.match(r"\s*rule (\w+):$", line):
-            rule = header.group(1)
-        elif rule and line.strip().startswith("resources: "):
-            values = dict(item.split("=", 1) for item in line.split(": ", 1)[1].split(", "))
-            if "runtime" in values:  # without a profile only the cluster rules set one
-                requests.setdefault(rule, set()).add((int(values["runtime"]),
-                                                      int(values["mem_mb"])))
-            rule = None
+        if job := banner.match(line):  # only the cluster rules ask for a runtime
+            requests.setdefault(job.group(1), set()).add((int(job.group(2)), int(job.group(3))))
     chute, settle = cost.chute("paper", 2000), cost.settle("paper")
     analysis = cost.analysis("paper", 6)
     assert requests["dem_chute"] == {(chute.runtime_min, chute.mem_request_mb)}

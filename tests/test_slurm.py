@@ -106,7 +106,7 @@ def test_tiny_workflow_on_slurm_equals_local_run(tmp_path, slurm, tiny_workflow)
     queue = slurm.run("squeue", "--states=all", "--noheader", "--format=%i|%T", "--name", run_id)
     states = dict(line.split("|") for line in queue.stdout.split())
     assert states == dict.fromkeys(submitted, "COMPLETED"), queue.stdout + queue.stderr
-    assert "localrule analysis_case_figure:" in log and "localrule continuum_run:" in log
+    assert "analysis_case_figure -> " in log and "continuum_run -> " in log  # not submitted
     assert log.count("Group job dem_case") == 2
 
     # the local reference: the shared tiny run (the same config, every target and more)

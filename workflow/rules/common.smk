@@ -448,16 +448,20 @@ def report_where():
 
 
 def short_banners():
-    """Each job's console banner: its rule, outputs and log, without the dozens of code and
-    deck files every rule reads (`snakemake --summary` and an error's banner still list them)."""
+    """Each job's console banner: its rule, outputs, log and (a cluster rule) its runtime and
+    memory request, without the dozens of code and deck files every rule reads (`snakemake
+    --summary` and an error's banner still list them)."""
     for each in workflow.rules:
         if each.message:
             continue
         if not each.output:  # `all` and the like, whose inputs are every result
             each.message = f"{each.name}: its targets are made"
             continue
-        log = " (log {log})" if each.log else ""
-        each.message = f"{each.name} -> {{output}}{log}"
+        notes = ["log {log}"] if each.log else []
+        if "runtime" in each.resources:  # a cluster rule: what it asks SLURM for
+            notes.append("runtime {resources.runtime} min, mem_mb {resources.mem_mb}")
+        extra = f" ({'; '.join(notes)})" if notes else ""
+        each.message = f"{each.name} -> {{output}}{extra}"
 
 
 def rheometer_cases():
