@@ -9,6 +9,7 @@ import sys
 
 import pytest
 import yaml
+from tiers import slow
 from workflow_helpers import REPO, copy_workflow, planned_jobs, snakemake
 
 sys.path.insert(0, str(REPO / "workflow" / "lib"))
@@ -53,6 +54,7 @@ def frames_of(path):
     return dict(line.split("=", 1) for line in done.stdout.split())
 
 
+@slow
 @needs_ffmpeg
 def test_a_movie_asked_for_is_run_and_encoded_frame_by_frame(tiny_workflow, tmp_path):
     work = copy_workflow(tiny_workflow, tmp_path)

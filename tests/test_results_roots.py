@@ -49,9 +49,12 @@ def planned_outputs(work: Path, *args: str) -> list[str]:
     assert run.returncode == 0, run.stderr[-3000:]
     paths = []
     for line in (run.stdout + run.stderr).splitlines():
-        match = re.match(r"Job \d+: \w+ -> (.*?)(?: \(log (.*)\))?$", line)  # short_banners()
+        match = re.match(r"Job \d+: \w+ -> (.*)$", line)  # common.smk's short_banners()
         if match:
-            paths += " ".join(m for m in match.groups() if m).split()
+            outputs, _, notes = match.group(1).partition(" (")
+            paths += outputs.split()
+            paths += [n.removeprefix("log ") for n in notes.rstrip(")").split("; ")
+                      if n.startswith("log ")]
     assert paths
     return paths
 
