@@ -7,7 +7,7 @@ from types import SimpleNamespace
 import numpy as np
 import pandas as pd
 import pytest
-from tiers import quick_first
+from tiers import quick_first, slow
 
 from analysis import fits
 from analysis.case import _steady_row
@@ -110,6 +110,7 @@ def test_effective_sigmas_report_the_scatter_of_refits_with_errors_in_i(corr):
     np.testing.assert_allclose(predicted / scatter, 1.0, atol=0.15)
 
 
+@slow
 def test_leaving_out_i_errors_or_their_covariance_misreports_the_scatter():
     s_y, s_x, n = 0.002, 0.01, INERTIAL.size
     scatter, y_only = _refit_scatter(s_y, s_x, 0.0)

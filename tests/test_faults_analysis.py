@@ -216,6 +216,7 @@ def test_a_flow_that_stops_is_at_rest_with_no_peak_and_no_slip_fit(stopped_flow,
     assert "not plotted" in proc.stderr and "at rest" in proc.stderr
 
 
+@slow
 def test_a_layer_with_an_empty_bulk_band_is_undefined_not_an_error(tmp_path):
     # one disk flies at y = 60 above an 8-row bed: h_max ~ 60, the band [12, 48] is empty
     def fly(data, _t):
@@ -286,6 +287,7 @@ def test_a_slip_still_growing_linearly_is_not_determined(tmp_path):
 # 4. nothing silently wrong
 
 
+@slow
 def test_stress_true_without_stress_columns_is_an_error(tmp_path):
     case = synthetic_case(tmp_path / "case", columns=DUMP_COLUMNS[:8])  # no sxx syy sxy
     run = json.loads((case / "run.json").read_text())
