@@ -14,6 +14,7 @@ from typing import TYPE_CHECKING
 import numpy as np
 from matplotlib.collections import PatchCollection
 from matplotlib.patches import Circle
+from matplotlib.ticker import MaxNLocator
 
 from chuteflow.dem_files import read_bed, read_chute
 from chuteflow.dumps import Snapshot, read_last_snapshot
@@ -62,6 +63,10 @@ def draw_bed(ax, snap: Snapshot, theta: float | None = None, gid: str = "bed") -
         ax.add_collection(collection)
     (xlo, xhi), _ = snap.box
     ax.set_xlim(xlo, xhi)
+    # no tick at the box's right end (beside the next panel's 0 it read as one number) nor at
+    # the bottom of y (beside x's 0 in the corner)
+    ax.xaxis.set_major_locator(MaxNLocator(nbins="auto", prune="upper"))
+    ax.yaxis.set_major_locator(MaxNLocator(nbins="auto", prune="lower"))
     top = float(np.max(snap.y + snap.radius)) if snap.y.size else 1.0
     ax.set_ylim(float(np.min(snap.y - snap.radius)) - 0.5, top + 1.5)
     ax.set_aspect("equal")

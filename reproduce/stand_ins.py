@@ -48,8 +48,27 @@ def add_note(fig: Figure, lines: Sequence[str]) -> None:
     n_lines = wrapped.count("\n") + 1
     height = n_lines * 8 * 1.4 / (72 * fig.get_figheight())  # 8 pt lines, in figure fractions
     fig.subplots_adjust(bottom=min(fig.subplotpars.bottom + height + 0.01, 0.45))
-    fig.text(0.01, 0.005, wrapped, fontsize=8, va="bottom", ha="left", color="tab:red",
-             gid="note")
+    note = fig.text(0.01, 0.005, wrapped, fontsize=8, va="bottom", ha="left",
+                    color="tab:red", gid="note")
+    _clear_of_note(fig, note)
+
+
+def _clear_of_note(fig: Figure, note) -> None:
+    """Raise the panels until their labels clear the note by 4 pt: measured on the drawn
+    figure, since a panel of fixed aspect (a bed snapshot) moves by less than its slot."""
+    margin = 4.0 * fig.dpi / 72.0
+    for _ in range(4):
+        fig.canvas.draw()
+        renderer = fig.canvas.get_renderer()
+        lowest = min((ax.get_tightbbox(renderer).y0 for ax in fig.axes if ax.get_visible()),
+                     default=None)
+        if lowest is None:
+            return
+        short = note.get_window_extent(renderer).y1 + margin - lowest
+        if short <= 0 or fig.subplotpars.bottom >= 0.45:
+            return
+        fig.subplots_adjust(bottom=min(fig.subplotpars.bottom + 1.5 * short / fig.bbox.height,
+                                       0.45))
 
 
 def missing_panel(ax, text: str) -> None:

@@ -16,7 +16,7 @@ from types import SimpleNamespace
 import numpy as np
 import pandas as pd
 import pytest
-from figure_helpers import is_png, one, xy
+from figure_helpers import is_png, one, overlapping_texts, xy
 
 from analysis.plots import artists_by_gid, plt
 from analysis.synthetic import SyntheticBed, write_case
@@ -256,6 +256,8 @@ def test_fig02_and_fig16_draw_every_disk_base_black(rp, tmp_path):
     assert [ax.get_title() for ax in fig.axes] == [
         f"t = {t}: 4 base, {bed.n_flow} flowing" for t in (0, 10, 20)]
     assert "paper's 42 deg: config's nearest 24 deg" in note(fig)
+    # panels side by side: no tick label runs into its neighbour's, no note over a label
+    assert overlapping_texts(fig) == []
     plt.close(fig)
     assert main(rp, [*argv, "--out", str(tmp_path / "fig16.png")]) == 0
     assert is_png(tmp_path / "fig16.png")
