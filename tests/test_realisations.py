@@ -3,13 +3,11 @@ the ensembles, and nothing of the first bed's results made again."""
 
 from __future__ import annotations
 
-import hashlib
-
 import pandas as pd
 import pytest
 import yaml
 from tiers import slow
-from workflow_helpers import copy_workflow, planned_jobs, snakemake
+from workflow_helpers import copy_workflow, digest, planned_jobs, snakemake
 
 
 def with_seeds(work, seeds):
@@ -19,10 +17,6 @@ def with_seeds(work, seeds):
     path.write_text(yaml.safe_dump(config))
     return config
 
-
-def digest(folder):
-    return {str(p.relative_to(folder)): hashlib.sha256(p.read_bytes()).hexdigest()
-            for p in sorted(folder.rglob("*")) if p.is_file()}
 
 
 def test_further_seeds_add_their_beds_and_ensembles_and_keep_the_first_beds_runs(

@@ -3,7 +3,6 @@
 
 from __future__ import annotations
 
-import hashlib
 import re
 import sys
 from pathlib import Path
@@ -11,16 +10,11 @@ from pathlib import Path
 import pytest
 import yaml
 from tiers import slow
-from workflow_helpers import REPO, TINY, copy_workflow, make_workdir, snakemake
+from workflow_helpers import REPO, TINY, copy_workflow, digest, make_workdir, snakemake
 
 sys.path.insert(0, str(REPO / "workflow" / "lib"))
 
 from results_root import config_name, results_root  # noqa: E402
-
-
-def digest(folder: Path) -> dict[str, str]:
-    return {str(p.relative_to(folder)): hashlib.sha256(p.read_bytes()).hexdigest()
-            for p in sorted(folder.rglob("*")) if p.is_file()}
 
 
 @pytest.mark.parametrize(("files", "engine", "root"), [

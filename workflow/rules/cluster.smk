@@ -59,8 +59,7 @@ localrules:
 
 
 def movie_cost(wildcards):
-    movie = {**config_checks.MOVIE_DEFAULTS, **config["dem"]["movie"]}
-    return cost.chute(wildcards.size, float(movie["to"]))
+    return cost.chute(wildcards.size, movie_plan()["t_final"])
 
 
 def rheometer_cost(wildcards):

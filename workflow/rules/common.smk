@@ -258,11 +258,18 @@ def movie_targets():
     return [results_path(f"movie/en{e_n}/{size}/theta{fmt(a)}.mp4") for a in movie["angles"]]
 
 
+@cache
+def movie_plan():
+    """dem.movie on the LAMMPS chute deck's grids (config_checks.movie_plan: t_final, n_snap,
+    snap_dt), checked once, before any job starts."""
+    return config_checks.movie_plan(config["dem"]["movie"],
+                                    provenance.deck_defaults(deck_files("chute.in", "lammps")))
+
+
 def movie_flags(wildcards=None):
     """The chute runner's flags of the movie run: t_final, one report window of regular
-    snapshots (config_checks.movie_plan, checked before any job starts)."""
-    plan = config_checks.movie_plan(config["dem"]["movie"],
-                                    provenance.deck_defaults(deck_files("chute.in", "lammps")))
+    snapshots."""
+    plan = movie_plan()
     return (f"--t-final {plan['t_final']:g} --report-times {plan['t_final']:g}"
             f" --var n_snap={plan['n_snap']} --var snap_dt={plan['snap_dt']:g}")
 
@@ -410,7 +417,7 @@ def check_config():
     check_scene(config["compare"]["scene"], "compare.scene")
     config_checks.check_dem_times(config["dem"], provenance.deck_defaults(deck_files("chute.in")))
     if config["dem"].get("movie"):
-        movie_flags()
+        movie_plan()
     check_continuum_scenes()
     check_rheometer_config()
 
@@ -423,8 +430,12 @@ def check_continuum_scenes():
     files = [] if source in ("dem", "paper") else [Path(source)]
     key = parse_memo.content_key(code_key(), config, RESULTS, folders=[Path("config/scenes")],
                                  files=files)
-    PARSE_MEMO.get("continuum scenes checked", key, lambda: bool(
-        config_checks.check_continuum(config, Path("config/scenes"), RESULTS) or True))
+
+    def check():
+        config_checks.check_continuum(config, Path("config/scenes"), RESULTS)
+        return True
+
+    PARSE_MEMO.get("continuum scenes checked", key, check)
 
 
 def fit_files():
