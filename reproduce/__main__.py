@@ -56,8 +56,15 @@ def _say(message: str) -> None:
     print(f"[reproduce] {message}", file=sys.stderr)
 
 
+def drawn_figure(args: argparse.Namespace):
+    """The figure ``args`` names as it is saved: drawn, its legends and insets off the data."""
+    from .clear_of_data import clear_overlays  # matplotlib, only when a figure is drawn
+
+    return clear_overlays(draw_figure(args))
+
+
 def _figure(args: argparse.Namespace) -> int:
-    _say(f"{args.figure}: wrote {save_figure(draw_figure(args), args.out)}")
+    _say(f"{args.figure}: wrote {save_figure(drawn_figure(args), args.out)}")
     return 0
 
 
