@@ -1,9 +1,10 @@
 """One continuum model against its ablation (paper Figs. 13-15): variable against constant
 layer height (mk_n1 vs mk_const_h), with against without N1 (mk_n1 vs mk_no_n1). Solid lines:
-the full model, dashed: the ablation; no DEM. v_avg - v_slip as in the paper (the scenes
-run without slip, so v_slip = 0 and this is v_avg).
+the full model, dashed: the ablation; no DEM. The lines are v_avg, as the paper's captions
+of Figs. 13 and 15 have it, or v_avg - v_slip, as its text of Fig. 13 has it (the scenes run
+without slip, so v_slip = 0 and the two agree).
 
-gids: ``<kind>:v_rel:theta<T>`` and ``<kind>:<field>:t<T>`` (kind solid | dashed).
+gids: ``<kind>:<v_avg | v_rel>:theta<T>`` and ``<kind>:<field>:t<T>`` (kind solid | dashed).
 """
 
 from __future__ import annotations
@@ -24,10 +25,15 @@ def run_at(runs: Sequence[RunFiles] | None, theta: float) -> RunFiles | None:
     return match[0] if match else None
 
 
-def relative_velocity(run: RunFiles) -> tuple[np.ndarray, np.ndarray]:
-    """(t, v_avg - v_slip) of a run, sorted by t (the paper's Figs. 13, 15 quantity)."""
+#: what draw_pairs can draw of a run: the axis label of each quantity
+PAIR_LABELS = {"v_avg": "v_avg / sqrt(g d)", "v_rel": "(v_avg - v_slip) / sqrt(g d)"}
+
+
+def pair_series(run: RunFiles, quantity: str = "v_avg") -> tuple[np.ndarray, np.ndarray]:
+    """(t, v_avg) or, for ``v_rel``, (t, v_avg - v_slip) of a run, sorted by t."""
     ts = run.timeseries.sort_values("t")
-    return ts["t"].to_numpy(float), (ts["v_avg"] - ts["v_slip"]).to_numpy(float)
+    v = ts["v_avg"] - ts["v_slip"] if quantity == "v_rel" else ts["v_avg"]
+    return ts["t"].to_numpy(float), v.to_numpy(float)
 
 
 def settle_time(t: np.ndarray, v: np.ndarray, tol: float = 0.02) -> float:
@@ -46,10 +52,12 @@ def nice_ceil(x: float) -> float:
 
 
 def draw_pairs(ax, angles: Sequence[float], lines: dict[str, Sequence[RunFiles] | None],
-               t_max: float | None = None) -> list[str]:
-    """v_avg - v_slip against t at each angle: the solid and the dashed model, up to
-    ``t_max`` (default: twice the time the slowest run takes to settle within 2 %); notes on
-    the runs missing or ended by the model."""
+               t_max: float | None = None, quantity: str = "v_avg") -> list[str]:
+    """``quantity`` (PAIR_LABELS) against t at each angle: the solid and the dashed model, up
+    to ``t_max`` (default: twice the time the slowest run takes to settle within 2 %); notes
+    on the runs missing or ended by the model."""
+    if quantity not in PAIR_LABELS:
+        raise ValueError(f"draw_pairs: quantity {quantity!r} is not one of {list(PAIR_LABELS)}")
     missing: dict[str, list[float]] = {kind: [] for kind in lines}
     notes: list[str] = []
     settle = []
@@ -61,13 +69,13 @@ def draw_pairs(ax, angles: Sequence[float], lines: dict[str, Sequence[RunFiles] 
             if run is None:
                 missing[kind].append(theta)
                 continue
-            t, v = relative_velocity(run)
+            t, v = pair_series(run, quantity)
             settle.append(settle_time(t, v))
             if run.ended_early:
                 notes.append(f"{theta:g} deg, {run.model}: the run ends, {run.ended_early}")
             (art,) = ax.plot(t, v, LINESTYLES[kind], color=colour, lw=1.4, marker=".",
                              ms=3, label=f"{theta:g} deg, {run.model}")
-            art.set_gid(f"{kind}:v_rel:theta{theta:g}")
+            art.set_gid(f"{kind}:{quantity}:theta{theta:g}")
             drawn += 1
     if not drawn:
         empty_panel(ax, "no continuum run at these angles")
@@ -75,7 +83,7 @@ def draw_pairs(ax, angles: Sequence[float], lines: dict[str, Sequence[RunFiles] 
         t_max = nice_ceil(2.0 * max(settle))
     if t_max is not None:
         ax.set_xlim(0.0, t_max)
-    ax.set(xlabel=T_LABEL, ylabel="(v_avg - v_slip) / sqrt(g d)")
+    ax.set(xlabel=T_LABEL, ylabel=PAIR_LABELS[quantity])
     if drawn:
         ax.legend(fontsize=7, loc="lower right")
     return notes + [f"{kind} lines: no run at {angles_text(m)} deg in this config"

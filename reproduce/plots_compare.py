@@ -16,10 +16,12 @@ import argparse
 from collections.abc import Sequence
 from pathlib import Path
 
+import numpy as np
+
 from analysis.case_files import AnalysedCase, read_case
 from chuteflow.figures import Tables, figure
 from compare.matching import angles_text, missing_note, stand_in
-from compare.plot_style import finish, legend, new_figure, panel_letters
+from compare.plot_style import finish, legend, new_figure, panel_letters, thinned
 from compare.plots_ablation import draw_ablation_profiles, draw_pairs, run_at
 from compare.plots_profiles import draw_profiles, nearest_times, report_times, twin_lines
 from compare.plots_series import draw_series, model_names, split_at
@@ -60,9 +62,35 @@ INPUTS = (
            optional=True, help="continuum runs drawn as dashed lines (the model compared)"),
 )
 SERIES = ("v_avg", "I_bulk", "phi_bulk", "v_slip")
-DEM_NOTE = ("symbols: DEM (large: report windows of layer.csv; dots: dense timeseries.csv, "
-            "whose phi_bulk takes its bulk band from h_bulk(t) and centre-binned strips)")
 PROFILE_NOTE = "symbols: DEM strip averages (profiles.csv: 1 d strips, 60 snapshots ending at t)"
+
+
+def dem_notes(dem: Sequence[AnalysedCase] | None, quantities: Sequence[str]) -> list[str]:
+    """What the DEM symbols of the series panels are: large, the report windows of
+    layer.csv; dots, the dense timeseries.csv of the quantities it has (as draw_series draws
+    it: at most 400 dots a case); the quantities it lacks have the report windows only."""
+    cases = list(dem or ())
+    if not cases:
+        return []
+    dense = [q for q in quantities if any(q in c.timeseries.columns for c in cases)]
+    if not dense:
+        return ["symbols: DEM report windows (layer.csv; timeseries.csv has none of "
+                f"{', '.join(quantities)})"]
+    counts = [len(c.timeseries[["t", q]].dropna()) for c in cases for q in dense
+              if q in c.timeseries.columns]
+    steps = sorted({thinned(n).step for n in counts})
+    every = ("every snapshot" if steps == [1] else
+             f"one in {'-'.join(map(str, sorted({steps[0], steps[-1]})))} snapshots")
+    dt = float(np.median(np.diff(cases[0].timeseries["t"].to_numpy(float))))
+    details = ["the dense phi_bulk takes its bulk band from h_bulk(t), centre-binned strips"
+               if "phi_bulk" in dense else ""]
+    only_windows = [q for q in quantities if q not in dense]
+    if only_windows:
+        details.append(f"{', '.join(only_windows)}: report windows only (timeseries.csv has "
+                       "no such column)")
+    return [f"symbols: DEM (large: report windows of layer.csv; dots: {every} of the dense "
+            f"timeseries.csv, {dt:.3g} apart, of {', '.join(dense)})",
+            "; ".join(d for d in details if d)]
 
 
 def _angles(default: Sequence[float], name: str = "--angles", what: str = "the paper's angles"):
@@ -130,8 +158,8 @@ def _series_figure(fig_no: str, dem, solid, dashed, angles: Sequence[float], e_n
     panel_letters(axes)
     return finish(fig, f"Fig. {fig_no}: e_n {e_n}, DEM (symbols) against the continuum twins "
                   f"({model_names(lines)})",
-                  [*notes, DEM_NOTE, "v_slip: DEM only, as in the paper" if "v_slip" in
-                   quantities else ""])
+                  [*notes, *dem_notes(dem, quantities),
+                   "v_slip: DEM only, as in the paper" if "v_slip" in quantities else ""])
 
 
 @figure("fig06_series_jfp_low", *INPUTS, options=_angles((16, 18, 20, 22, 24, 26, 28)),
@@ -193,7 +221,8 @@ def fig11(dem=None, solid=None, dashed=None, angles=(32, 34, 36, 38, 40)):
         notes += draw_series(ax, q, dem, series_lines, legend=ax is axes[3])
     panel_letters(axes)
     return finish(fig, "Fig. 11: e_n 0.5, DEM (symbols) against the continuum twins "
-                  f"({model_names(series_lines)})", [*notes, PROFILE_NOTE, DEM_NOTE])
+                  f"({model_names(series_lines)})",
+                  [*notes, PROFILE_NOTE, *dem_notes(dem, SERIES[:3])])
 
 
 def _fig12_options(parser: argparse.ArgumentParser) -> None:
@@ -235,7 +264,32 @@ def fig12(dem=None, solid=None, dashed=None, angles=(20, 22, 24, 26, 28, 30, 34,
         notes += [note, *draw_slip(ax, case, title)]
     panel_letters(axes)
     return finish(fig, f"Fig. 12: e_n 0.1, DEM (symbols) against the continuum twins "
-                  f"({model_names(lines)}); slip fits (d-f)", [*notes, DEM_NOTE])
+                  f"({model_names(lines)}); slip fits (d-f)",
+                  [*notes, *dem_notes(dem, SERIES[:3])])
+
+
+def v_avg_note(lines: dict[str, Sequence[RunFiles] | None]) -> str:
+    """What the v_avg of Figs. 13 and 15 is, and how it relates to the paper's text's
+    v_avg - v_slip."""
+    runs = [run for group in lines.values() for run in group or ()]
+    if not runs:
+        return ""
+    no_slip = not any(run.timeseries["v_slip"].to_numpy(float).any() for run in runs)
+    return ("v_avg: the runs' depth average (1/h) int_0^h v dy (timeseries.csv), slip included"
+            + ("; no run has slip (v_slip = 0), so it is the text's v_avg - v_slip too"
+               if no_slip else "; the text's v_avg - v_slip is lower by the runs' v_slip"))
+
+
+def report_times_notes(lines: dict[str, Sequence[RunFiles] | None]) -> list[str]:
+    """What the lines of Figs. 13 and 15 join: a run's timeseries.csv, its densest output,
+    holds one row per report time (continuum/OUTPUTS.md)."""
+    counts = sorted({len(run.timeseries) for group in lines.values() for run in group or ()})
+    if not counts:
+        return []
+    rows = f"{counts[0]}" if len(counts) == 1 else f"{counts[0]}-{counts[-1]}"
+    return [f"lines join the runs' report times (dots): the {rows} rows of each run's "
+            "timeseries.csv", "(a continuum run writes one row per report time and no denser "
+            "series)"]
 
 
 def _fig13_options(parser: argparse.ArgumentParser) -> None:
@@ -245,7 +299,7 @@ def _fig13_options(parser: argparse.ArgumentParser) -> None:
 
 
 @figure("fig13_constant_h", *INPUTS, options=_fig13_options,
-        help="Fig. 13: v_avg - v_slip against t, variable (solid) and constant h (dashed)",
+        help="Fig. 13: v_avg against t, variable (solid) and constant h (dashed)",
         workflow={"family": "compare", "e_n": 0.5, "runs": [20, 24, 28, 32, 36],
                   "solid": "run:mk_n1", "dashed": "run:mk_const_h"})
 def fig13(dem=None, solid=None, dashed=None, angles_a=(20, 24, 28), angles_b=(32, 36),
@@ -254,11 +308,11 @@ def fig13(dem=None, solid=None, dashed=None, angles_a=(20, 24, 28), angles_b=(32
     e_n 0.5; the DEM is not used."""
     fig, axes = new_figure(1, 2, width=5.5)
     lines = {"solid": solid, "dashed": dashed}
-    notes = draw_pairs(axes[0], angles_a, lines, t_max) + draw_pairs(axes[1], angles_b, lines,
-                                                                     t_max)
+    notes = (draw_pairs(axes[0], angles_a, lines, t_max)
+             + draw_pairs(axes[1], angles_b, lines, t_max))
     panel_letters(axes)
     return finish(fig, "Fig. 13: e_n 0.5, variable (solid) against constant (dashed) layer "
-                  "height", [*notes, "lines join the runs' report times (dots)"])
+                  "height", [*notes, v_avg_note(lines), *report_times_notes(lines)])
 
 
 def _fig14_options(parser: argparse.ArgumentParser) -> None:
@@ -290,6 +344,7 @@ def fig14(dem=None, solid=None, dashed=None, angle=36.0, times=(100, 500, 1000, 
 def fig15(dem=None, solid=None, dashed=None, angles=(20, 24, 28, 30, 32)):
     """Paper Fig. 15: MK with (solid) against without (dashed) the N1 law, e_n 0.5."""
     fig, axes = new_figure(1, 1, width=6.5, height=4.5)
-    notes = draw_pairs(axes[0], angles, {"solid": solid, "dashed": dashed})
+    lines = {"solid": solid, "dashed": dashed}
+    notes = draw_pairs(axes[0], angles, lines)
     return finish(fig, "Fig. 15: e_n 0.5, MK with (solid) against without (dashed) N1",
-                  [*notes, "lines join the runs' report times (dots)"])
+                  [*notes, v_avg_note(lines), *report_times_notes(lines)])

@@ -1,7 +1,9 @@
 """Paper Fig. 3: (a) the DEM's steady mu(I) up to 28 deg with the linear fit
 mu = tan(theta_r) + b I; (b-d) v_avg, I_bulk, phi_bulk against t, DEM symbols against the
 one-term solution of Parez et al. (the paper's Sec. IV A) with the fit's parameters and the
-DEM's steady h_s (h_bulk) and phi_s (phi_bulk), as the paper does."""
+DEM's steady h_s (h_bulk) and phi_s (phi_bulk), as the paper does. DEM symbols: the report
+windows (layer.csv), and small dots of the dense series (timeseries.csv, at most 400 a case)
+where it has the quantity (phi_bulk)."""
 
 from __future__ import annotations
 
@@ -17,6 +19,7 @@ from analysis.fit_files import FitFile, read_fit, read_paper
 from analysis.plots_rheology import laws_for
 from chuteflow.figure_io import pyplot
 from chuteflow.figures import Tables, figure
+from compare.plot_style import thinned
 from continuum.laws import LAWS
 from continuum.parez import paper_t1, parez_one_term_v_avg
 
@@ -29,6 +32,9 @@ LINEAR = LAWS["linear"]
 #: the paper's Fig. 3 (e_n = 0.5, theta <= 28 deg)
 MAX_THETA = LINEAR.fit_max_theta
 SERIES = (("v_avg", "v_avg / sqrt(g d)"), ("I_bulk", "I_bulk"), ("phi_bulk", "phi_bulk"))
+#: what the dense DEM dots are, by quantity (timeseries.csv has no v_avg or I_bulk)
+DENSE_LABELS = {"phi_bulk": "dense series (timeseries.csv,\nat most 400 dots; bulk band\n"
+                            "from h_bulk(t))"}
 
 
 def one_term_inertial_number(t: np.ndarray, theta_deg: float, tan_theta_r: float, b: float,
@@ -86,9 +92,10 @@ def _series_panels(axes, cases: Sequence[AnalysedCase], params: dict) -> list[st
     for case, colour in zip(cases, colours, strict=True):
         layer = case.tables["layer"]
         for ax, (column, _) in zip(axes, SERIES, strict=True):
+            _dense_dots(ax, case, column, colour)
             rows = layer[np.isfinite(layer[column].to_numpy(dtype=float))]
-            (dem,) = ax.plot(rows["t"], rows[column], "o", color=colour, ls="none", ms=5,
-                             label=f"DEM {case.label}")
+            (dem,) = ax.plot(rows["t"], rows[column], "o", color=colour, ls="none", ms=6,
+                             mec="black", mew=0.5, label=f"DEM {case.label}")
             dem.set_gid(f"dem:{column}:theta{case.theta:g}")
         h_s, phi_s = number(case.steady, "h_bulk"), number(case.steady, "phi_bulk")
         if h_s is None or phi_s is None or not phi_s > 0:
@@ -104,10 +111,36 @@ def _series_panels(axes, cases: Sequence[AnalysedCase], params: dict) -> list[st
         for ax, (column, _), values in zip(axes, SERIES, lines, strict=True):
             (line,) = ax.plot(t, values, "-", color=colour, lw=1.3)
             line.set_gid(f"parez:{column}:theta{case.theta:g}")
-    for ax, (_, label) in zip(axes, SERIES, strict=True):
+    for ax, (column, label) in zip(axes, SERIES, strict=True):
         ax.set(xlabel="t / sqrt(d/g)", ylabel=label)
+        if column in DENSE_LABELS and any(column in c.tables["timeseries"] for c in cases):
+            _dense_legend(ax, DENSE_LABELS[column])
     legend(axes[0], fontsize=7)
     return no_line
+
+
+def _dense_dots(ax, case: AnalysedCase, column: str, colour) -> None:
+    """The case's dense series of ``column`` (timeseries.csv), if it has one, thinned as the
+    other series figures thin it (at most 400 dots): small dots under the report-window
+    symbols."""
+    series = case.tables["timeseries"]
+    if column not in series.columns:
+        return
+    rows = series[["t", column]].dropna()
+    rows = rows.iloc[thinned(len(rows))]
+    (dots,) = ax.plot(rows["t"], rows[column], ".", color=colour, ls="none", ms=1.5,
+                      alpha=0.35)
+    dots.set_gid(f"dem_dense:{column}:theta{case.theta:g}")
+
+
+def _dense_legend(ax, dense_label: str) -> None:
+    """A legend saying which DEM symbols are which: report windows and every snapshot."""
+    from matplotlib.lines import Line2D
+
+    handles = [Line2D([], [], marker="o", ls="none", color="0.5", mec="black", mew=0.5, ms=6,
+                      label="report windows (layer.csv)"),
+               Line2D([], [], marker=".", ls="none", color="0.3", ms=3, label=dense_label)]
+    legend(ax, handles=handles, title="DEM", fontsize=7, title_fontsize=7, loc="upper right")
 
 
 def plot_linear(cases: Sequence[AnalysedCase], params: dict, source: str, why_not_fit: str,
@@ -140,13 +173,16 @@ def _options(parser: argparse.ArgumentParser) -> None:
 
 @figure("fig03_linear_rheology",
         Tables("cases", case_reader(steady=("I_bulk", "mu_bulk", "phi_bulk", "h_bulk"),
-                                    layer=("t", "v_avg", "I_bulk", "phi_bulk")),
+                                    layer=("t", "v_avg", "I_bulk", "phi_bulk"),
+                                    timeseries=("t",)),
                many=True, flag="--cases", optional=True,
-               help="steady.csv of the DEM cases of one e_n (layer.csv beside each)"),
+               help="steady.csv of the DEM cases of one e_n (layer.csv and timeseries.csv "
+                    "beside each)"),
         Tables("fit", read_fit, flag="--fit", optional=True,
                help="the workflow's fit file of that e_n (its linear law)"),
         options=_options, help="Fig. 3: linear mu(I) fit, Parez one-term solution vs DEM",
-        workflow={"family": "dem", "e_n": 0.5, "cases": ["steady", "layer"], "fit": True})
+        workflow={"family": "dem", "e_n": 0.5, "cases": ["steady", "layer", "timeseries"],
+                  "fit": True})
 def fig03_linear_rheology(cases: list[AnalysedCase] | None, fit: FitFile | None,
                           e_n: float) -> Figure:
     cases = only_e_n(cases or [], e_n)

@@ -207,14 +207,14 @@ def test_slip_fit_band_and_undetermined_fit(cases):
     plt.close(fig)
 
 
-def test_ablation_lines_are_v_avg_minus_slip_and_missing_runs_are_named(cases, tmp_path):
+def test_ablation_lines_are_v_avg_and_missing_runs_are_named(cases, tmp_path):
     stopped = write_run(tmp_path / "stopped36", 36.0, n1=False, stop="model limit",
                         times=(5.0, 100.0, 200.0))
     fig = figure_of(["fig15_n1", "--solid", cases["mk"][20.0], cases["mk"][36.0],
                      "--dashed", stopped, "--angles", "20", "36", "--out", "x.png"])
     run = pd.read_csv(cases["mk"][36.0] / "timeseries.csv")
-    t, v = xy(fig, "solid:v_rel:theta36")
-    np.testing.assert_array_equal(v, run["v_avg"] - run["v_slip"])
+    t, v = xy(fig, "solid:v_avg:theta36")
+    np.testing.assert_array_equal(v, run["v_avg"])
     notes = notes_text(fig)
     assert "dashed lines: no run at 20 deg in this config" in notes
     assert "36 deg, MK, no N1: the run ends, model limit (solids fraction) at t = 200" in notes

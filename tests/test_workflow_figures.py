@@ -176,7 +176,7 @@ def test_each_figure_reads_what_its_entry_says_on_the_tiny_config():
         "--solid results/continuum/mk_n1/en0.5/theta36/summary.json")
     fig03 = by_name["fig03_linear_rheology"]
     inputs = paper_figures.inputs(fig03, study)
-    assert list(inputs) == ["steady", "layer", "fit"]
+    assert list(inputs) == ["steady", "layer", "timeseries", "fit"]
     assert arguments(fig03, inputs) == (
         "--e-n 0.5 --cases " + " ".join(inputs["steady"]) + " --fit "
         "results/analysis/en0.5/tiny/fit.yaml")
