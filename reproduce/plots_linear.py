@@ -135,7 +135,7 @@ def _dense_dots(ax, case: AnalysedCase, column: str, colour) -> None:
 
 def _dense_legend(ax, dense_label: str) -> None:
     """A legend saying which DEM symbols are which: report windows and every snapshot."""
-    from matplotlib.lines import Line2D
+    from matplotlib.lines import Line2D  # lazy: matplotlib, only when a figure is drawn
 
     handles = [Line2D([], [], marker="o", ls="none", color="0.5", mec="black", mew=0.5, ms=6,
                       label="report windows (layer.csv)"),

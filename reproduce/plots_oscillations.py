@@ -3,7 +3,9 @@ over a span of 200 time units from the start of the steady window, one line per 
 Fig. 18: (a) Re from h_max (black circles) and h_bulk (red triangles) against I_bulk with a
 log-scale inset; (b) v_slip / sqrt(g h_min) and, on the right ordinate, Delta h_bulk against
 I_bulk (h_min: the settled bed's height). Every number is the analysis' own (steady.csv,
-timeseries.csv); nothing is recomputed here but the one ratio v_slip / sqrt(h_min)."""
+timeseries.csv); nothing is recomputed here but the one ratio v_slip / sqrt(h_min). A case
+the analysis does not find steady (steady.csv ``is_steady = 0``) is drawn pale in Fig. 18,
+with a footnote that says why."""
 
 from __future__ import annotations
 
@@ -23,9 +25,70 @@ from chuteflow.figures import Tables, figure
 from .stand_ins import add_note, legend
 
 if TYPE_CHECKING:
+    from matplotlib.axes import Axes
     from matplotlib.figure import Figure
+    from matplotlib.lines import Line2D
 
 FIG17_PANELS = (("h_bulk", "h_bulk / d"), ("com_y", "y_com / d"))
+#: the steady.csv columns that say whether (and why not) a case is steady
+STEADY_VERDICT = ("is_steady", "at_rest", "steady_reason")
+#: the share of white mixed into the colour of a case that is not steady (Figs. 18, 21)
+PALE = 0.6
+
+
+def is_steady(case: AnalysedCase) -> bool:
+    """The analysis' verdict, steady.csv ``is_steady = 1`` (a flow at rest is not steady)."""
+    return flag(case.steady, "is_steady") and not flag(case.steady, "at_rest")
+
+
+def pale(colour: str | tuple[float, ...]) -> tuple[float, ...]:
+    """``colour`` mixed with white: the symbols of a case that is not steady."""
+    from matplotlib.colors import to_rgb  # lazy: matplotlib, only when drawn
+
+    return tuple(PALE + (1.0 - PALE) * c for c in to_rgb(colour))
+
+
+def unsteady_reason(case: AnalysedCase) -> str:
+    """Why a case is not steady, short: the heads of steady.csv's ``steady_reason`` clauses
+    (e.g. ``still drifts, too short`` or ``at rest``)."""
+    heads: list[str] = []
+    for clause in str(case.steady.get("steady_reason", "")).split(";"):
+        head = clause.split(":")[0].split(" (")[0].strip()
+        if head and head not in heads:
+            heads.append(head)
+    return ", ".join(heads) or "is_steady = 0"
+
+
+def not_steady_note(cases: Sequence[AnalysedCase], marks: str, values: str) -> str:
+    """'' if every case is steady, else the footnote that says which are not and why:
+    ``<marks>: not steady (<values>): 20, 24 deg (still drifts, too short)``."""
+    groups: dict[str, list[str]] = {}
+    for case in cases:
+        if not is_steady(case):
+            groups.setdefault(unsteady_reason(case), []).append(f"{case.theta:g}")
+    if not groups:
+        return ""
+    listed = "; ".join(f"{', '.join(angles)} deg ({why})" for why, angles in groups.items())
+    return f"{marks}: not steady (steady.csv is_steady = 0; {values}): {listed}"
+
+
+def by_steady(ax: Axes, cases: Sequence[AnalysedCase], x: Sequence[float],
+              y: Sequence[float], gid: str, label: str, colour: str, **style) -> Line2D:
+    """The points of the steady cases in ``colour`` (gid ``gid``; drawn empty when there is
+    no case at all: the legend's symbol), and those of the others pale, labelled
+    ``(not steady)``, gid ``<gid>:not_steady``. Returns the steady cases' artist, or the
+    others' when every case is not steady."""
+    steady = [is_steady(c) for c in cases]
+    drawn: dict[bool, Line2D] = {}
+    for wanted in [kind for kind in (True, False) if kind in steady] or [True]:
+        pick = [k for k, ok in enumerate(steady) if ok == wanted]
+        (drawn[wanted],) = ax.plot(
+            [x[k] for k in pick], [y[k] for k in pick], ls="none",
+            color=colour if wanted else pale(colour),
+            label=label if wanted or label.startswith("_") else f"{label} (not steady)",
+            **style)
+        drawn[wanted].set_gid(gid if wanted else f"{gid}:not_steady")
+    return drawn[True] if True in drawn else drawn[False]
 
 
 def steady_start(case: AnalysedCase) -> float:
@@ -101,13 +164,12 @@ def _bulk_cases(cases: Sequence[AnalysedCase]) -> tuple[list[AnalysedCase], list
 def _reynolds_panel(ax, cases: Sequence[AnalysedCase]) -> None:
     inset = ax.inset_axes((0.1, 0.5, 0.38, 0.42))
     x = [float(c.steady["I_bulk"]) for c in cases]
-    for column, style, label in (("Re_hmax", dict(marker="o", color="k"), "h = h_max"),
-                                 ("Re_hbulk", dict(marker="^", color="tab:red"), "h = h_bulk")):
+    for column, marker, colour, label in (("Re_hmax", "o", "k", "h = h_max"),
+                                          ("Re_hbulk", "^", "tab:red", "h = h_bulk")):
         y = [float(c.steady[column]) for c in cases]
-        (line,) = ax.plot(x, y, ls="none", ms=7, label=label, **style)
-        line.set_gid(f"dem:{column}")
-        (small,) = inset.plot(x, y, ls="none", ms=4, **style)
-        small.set_gid(f"inset:{column}")
+        by_steady(ax, cases, x, y, f"dem:{column}", label, colour, marker=marker, ms=7)
+        by_steady(inset, cases, x, y, f"inset:{column}", "_nolegend_", colour, marker=marker,
+                  ms=4)
     positive = [float(c.steady[k]) for c in cases for k in ("Re_hmax", "Re_hbulk")
                 if float(c.steady[k]) > 0]
     if positive:
@@ -122,13 +184,13 @@ def _reynolds_panel(ax, cases: Sequence[AnalysedCase]) -> None:
 def _slip_panel(ax, cases: Sequence[AnalysedCase], h_min: float) -> None:
     x = [float(c.steady["I_bulk"]) for c in cases]
     slip = [float(c.steady["v_slip"]) / math.sqrt(h_min) for c in cases]
-    (line,) = ax.plot(x, slip, "o", color="k", ls="none", ms=7, label="v_slip / sqrt(g h_min)")
-    line.set_gid("dem:v_slip_scaled")
+    line = by_steady(ax, cases, x, slip, "dem:v_slip_scaled", "v_slip / sqrt(g h_min)", "k",
+                     marker="o", ms=7)
     ax.set(xlabel="I_bulk", ylabel="v_slip / sqrt(g h_min)")
     right = ax.twinx()
-    (dh,) = right.plot(x, [float(c.steady["delta_h_bulk"]) for c in cases], "s", ls="none",
-                       color="tab:red", mfc="none", ms=7, label="Delta h_bulk / d")
-    dh.set_gid("dem:delta_h_bulk")
+    dh = by_steady(right, cases, x, [float(c.steady["delta_h_bulk"]) for c in cases],
+                   "dem:delta_h_bulk", "Delta h_bulk / d", "tab:red", marker="s", mfc="none",
+                   ms=7)
     right.set_ylabel("Delta h_bulk / d", color="tab:red")
     ax.set_title(f"(b) h_min = {h_min:.4g} d (settled bed)", loc="left", fontsize=9)
     legend(ax, handles=[line, dh], fontsize=8, loc="upper left")
@@ -136,7 +198,8 @@ def _slip_panel(ax, cases: Sequence[AnalysedCase], h_min: float) -> None:
 
 def plot_reynolds(cases: Sequence[AnalysedCase], h_min: float | None, e_n: float) -> Figure:
     """Fig. 18, two panels. gids: ``dem:Re_hmax``, ``dem:Re_hbulk``, ``inset:<same>``,
-    ``dem:v_slip_scaled``, ``dem:delta_h_bulk``, ``note``."""
+    ``dem:v_slip_scaled``, ``dem:delta_h_bulk``, ``note``; a case that is not steady: pale,
+    ``<gid>:not_steady``."""
     plt = pyplot()
     fig, (ax_a, ax_b) = plt.subplots(1, 2, figsize=(12, 4.8))
     usable, left_out = _bulk_cases(cases)
@@ -153,6 +216,8 @@ def plot_reynolds(cases: Sequence[AnalysedCase], h_min: float | None, e_n: float
     if left_out:
         notes.append("left out (no bulk values: at rest or bulk undefined): "
                      + ", ".join(left_out))
+    notes.append(not_steady_note(usable, "pale symbols", "end-of-run values: the last report "
+                                 "window, Delta h_bulk the last quarter of the run"))
     add_note(fig, notes)
     return fig
 
@@ -163,7 +228,7 @@ def _fig18_options(parser: argparse.ArgumentParser) -> None:
 
 @figure("fig18_reynolds",
         Tables("cases", case_reader(steady=("I_bulk", "Re_hmax", "Re_hbulk", "v_slip",
-                                            "delta_h_bulk", "bulk_defined")),
+                                            "delta_h_bulk", "bulk_defined", *STEADY_VERDICT)),
                many=True, flag="--cases", optional=True,
                help="steady.csv of the DEM cases of one e_n"),
         Tables("bed", Path, flag="--bed", optional=True,

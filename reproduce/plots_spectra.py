@@ -1,12 +1,16 @@
 """Paper Figs. 19-21: the amplitude spectra of the steady flow (spectrum.csv of each case) and
 their dominant peaks (steady.csv: ``<q>_f_peak``, ``<q>_A_peak``, ``<q>_verdict``), with the
 dominant frequencies the paper states (0.09, 0.04, 0.02 at 30, 36, 42 deg for e_n = 0.5;
-``reported.dominant_frequency_e05`` of chuteflow/data/paper_values.yaml) marked."""
+``reported.dominant_frequency_e05`` of chuteflow/data/paper_values.yaml) marked. A case the
+analysis does not find steady (steady.csv ``is_steady = 0``; its spectrum is that of the last
+quarter of the run) is marked in every panel: dashed with open triangles (Fig. 19), pale
+symbols (Fig. 21), its panel title (Fig. 20); a footnote says why."""
 
 from __future__ import annotations
 
 import argparse
 from collections.abc import Sequence
+from string import ascii_lowercase
 from typing import TYPE_CHECKING
 
 import numpy as np
@@ -16,7 +20,8 @@ from chuteflow.figure_io import pyplot
 from chuteflow.figures import Tables, figure
 from chuteflow.paper import paper_values
 
-from .stand_ins import add_note, legend, missing_panel, nearest, stand_in
+from .plots_oscillations import STEADY_VERDICT, is_steady, not_steady_note, pale, unsteady_reason
+from .stand_ins import add_note, legend, nearest, stand_in
 
 if TYPE_CHECKING:
     from matplotlib.figure import Figure
@@ -25,6 +30,8 @@ if TYPE_CHECKING:
 QUANTITIES = {"com_y": ("k", "o", "y_com"), "h_bulk": ("tab:red", "s", "h_bulk"),
               "ke": ("tab:blue", "^", "KE")}
 PEAK_COLUMNS = tuple(f"{q}_{k}" for q in QUANTITIES for k in ("f_peak", "A_peak", "verdict"))
+#: what the spectra of a case that is not steady are taken over (analysis/OUTPUTS.md)
+NOT_STEADY_WINDOW = "spectrum of the last quarter of the run"
 PAPER_E_N = 0.5
 #: the paper's Fig. 20 angles and how far a stand-in may be from one
 FIG20_ANGLES, STAND_IN_TOLERANCE = (30.0, 36.0, 42.0), 3.0
@@ -58,18 +65,21 @@ def _positive(case: AnalysedCase, f_max: float):
 
 def plot_spectra(cases: Sequence[AnalysedCase], e_n: float, f_max: float) -> Figure:
     """Fig. 19: A(y_com) against f, one line per angle, log amplitude; dominant peaks marked.
+    A case that is not steady: dashed, open triangle, ``(not steady)`` in its label.
     gids: ``spectrum:com_y:theta<a>``, ``peak:com_y:theta<a>``, ``paper:f:theta<a>``."""
     plt = pyplot()
     fig, ax = plt.subplots(figsize=(9, 5.5))
     colours = plt.cm.viridis(np.linspace(0.0, 0.9, len(cases)))
     for case, colour in zip(cases, colours, strict=True):
         rows = _positive(case, f_max)
-        (line,) = ax.plot(rows["f"], rows["A_com_y"], "-", color=colour, lw=1.0,
-                          label=case.label)
+        steady = is_steady(case)
+        (line,) = ax.plot(rows["f"], rows["A_com_y"], "-" if steady else "--", color=colour,
+                          lw=1.0, label=case.label + ("" if steady else " (not steady)"))
         line.set_gid(f"spectrum:com_y:theta{case.theta:g}")
         if dominant(case, "com_y"):
             (peak,) = ax.plot([float(case.steady["com_y_f_peak"])],
-                              [float(case.steady["com_y_A_peak"])], "v", color=colour, ms=8)
+                              [float(case.steady["com_y_A_peak"])], "v", color=colour, ms=8,
+                              mfc=colour if steady else "none")
             peak.set_gid(f"peak:com_y:theta{case.theta:g}")
     _paper_lines(ax, e_n)
     if cases:
@@ -79,7 +89,8 @@ def plot_spectra(cases: Sequence[AnalysedCase], e_n: float, f_max: float) -> Fig
     ax.set_title(f"Fig. 19: spectra of the centre of mass y_com, e_n = {e_n:g} "
                  "(triangles: dominant peaks)", fontsize=10)
     fig.tight_layout()
-    add_note(fig, [] if cases else [f"no DEM case of e_n = {e_n:g} in the config"])
+    add_note(fig, [not_steady_note(cases, "dashed lines, open triangles", NOT_STEADY_WINDOW)
+                   if cases else f"no DEM case of e_n = {e_n:g} in the config"])
     return fig
 
 
@@ -98,54 +109,83 @@ def _three_spectra(ax, case: AnalysedCase, e_n: float, f_max: float, wanted: flo
     verdicts = ", ".join(f"{QUANTITIES[q][2]}: {'peak' if dominant(case, q) else 'no peak'}"
                          for q in QUANTITIES)
     paper = "" if abs(case.theta - wanted) < 1e-9 else f", standing for the paper's {wanted:g}"
-    ax.set_title(f"({letter}) theta = {case.theta:g} deg{paper} ({verdicts})", fontsize=8,
-                 loc="left")
+    status = "" if is_steady(case) else (f"\nnot steady ({unsteady_reason(case)}): "
+                                         f"{NOT_STEADY_WINDOW}")
+    ax.set_title(f"({letter}) theta = {case.theta:g} deg{paper} ({verdicts}){status}",
+                 fontsize=8, loc="left")
 
 
 def plot_spectra_three(cases: Sequence[AnalysedCase], e_n: float, f_max: float,
                        angles: Sequence[float] = FIG20_ANGLES) -> Figure:
     """Fig. 20: y_com (black), h_bulk (red) and KE (blue, right ordinate) spectra at the
-    paper's angles, or the config's nearest within 3 deg not shown already, else a panel
-    that says so. gids: ``spectrum:<q>:theta<a>``, ``missing``, ``note``."""
-    plt = pyplot()
-    fig, axes = plt.subplots(len(angles), 1, figsize=(8, 3.0 * len(angles)), squeeze=False)
-    shown: list[AnalysedCase] = []
+    paper's angles, or the config's nearest within 3 deg not shown already; one panel per
+    angle that has a case, lettered as the paper's ((a) 30, (b) 36, (c) 42 deg), the others
+    named in the footnote; without any, a statement instead of panels. A case that is not
+    steady says so in its panel title. gids: ``spectrum:<q>:theta<a>``, ``missing``,
+    ``note``."""
+    chosen: list[tuple[str, float, AnalysedCase]] = []
     notes = []
-    for k, (ax, wanted) in enumerate(zip(axes[:, 0], angles, strict=True)):
-        case = nearest(cases, lambda c: c.theta, wanted, STAND_IN_TOLERANCE, exclude=shown)
-        notes.append(stand_in(wanted, None if case is None else case.theta))
+    for letter, wanted in zip(ascii_lowercase, angles, strict=False):
+        case = nearest(cases, lambda c: c.theta, wanted, STAND_IN_TOLERANCE,
+                       exclude=[c for _, _, c in chosen])
         if case is None:
-            missing_panel(ax, f"({'abc'[k]}) paper's {wanted:g} deg: no case of e_n = {e_n:g} "
-                          f"within {STAND_IN_TOLERANCE:g} deg in the config")
+            notes.append(f"({letter}) paper's {wanted:g} deg: no case of e_n = {e_n:g} within "
+                         f"{STAND_IN_TOLERANCE:g} deg in the config, panel left out")
             continue
-        shown.append(case)
-        _three_spectra(ax, case, e_n, f_max, wanted, "abc"[k])
+        found = stand_in(wanted, case.theta)
+        notes.append(found and f"({letter}) {found}")
+        chosen.append((letter, wanted, case))
+    plt = pyplot()
+    title = f"Fig. 20: spectra of y_com (black), h_bulk (red), KE (blue, right), e_n = {e_n:g}"
+    if not chosen:
+        fig = plt.figure(figsize=(8, 3.0))
+        fig.text(0.5, 0.55, f"no case of e_n = {e_n:g} within {STAND_IN_TOLERANCE:g} deg of "
+                 f"the paper's {', '.join(f'{a:g}' for a in angles)} deg in the config: no "
+                 "spectrum drawn", ha="center", va="center", fontsize=9, color="tab:red",
+                 wrap=True, gid="missing")
+        fig.suptitle(title, fontsize=10)
+        add_note(fig, [f"the config's cases of e_n = {e_n:g}: "
+                       f"{', '.join(f'{c.theta:g}' for c in cases)} deg" if cases else
+                       f"no DEM case of e_n = {e_n:g} in the config"])
+        return fig
+    fig, axes = plt.subplots(len(chosen), 1, figsize=(8, 3.0 * len(chosen) + 0.6),
+                             squeeze=False)
+    for ax, (letter, wanted, case) in zip(axes[:, 0], chosen, strict=True):
+        _three_spectra(ax, case, e_n, f_max, wanted, letter)
     axes[-1, 0].set_xlabel("f / sqrt(g/d)")
-    fig.suptitle(f"Fig. 20: spectra of y_com (black), h_bulk (red), KE (blue, right), "
-                 f"e_n = {e_n:g}", fontsize=10)
+    fig.suptitle(title, fontsize=10)
     fig.tight_layout(rect=(0, 0, 1, 0.97))
     add_note(fig, notes)
     return fig
 
 
 def _peak_points(ax, cases: Sequence[AnalysedCase], quantity: str, column: str) -> None:
+    """One artist per (dominant peak or not, steady or not): open without a dominant peak,
+    pale for a case that is not steady."""
     colour, marker, label = QUANTITIES[quantity]
     for is_dominant in (True, False):
-        pick = [c for c in cases if dominant(c, quantity) == is_dominant]
-        if not pick:
-            continue
-        (line,) = ax.plot([c.theta for c in pick], [float(c.steady[f"{quantity}_{column}"])
-                                                   for c in pick], marker, ls="none", ms=7,
-                          color=colour, mfc=colour if is_dominant else "none",
-                          label=label + ("" if is_dominant else " (no dominant peak)"))
-        line.set_gid(f"{column}:{quantity}" + ("" if is_dominant else ":not_dominant"))
+        for steady in (True, False):
+            pick = [c for c in cases
+                    if dominant(c, quantity) == is_dominant and is_steady(c) == steady]
+            if not pick:
+                continue
+            shade = colour if steady else pale(colour)
+            why = [w for w, shown in (("no dominant peak", not is_dominant),
+                                      ("not steady", not steady)) if shown]
+            (line,) = ax.plot([c.theta for c in pick],
+                              [float(c.steady[f"{quantity}_{column}"]) for c in pick], marker,
+                              ls="none", ms=7, color=shade,
+                              mfc=shade if is_dominant else "none",
+                              label=label + (f" ({', '.join(why)})" if why else ""))
+            line.set_gid(f"{column}:{quantity}" + ("" if is_dominant else ":not_dominant")
+                         + ("" if steady else ":not_steady"))
 
 
 def plot_peaks(cases: Sequence[AnalysedCase], e_n: float) -> Figure:
     """Fig. 21: (a) the peak frequency and (b) its amplitude against theta for y_com,
     h_bulk and KE (KE's amplitude on the right ordinate); open symbols: no dominant peak
-    (the largest peak only). gids: ``f_peak:<q>[:not_dominant]``,
-    ``A_peak:<q>[:not_dominant]``, ``paper:f_peak``."""
+    (the largest peak only); pale: a case that is not steady. gids:
+    ``f_peak:<q>[:not_dominant][:not_steady]``, ``A_peak:<same>``, ``paper:f_peak``."""
     plt = pyplot()
     fig, (ax_f, ax_a) = plt.subplots(1, 2, figsize=(12, 4.8))
     for quantity in QUANTITIES:
@@ -173,6 +213,7 @@ def plot_peaks(cases: Sequence[AnalysedCase], e_n: float) -> Figure:
     missing = sorted(set(paper_frequencies()) - {c.theta for c in cases})
     if abs(e_n - PAPER_E_N) < 1e-9 and missing:
         notes.append("paper's angles not in the config: " + ", ".join(f"{a:g}" for a in missing))
+    notes.append(not_steady_note(cases, "pale symbols", "peaks of the " + NOT_STEADY_WINDOW))
     add_note(fig, notes)
     return fig
 
@@ -187,7 +228,8 @@ def _f_options(parser: argparse.ArgumentParser) -> None:
                         help="highest frequency drawn")
 
 
-_SPECTRUM = case_reader(steady=PEAK_COLUMNS, spectrum=("f", "A_com_y", "A_h_bulk", "A_ke"))
+_SPECTRUM = case_reader(steady=(*PEAK_COLUMNS, *STEADY_VERDICT),
+                        spectrum=("f", "A_com_y", "A_h_bulk", "A_ke"))
 _HELP = "steady.csv of the DEM cases of one e_n (spectrum.csv beside each)"
 
 
@@ -214,8 +256,8 @@ def fig20_spectra_angles(cases: list[AnalysedCase] | None, e_n: float, f_max: fl
 
 
 @figure("fig21_dominant_peaks",
-        Tables("cases", case_reader(steady=PEAK_COLUMNS), many=True, flag="--cases",
-               optional=True, help="steady.csv of the DEM cases of one e_n"),
+        Tables("cases", case_reader(steady=(*PEAK_COLUMNS, *STEADY_VERDICT)), many=True,
+               flag="--cases", optional=True, help="steady.csv of the DEM cases of one e_n"),
         options=_options, help="Fig. 21: dominant frequency and amplitude against angle",
         workflow={"family": "dem", "e_n": 0.5, "cases": ["steady"]})
 def fig21_dominant_peaks(cases: list[AnalysedCase] | None, e_n: float) -> Figure:

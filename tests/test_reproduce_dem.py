@@ -82,6 +82,8 @@ def steady_row(theta: float, e_n: float, **over) -> dict:
     for k, q in enumerate(QUANTITIES):
         row |= {f"{q}_f_peak": 0.1 - theta / 1000 + k * 1e-3, f"{q}_A_peak": theta / 100 * (k + 1),
                 f"{q}_verdict": "dominant peak"}
+    row["steady_reason"] = ("steady from t = 100" if over.get("is_steady", 1) == 1
+                            else "still drifts: ke changes +20%")
     return row | over
 
 
@@ -281,9 +283,10 @@ def test_fig17_and_fig18_draw_the_analysis_values(rp, cases, tmp_path):
                              Re_hbulk="")
     fig = figure_of(rp, ["figure", "fig18_reynolds", "--cases", *files, str(undefined),
                      "--bed", str(bed)])
-    x, re = xy(fig, "dem:Re_hmax")
-    np.testing.assert_allclose(x, [0.2, 0.24, 0.3, 0.34])
+    x, re = xy(fig, "dem:Re_hmax")  # 34 deg is not steady: dem:Re_hmax:not_steady
+    np.testing.assert_allclose(x, [0.2, 0.24, 0.3])
     np.testing.assert_allclose(re, 1000 * x)
+    np.testing.assert_allclose(xy(fig, "dem:Re_hmax:not_steady")[0], [0.34])
     (inset,) = fig.axes[0].child_axes
     (line,) = [a for a in inset.lines if a.get_gid() == "inset:Re_hbulk"]
     np.testing.assert_allclose(line.get_ydata(), 900 * x)
@@ -309,8 +312,8 @@ def test_fig19_to_fig21_spectra_and_peaks(rp, cases, tmp_path):
     assert "paper's 36 deg: config's nearest 34 deg" in note(fig)
     plt.close(fig)
     fig = figure_of(rp, ["figure", "fig21_dominant_peaks", "--cases", *files])
-    x, f = xy(fig, "f_peak:ke")
-    np.testing.assert_allclose(x, [20, 30, 34])
+    x, f = xy(fig, "f_peak:ke")  # 34 deg is not steady: f_peak:ke:not_steady
+    np.testing.assert_allclose(x, [20, 30])
     np.testing.assert_allclose(f, 0.1 - x / 1000 + 2e-3)
     assert one(fig, "A_peak:ke:not_dominant").get_markerfacecolor() == "none"
     stars = xy(fig, "paper:f_peak")
