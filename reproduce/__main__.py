@@ -4,6 +4,8 @@
     python -m reproduce table --fit FIT.yaml... --steady STEADY.csv... --scene SCENE.yaml
         --out comparison.csv [--steady-bulk-out steady_bulk.csv] [--summary-out summary.csv]
     python -m reproduce table-html comparison.csv --out comparison.html
+    python -m reproduce front-page --summary summary.csv --comparison comparison.csv
+        --out front_page.html
     python -m reproduce movie MOVIE_RUN_DIR --out movie.mp4 [--fps 10]
     python -m reproduce fit-design --e-n 0.5 --angles 24 26 28 30 34 36
         [--measured STEADY_CSV ...] [--sigma mu=0.004 ...] [--fit fit.yaml] --out plan.csv
@@ -42,8 +44,10 @@ from .fit_forecast import (
     parse_sigmas,
     sigmas_at,
 )
+from .front_page import front_page_html
 from .movie import FPS, write_movie
 from .steady_bulk import steady_bulk_table
+from .summary_table import COLUMNS as SUMMARY_COLUMNS
 from .summary_table import summary_table
 
 #: the modules that register the package's figures (imported only for `figure`)
@@ -58,7 +62,7 @@ def _say(message: str) -> None:
 
 def drawn_figure(args: argparse.Namespace):
     """The figure ``args`` names as it is saved: drawn, its legends and insets off the data."""
-    from .clear_of_data import clear_overlays  # matplotlib, only when a figure is drawn
+    from .clear_of_data import clear_overlays  # lazy: matplotlib, only when a figure is drawn
 
     return clear_overlays(draw_figure(args))
 
@@ -100,6 +104,15 @@ def _table_html(args: argparse.Namespace) -> int:
     frame = read_csv_checked(args.table, COLUMNS)
     frame = frame.astype(object).where(frame.notna(), "")
     _say(f"wrote {write_text_atomic(args.out, table_html(frame, str(args.table)))}")
+    return 0
+
+
+def _front_page(args: argparse.Namespace) -> int:
+    summary = read_csv_checked(args.summary, SUMMARY_COLUMNS)
+    comparison = read_csv_checked(args.comparison, COLUMNS)
+    comparison = comparison.astype(object).where(comparison.notna(), "")
+    page = front_page_html(summary, comparison, str(args.summary), str(args.comparison))
+    _say(f"wrote {write_text_atomic(args.out, page)}")
     return 0
 
 
@@ -184,6 +197,12 @@ def build_parser(figures: bool = True) -> argparse.ArgumentParser:
     page.add_argument("table", type=Path)
     page.add_argument("--out", type=Path, required=True)
     page.set_defaults(func=_table_html)
+    front = sub.add_parser("front-page", help="the run's answers on one HTML page (the "
+                           "report's first view): cases and verdicts, laws against the paper")
+    front.add_argument("--summary", type=Path, required=True, help="summary.csv")
+    front.add_argument("--comparison", type=Path, required=True, help="comparison.csv")
+    front.add_argument("--out", type=Path, required=True, help="front_page.html")
+    front.set_defaults(func=_front_page)
     design = sub.add_parser("fit-design", help="which steady angles determine each law: the "
                             "linearised 1-sigma of every parameter, before any DEM runs")
     design.add_argument("--e-n", required=True, dest="e_n")

@@ -131,6 +131,10 @@ def cell_text(value: object) -> str:
     return f"{float(value):.4g}"
 
 
+#: the columns of a word or a number each, never broken across lines on the HTML page
+SHORT_COLUMNS = ("kind", "e_n", "ours", "ours_sigma", "paper", "tolerance", "diff_sigma")
+
+
 def table_html(frame: pd.DataFrame, source: str) -> str:
     """The comparison table as one HTML page for the workflow report (verdicts coloured)."""
     def css(verdict: str) -> str:
@@ -141,14 +145,17 @@ def table_html(frame: pd.DataFrame, source: str) -> str:
     head = "".join(f"<th>{html.escape(c)}</th>" for c in COLUMNS)
     body = "".join(
         f"<tr class=\"{css(str(r['verdict']))}\">"
-        + "".join(f"<td>{html.escape(cell_text(r[c]))}</td>" for c in COLUMNS) + "</tr>\n"
+        + "".join(f"<td class=\"{c}\">{html.escape(cell_text(r[c]))}</td>" for c in COLUMNS)
+        + "</tr>\n"
         for _, r in frame.iterrows())
     counts = frame["verdict"].map(css).value_counts()
     summary = (f"{counts.get('ok', 0)} agree, {counts.get('bad', 0)} off, "
                f"{counts.get('na', 0)} not fitted / not measured / no paper value")
+    short = ",".join(f"td.{c}" for c in SHORT_COLUMNS)
     style = ("body{font-family:sans-serif;font-size:13px;margin:1em}table{border-collapse:"
              "collapse}th,td{border:1px solid #bbb;padding:2px 6px;text-align:left;"
-             "max-width:24em;overflow-wrap:anywhere}th{"
+             f"max-width:24em;overflow-wrap:break-word}}th,{short}{{white-space:nowrap}}"
+             "td.how_measured{overflow-wrap:anywhere}th{"
              "background:#eee}tr.ok td{background:#eef8ee}tr.bad td{background:#fbeaea}"
              "tr.na td{color:#777}")
     return (f"<!DOCTYPE html>\n<html><head><meta charset=\"utf-8\"><title>Comparison with the "

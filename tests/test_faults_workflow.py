@@ -66,7 +66,7 @@ def paper_figures_reading(*folders: str) -> dict[str, int]:
 
 #: The paper's tables, and the figure drawn from one; all read every DEM case.
 PAPER_TABLES = {"paper_comparison_table": 1, "paper_steady_bulk_figure": 1,
-                "report_comparison_table": 1, "paper_fit_forecast": 1}
+                "report_comparison_table": 1, "report_front_page": 1, "paper_fit_forecast": 1}
 #: The paper's figures and tables drawn from the DEM cases: on TINY not Fig. 4 (the linear
 #: continuum runs), 12 (e_n = 0.1, which TINY lacks) and 13-15 (continuum ablations).
 PAPER_DEM = {**paper_figures_reading("results/dem/", "results/analysis/", "results/compare/"),

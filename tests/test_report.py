@@ -111,7 +111,7 @@ def test_report_of_the_tiny_workflow_renders_in_chromium(tiny_workflow, tmp_path
         name[:5] for name in paper_figures.PAPER_FIGURES)
     figures |= {f"results/paper/{name}" for name in paper}
     tables = {"results/report/config.html", "results/report/fit_en0.5_tiny.html",
-              "results/report/comparison.html"}
+              "results/report/comparison.html", "results/report/front_page.html"}
     captions = {r["path"]: r["caption"] for r in outcome["results"]}
     assert set(captions) == figures | tables
     assert {i["path"] for i in outcome["images"]} == figures

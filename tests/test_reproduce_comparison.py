@@ -162,6 +162,9 @@ def test_html_page_and_figure_from_the_tables(table, tmp_path):
     done = run("table-html", str(table), "--out", str(page))
     assert done.returncode == 0, done.stderr
     assert "agrees within 1 sigma" in page.read_text() and "<table>" in page.read_text()
+    # a number or a one-word cell is never broken across lines ("0.\n1", "param\neter")
+    assert "td.e_n,td.ours,td.ours_sigma" in page.read_text()
+    assert '<td class="kind">parameter</td>' in page.read_text()
     png = tmp_path / "steady_bulk_vs_laws.png"
     done = run("figure", "steady_bulk_vs_laws", str(table.with_name("steady_bulk.csv")),
                "--out", str(png))

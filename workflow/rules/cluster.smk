@@ -51,6 +51,7 @@ localrules:
     report_config,
     report_fit_table,
     report_comparison_table,
+    report_front_page,
     dem_t_final,
     paper_comparison_table,
     paper_fit_forecast,

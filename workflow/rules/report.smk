@@ -69,3 +69,27 @@ rule report_comparison_table:
         results_path("logs/report/comparison.log"),
     shell:
         "python -m reproduce table-html {input.table} --out {output} 2> {log}"
+
+
+# The run's answers on one page (cases and verdicts, laws against the paper): its own result,
+# first of the categories, and embedded atop the report's first view (workflow/report/workflow.rst).
+rule report_front_page:
+    input:
+        summary=results_path("summary.csv"),
+        table=results_path("paper/comparison.csv"),
+        code=code_inputs("reproduce"),
+    output:
+        report(
+            FRONT_PAGE,
+            caption="../report/front_page.rst",
+            category=FRONT_PAGE_CATEGORY,
+        ),
+    params:
+        code=code_digest("reproduce"),
+    conda:
+        "../envs/chuteflow.yaml"
+    log:
+        results_path("logs/report/front_page.log"),
+    shell:
+        "python -m reproduce front-page --summary {input.summary} --comparison {input.table}"
+        " --out {output} 2> {log}"
