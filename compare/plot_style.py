@@ -49,7 +49,23 @@ def finish(fig: Figure, title: str, notes: Sequence[str] = ()) -> Figure:
         text = fig.text(0.01, 0.08 / height, "\n".join(notes), fontsize=NOTE_FONTSIZE,
                         va="bottom", ha="left", color="dimgray")
         text.set_gid("notes")
+        fit_width(text, fig)
     return fig
+
+
+def fit_width(text, fig: Figure) -> None:
+    """Wrap each line of ``text`` so that it ends inside the figure (a narrow figure's long
+    note ran past its right edge), measured on the drawn text."""
+    renderer = fig.canvas.get_renderer()
+    room = fig.bbox.x1 - text.get_window_extent(renderer).x0 - 0.01 * fig.bbox.width
+    box = text.get_window_extent(renderer)
+    if box.width <= room:
+        return
+    lines = text.get_text().split("\n")
+    widest = max(len(line) for line in lines)
+    columns = max(20, int(widest * room / box.width) - 2)
+    text.set_text("\n".join(textwrap.fill(line, columns, subsequent_indent="  ")
+                             for line in lines))
 
 
 def panel_letters(axes) -> None:

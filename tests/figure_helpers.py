@@ -63,6 +63,15 @@ def overlapping_texts(fig, gap_pt: float = 4.0) -> list[tuple[str, str]]:
     return found
 
 
+def texts_outside(fig, margin_px: float = 1.0) -> list[str]:
+    """The drawn, non-empty texts of ``fig`` that run past its edges (a note cut off at the
+    right of the saved PNG)."""
+    edge = fig.bbox
+    return [t.get_text() for t, box in drawn_texts(fig) if t.get_text().strip()
+            and (box.x0 < edge.x0 - margin_px or box.x1 > edge.x1 + margin_px
+                 or box.y0 < edge.y0 - margin_px or box.y1 > edge.y1 + margin_px)]
+
+
 def _data_points(ax, renderer, step_px: float = 2.0) -> np.ndarray:
     """Display coordinates of what ``ax`` draws as data: every marker and scatter point, and
     points every ``step_px`` along each drawn line, kept where the axes shows them."""

@@ -1,7 +1,7 @@
 """No paper figure hides its data or runs text into text: every legend and inset sits off the
 data (reproduce/clear_of_data.py moves them), checked here by the test's own count of what
-lies under each box, on synthetic figures and on every paper figure of the tiny workflow as
-saved."""
+lies under each box, and no text runs past the figure's edge: on synthetic figures and on every
+paper figure of the tiny workflow as saved."""
 
 from __future__ import annotations
 
@@ -10,7 +10,7 @@ from pathlib import Path
 
 import numpy as np
 import pytest
-from figure_helpers import figure_commands, overlapping_texts, overlays_over_data
+from figure_helpers import figure_commands, overlapping_texts, overlays_over_data, texts_outside
 from tiers import quick_first
 
 from analysis.plots import plt
@@ -83,6 +83,20 @@ def test_text_run_into_text_is_found():
     plt.close(fig)
 
 
+def test_a_long_note_on_a_narrow_figure_is_wrapped_inside_it():
+    from compare.plot_style import finish, new_figure
+
+    fig, axes = new_figure(1, 1, width=4.0, height=3.0)
+    axes[0].plot([0, 1], [0, 1])
+    note = "a note as long as two lines of this narrow figure: " * 3
+    finish(fig, "title", [note, "a short one"])
+    assert texts_outside(fig) == []
+    notes = next(t for t in fig.texts if t.get_gid() == "notes").get_text()
+    assert notes.replace("\n  ", " ").split("\n")[-1] == "a short one"
+    assert notes.count("\n") >= 2  # the long note took more than one line
+    plt.close(fig)
+
+
 @pytest.mark.parametrize("name", quick_first(PAPER_FIGURES, quick=2))
 def test_a_paper_figure_as_saved_hides_no_data_and_no_text(tiny_workflow, monkeypatch, name):
     from reproduce.__main__ import build_parser, drawn_figure
@@ -93,5 +107,6 @@ def test_a_paper_figure_as_saved_hides_no_data_and_no_text(tiny_workflow, monkey
     try:
         assert overlays_over_data(fig) == [], name
         assert overlapping_texts(fig) == [], name
+        assert texts_outside(fig) == [], name
     finally:
         plt.close(fig)
