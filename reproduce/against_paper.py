@@ -132,7 +132,7 @@ def cell_text(value: object) -> str:
 
 
 #: the columns of a word or a number each, never broken across lines on the HTML page
-SHORT_COLUMNS = ("kind", "e_n", "ours", "ours_sigma", "paper", "tolerance", "diff_sigma")
+SHORT_COLUMNS = ("kind", "e_n", "ours", "ours_sigma", "diff_sigma")
 
 
 def table_html(frame: pd.DataFrame, source: str) -> str:
@@ -155,7 +155,7 @@ def table_html(frame: pd.DataFrame, source: str) -> str:
     style = ("body{font-family:sans-serif;font-size:13px;margin:1em}table{border-collapse:"
              "collapse}th,td{border:1px solid #bbb;padding:2px 6px;text-align:left;"
              f"max-width:24em;overflow-wrap:break-word}}th,{short}{{white-space:nowrap}}"
-             "td.how_measured{overflow-wrap:anywhere}th{"
+             "td.how_measured{overflow-wrap:anywhere;min-width:14em}th{"
              "background:#eee}tr.ok td{background:#eef8ee}tr.bad td{background:#fbeaea}"
              "tr.na td{color:#777}")
     return (f"<!DOCTYPE html>\n<html><head><meta charset=\"utf-8\"><title>Comparison with the "
