@@ -49,9 +49,9 @@ def test_continuum_report_times_given_twice_or_out_of_order_are_refused(tmp_path
 def test_a_shorter_t_final_says_which_report_times_to_set(tmp_path):
     line = refused(cli("continuum", "run", ROOT / "config/scenes/mk_n1.yaml", "--set",
                        "numerics.t_final=3000", "--out", tmp_path / "run"),
-                   "numerics.report_times: 5000 outside [0, t_final = 3000]")
-    assert ("--set 'numerics.report_times=[5, 10, 20, 50, 100, 200, 300, 500, 1000, 2000, "
-            "3000]'") in line
+                   "numerics.report_times: 3500 outside [0, t_final = 3000]")
+    assert ("--set 'numerics.report_times=[1, 2, 5, 10, 20, 30, 50, 75, 100, 150, 200, 250, "
+            "300, 400, 500, 600, 700, 800, 1000, 1250, 1500, 1750, 2000, 2500, 3000]'") in line
 
 
 @pytest.fixture(scope="module")
