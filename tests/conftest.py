@@ -61,6 +61,16 @@ def shared(tmp_path_factory: pytest.TempPathFactory, name: str,
     return folder
 
 
+def pytest_collection_modifyitems(config: pytest.Config, items: list[pytest.Item]) -> None:
+    """One test of the tiny workflow first, its other tests last: under pytest-xdist the
+    worker given the first test makes the workflow (about two minutes) while the other runs
+    the tests that need none, instead of waiting for it when it meets one early."""
+    needs = [item for item in items if "tiny_workflow" in getattr(item, "fixturenames", ())]
+    if needs:
+        later = set(needs)
+        items[:] = [needs[0], *(item for item in items if item not in later), *needs[1:]]
+
+
 @pytest.fixture(scope="session")
 def compiled_kernels(tmp_path_factory) -> Path:
     """The continuum's numba kernels compiled into its own cache (``continuum/__pycache__``),
