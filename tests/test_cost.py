@@ -2,7 +2,6 @@
 
 from __future__ import annotations
 
-import importlib.util
 import math
 import re
 import subprocess
@@ -12,6 +11,7 @@ from pathlib import Path
 import pytest
 import yaml
 from tiers import slow
+from workflow_helpers import script_module
 
 REPO = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(REPO / "workflow" / "lib"))
@@ -22,11 +22,7 @@ PAPER = REPO / "config" / "paper.yaml"
 
 
 def _grid_cost():
-    spec = importlib.util.spec_from_file_location(
-        "grid_cost", REPO / "workflow" / "scripts" / "grid_cost.py")
-    module = importlib.util.module_from_spec(spec)
-    spec.loader.exec_module(module)
-    return module
+    return script_module("grid_cost")
 
 
 def test_bed_atoms_and_steps_come_from_the_decks():

@@ -4,7 +4,6 @@ workflow opened in headless Chromium (workflow/scripts/check_report.py)."""
 from __future__ import annotations
 
 import html
-import importlib.util
 import json
 import re
 import struct
@@ -13,7 +12,7 @@ from pathlib import Path
 
 import pytest
 import yaml
-from workflow_helpers import TINY, copy_workflow, snakemake
+from workflow_helpers import TINY, chromium_and_report
 
 from analysis.report_tables import ReportInputError, config_html, fit_table_html, main
 
@@ -31,14 +30,6 @@ FIT = {
         "mk": {"skipped": "MK fit needs more than 4 points (angles), got 4"},
     },
 }
-
-
-def _check_report_module():
-    spec = importlib.util.spec_from_file_location(
-        "check_report", REPO / "workflow" / "scripts" / "check_report.py")
-    module = importlib.util.module_from_spec(spec)
-    spec.loader.exec_module(module)
-    return module
 
 
 def _cells(page: str) -> list[list[str]]:
@@ -90,13 +81,7 @@ def _png_size(path: Path) -> tuple[int, int]:
 
 @pytest.mark.timeout(900)
 def test_report_of_the_tiny_workflow_renders_in_chromium(tiny_workflow, tmp_path):
-    check = _check_report_module()
-    chromium = check.find_chromium()
-    if chromium is None:
-        pytest.skip("no Chromium for the report check (apt-get install chromium)")
-    work = copy_workflow(tiny_workflow, tmp_path)
-    run = snakemake(work, "--report", "report.html")
-    assert run.returncode == 0, run.stderr[-4000:]
+    check, chromium, work = chromium_and_report(tiny_workflow, tmp_path)
 
     shot = tmp_path / "report.png"
     outcome = check.check_report(work / "report.html", chromium, shot, show="rheology")

@@ -7,7 +7,6 @@ from __future__ import annotations
 
 import csv
 import html
-import importlib.util
 import re
 import warnings
 from pathlib import Path
@@ -16,7 +15,7 @@ from types import SimpleNamespace
 import pandas as pd
 import pytest
 from tiers import slow
-from workflow_helpers import copy_workflow, snakemake
+from workflow_helpers import chromium_and_report
 
 from analysis.fit_files import FitFile
 from chuteflow.paper import paper_values
@@ -273,14 +272,6 @@ def test_the_front_page_comes_first_in_the_menu_and_the_rule_graph_goes_below():
     assert "align-items: flex-start" in style
 
 
-def _check_report_module():
-    spec = importlib.util.spec_from_file_location(
-        "check_report", REPO / "workflow" / "scripts" / "check_report.py")
-    module = importlib.util.module_from_spec(spec)
-    spec.loader.exec_module(module)
-    return module
-
-
 #: where the first view puts the front page and the rule graph, once the graph is drawn
 PLACES = """(async () => {
   const t0 = Date.now();
@@ -300,13 +291,7 @@ PLACES = """(async () => {
 @slow
 @pytest.mark.timeout(900)
 def test_the_tiny_report_opens_on_the_front_page_above_the_rule_graph(tiny_workflow, tmp_path):
-    check = _check_report_module()
-    chromium = check.find_chromium()
-    if chromium is None:
-        pytest.skip("no Chromium for the report check (apt-get install chromium)")
-    work = copy_workflow(tiny_workflow, tmp_path)
-    run = snakemake(work, "--report", "report.html")
-    assert run.returncode == 0, run.stderr[-4000:]
+    check, chromium, work = chromium_and_report(tiny_workflow, tmp_path)
     browser = check.Browser(chromium, 1400, 900)
     try:
         browser.open(work / "report.html")

@@ -108,3 +108,30 @@ def planned_jobs(work: Path, *args: str) -> dict[str, int]:
     table = text.split("Job stats:", 1)[1].split("total", 1)[0]
     rows = (_STATS_ROW.match(line.strip()) for line in table.splitlines())
     return {m.group(1): int(m.group(2)) for m in rows if m and m.group(1) != "all"}
+
+
+def script_module(name: str):
+    """workflow/scripts/<name>.py (a script, not a package) loaded as a module."""
+    import importlib.util
+
+    spec = importlib.util.spec_from_file_location(
+        name, REPO / "workflow" / "scripts" / f"{name}.py")
+    module = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(module)
+    return module
+
+
+def chromium_and_report(finished: FinishedWorkflow, tmp_path: Path):
+    """(the report check module, the Chromium it found, a copy of ``finished`` with its
+    ``report.html`` made); the test is skipped where no Chromium is installed."""
+    import pytest
+
+    check = script_module("check_report")
+    chromium = check.find_chromium()
+    if chromium is None:
+        pytest.skip("no Chromium for the report check (apt-get install chromium)")
+    work = copy_workflow(finished, tmp_path)
+    run = snakemake(work, "--report", "report.html")
+    assert run.returncode == 0, run.stderr[-4000:]
+    return check, chromium, work
+
