@@ -138,5 +138,25 @@ def write_outputs(result: RunResult, out_dir: str | Path) -> dict:
     if result.scene.outputs["profiles"]:
         write_csv_atomic(profiles_frame(result), out / "profiles.csv")
     summary = summary_dict(result)
-    write_text_atomic(out / "summary.json", json.dumps(summary, indent=2) + "\n")
+    write_text_atomic(out / "summary.json", summary_json(summary))
     return summary
+
+
+def _plain(value):
+    """``value`` with numpy scalars as Python numbers and every NaN or infinity as None, in
+    nested dicts and lists too."""
+    if isinstance(value, dict):
+        return {key: _plain(item) for key, item in value.items()}
+    if isinstance(value, list | tuple):
+        return [_plain(item) for item in value]
+    if isinstance(value, np.generic):
+        value = value.item()
+    if isinstance(value, float) and not np.isfinite(value):
+        return None
+    return value
+
+
+def summary_json(summary: dict) -> str:
+    """summary.json's text: strict JSON, an undefined number null (never NaN, which JSON
+    does not have and strict readers refuse)."""
+    return json.dumps(_plain(summary), indent=2, allow_nan=False) + "\n"

@@ -16,9 +16,24 @@ import json
 import re
 from pathlib import Path
 
+import numpy as np
 import pytest
 
 from continuum.__main__ import main
+from continuum.outputs import summary_json
+
+
+def test_summary_json_is_strict_json_with_null_for_an_undefined_number():
+    summary = {"t_steady": float("nan"), "errors": {"v_avg": np.float64(np.inf), "h": 1e-3},
+               "times": [1.0, np.float32("nan"), np.int64(3)], "verdict": "t_final"}
+    text = summary_json(summary)
+
+    def refuse(constant):
+        raise ValueError(f"{constant} in summary.json")
+
+    parsed = json.loads(text, parse_constant=refuse)  # NaN, Infinity: not JSON
+    assert parsed == {"t_steady": None, "errors": {"v_avg": None, "h": 1e-3},
+                      "times": [1.0, None, 3], "verdict": "t_final"}
 
 REPO = Path(__file__).resolve().parents[1]
 DOC = REPO / "continuum" / "OUTPUTS.md"
