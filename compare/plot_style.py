@@ -56,9 +56,8 @@ def finish(fig: Figure, title: str, notes: Sequence[str] = ()) -> Figure:
 def fit_width(text, fig: Figure) -> None:
     """Wrap each line of ``text`` so that it ends inside the figure (a narrow figure's long
     note ran past its right edge), measured on the drawn text."""
-    renderer = fig.canvas.get_renderer()
-    room = fig.bbox.x1 - text.get_window_extent(renderer).x0 - 0.01 * fig.bbox.width
-    box = text.get_window_extent(renderer)
+    box = text.get_window_extent(fig.canvas.get_renderer())
+    room = fig.bbox.x1 - box.x0 - 0.01 * fig.bbox.width
     if box.width <= room:
         return
     lines = text.get_text().split("\n")

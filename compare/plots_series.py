@@ -26,6 +26,18 @@ QUANTITIES = {
 }
 
 
+def draw_dense(ax, case: AnalysedCase, quantity: str, colour) -> None:
+    """The case's dense series of ``quantity`` (timeseries.csv), if it has one, as small dots
+    (at most 400, :func:`thinned`) to go under its report-window symbols; gid
+    ``dem_dense:<quantity>:theta<T>``."""
+    if quantity not in case.timeseries.columns:
+        return
+    rows = case.timeseries[["t", quantity]].dropna()
+    rows = rows.iloc[thinned(len(rows))]
+    (art,) = ax.plot(rows["t"], rows[quantity], ".", color=colour, ms=1.5, alpha=0.35)
+    art.set_gid(f"dem_dense:{quantity}:theta{case.theta:g}")
+
+
 def draw_series(ax, quantity: str, dem: Sequence[AnalysedCase] | None,
                 lines: dict[str, Sequence[RunFiles] | None], *,
                 with_lines: bool = True, legend: bool = False) -> list[str]:
@@ -38,11 +50,7 @@ def draw_series(ax, quantity: str, dem: Sequence[AnalysedCase] | None,
     for case in cases:
         colour, marker = angle_colour(case.theta), angle_marker(case.theta)
         key = f"theta{case.theta:g}"
-        if quantity in case.timeseries.columns:
-            rows = case.timeseries[["t", quantity]].dropna()
-            rows = rows.iloc[thinned(len(rows))]
-            (art,) = ax.plot(rows["t"], rows[quantity], ".", color=colour, ms=1.5, alpha=0.35)
-            art.set_gid(f"dem_dense:{quantity}:{key}")
+        draw_dense(ax, case, quantity, colour)
         layer = case.layer[["t", quantity]].dropna().sort_values("t")
         (art,) = ax.plot(layer["t"], layer[quantity], marker, ls="none", color=colour, ms=6,
                          mec="black", mew=0.6, label=f"{case.theta:g} deg")

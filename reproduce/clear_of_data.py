@@ -71,14 +71,10 @@ def data_points(ax: Axes) -> np.ndarray:
     return xy[keep]
 
 
-def hidden(box: Bbox, layers: list[Axes]) -> int:
-    """How many data points of ``layers`` lie inside ``box``."""
-    count = 0
-    for ax in layers:
-        xy = data_points(ax)
-        count += int(np.sum((xy[:, 0] > box.x0) & (xy[:, 0] < box.x1)
-                            & (xy[:, 1] > box.y0) & (xy[:, 1] < box.y1)))
-    return count
+def hidden(box: Bbox, xy: np.ndarray) -> int:
+    """How many of the data points ``xy`` (display units) lie inside ``box``."""
+    return int(np.sum((xy[:, 0] > box.x0) & (xy[:, 0] < box.x1)
+                      & (xy[:, 1] > box.y0) & (xy[:, 1] < box.y1)))
 
 
 def _same_area(a: Axes, b: Axes) -> bool:
@@ -90,6 +86,10 @@ class _Host:
     """An axes with its twins: what a legend or inset on it covers."""
 
     layers: list[Axes]
+
+    def points(self) -> np.ndarray:
+        """The data points of every layer, at the current limits."""
+        return np.vstack([data_points(ax) for ax in self.layers])
 
     def stretch_up(self, factor: float, limits: list[tuple[float, float]]) -> None:
         """y ranges ``factor`` times their original ``limits``, grown upwards."""
@@ -104,18 +104,15 @@ def _host_of(ax: Axes, axes: list[Axes]) -> _Host:
     return _Host([other for other in axes if _same_area(other, ax)])
 
 
-def _legend_box(legend, renderer) -> Bbox:
-    return legend.get_window_extent(renderer)
-
-
 def _free_legend(legend, host: _Host, renderer, obstacles: list[Bbox]) -> bool:
     """Move ``legend`` to the first location where it hides nothing; whether one was found."""
     start = legend._loc  # the figure's own choice is tried first
     codes = [start, *(legend.codes[name] for name in LOCATIONS)]
+    points = host.points()
     for code in dict.fromkeys(codes):
         legend.set_loc(code)
-        box = _legend_box(legend, renderer)
-        if not hidden(box, host.layers) and not any(box.overlaps(o) for o in obstacles):
+        box = legend.get_window_extent(renderer)
+        if not hidden(box, points) and not any(box.overlaps(o) for o in obstacles):
             return True
     legend.set_loc(start)
     return False
@@ -149,26 +146,23 @@ def _place_legend(legend, host: _Host, renderer, obstacles: list[Bbox]) -> None:
     host.stretch_up(1.0, limits)
 
 
-def _inset_candidates(inset: Axes, frame: Bbox, renderer) -> list[Bbox]:
-    """Positions (the inset's frame, in display units) that keep its labels and title inside
-    ``frame``: the corners and edge middles, the current position first."""
+def _inset_candidates(inset: Axes, frame: Bbox, renderer) -> list[tuple[Bbox, Bbox]]:
+    """Positions that keep the inset's labels and title inside ``frame``: the corners and
+    edge middles, the current position first; each as (the inset's frame, its labelled box)
+    in display units."""
     own, tight = inset.bbox, inset.get_tightbbox(renderer)
     left, right = own.x0 - tight.x0, tight.x1 - own.x1
     below, above = own.y0 - tight.y0, tight.y1 - own.y1
     x_lo, x_hi = frame.x0 + MARGIN_PX + left, frame.x1 - MARGIN_PX - right - own.width
     y_lo, y_hi = frame.y0 + MARGIN_PX + below, frame.y1 - MARGIN_PX - above - own.height
-    if x_hi < x_lo or y_hi < y_lo:
-        return [Bbox(own.get_points())]
     xs, ys = (x_lo, (x_lo + x_hi) / 2, x_hi), (y_hi, (y_lo + y_hi) / 2, y_lo)
-    spots = [(own.x0, own.y0), *((x, y) for y in ys for x in xs)]
-    return [Bbox.from_bounds(x, y, own.width, own.height) for x, y in spots]
-
-
-def _tight(inset: Axes, spot: Bbox, renderer) -> Bbox:
-    """The inset's labelled box were its frame at ``spot``."""
-    own, tight = inset.bbox, inset.get_tightbbox(renderer)
-    dx, dy = spot.x0 - own.x0, spot.y0 - own.y0
-    return Bbox.from_extents(tight.x0 + dx, tight.y0 + dy, tight.x1 + dx, tight.y1 + dy)
+    spots = [(own.x0, own.y0)]
+    if x_lo <= x_hi and y_lo <= y_hi:
+        spots += [(x, y) for y in ys for x in xs]
+    return [(Bbox.from_bounds(x, y, own.width, own.height),
+             Bbox.from_extents(tight.x0 + x - own.x0, tight.y0 + y - own.y0,
+                               tight.x1 + x - own.x0, tight.y1 + y - own.y0))
+            for x, y in spots]
 
 
 def _move_inset(inset: Axes, spot: Bbox, fig: Figure) -> None:
@@ -178,14 +172,15 @@ def _move_inset(inset: Axes, spot: Bbox, fig: Figure) -> None:
 
 def _place_inset(inset: Axes, host: _Host, renderer, fig: Figure) -> Bbox:
     """Move ``inset`` to a spot where it hides nothing (headroom if need be); its box."""
-    frame = host.layers[0].bbox
+    candidates = _inset_candidates(inset, host.layers[0].bbox, renderer)
     limits = [ax.get_ylim() for ax in host.layers]
     for factor in (1.0, *HEADROOM):
         host.stretch_up(factor, limits)
-        for spot in _inset_candidates(inset, frame, renderer):
-            if not hidden(_tight(inset, spot, renderer), host.layers):
+        points = host.points()
+        for spot, labelled in candidates:
+            if not hidden(labelled, points):
                 _move_inset(inset, spot, fig)
-                return _tight(inset, spot, renderer)
+                return labelled
     host.stretch_up(1.0, limits)
     return inset.get_tightbbox(renderer)
 

@@ -19,7 +19,7 @@ from analysis.fit_files import FitFile, read_fit, read_paper
 from analysis.plots_rheology import laws_for
 from chuteflow.figure_io import pyplot
 from chuteflow.figures import Tables, figure
-from compare.plot_style import thinned
+from compare.plots_series import draw_dense
 from continuum.laws import LAWS
 from continuum.parez import paper_t1, parez_one_term_v_avg
 
@@ -92,7 +92,7 @@ def _series_panels(axes, cases: Sequence[AnalysedCase], params: dict) -> list[st
     for case, colour in zip(cases, colours, strict=True):
         layer = case.tables["layer"]
         for ax, (column, _) in zip(axes, SERIES, strict=True):
-            _dense_dots(ax, case, column, colour)
+            draw_dense(ax, case, column, colour)
             rows = layer[np.isfinite(layer[column].to_numpy(dtype=float))]
             (dem,) = ax.plot(rows["t"], rows[column], "o", color=colour, ls="none", ms=6,
                              mec="black", mew=0.5, label=f"DEM {case.label}")
@@ -119,22 +119,8 @@ def _series_panels(axes, cases: Sequence[AnalysedCase], params: dict) -> list[st
     return no_line
 
 
-def _dense_dots(ax, case: AnalysedCase, column: str, colour) -> None:
-    """The case's dense series of ``column`` (timeseries.csv), if it has one, thinned as the
-    other series figures thin it (at most 400 dots): small dots under the report-window
-    symbols."""
-    series = case.tables["timeseries"]
-    if column not in series.columns:
-        return
-    rows = series[["t", column]].dropna()
-    rows = rows.iloc[thinned(len(rows))]
-    (dots,) = ax.plot(rows["t"], rows[column], ".", color=colour, ls="none", ms=1.5,
-                      alpha=0.35)
-    dots.set_gid(f"dem_dense:{column}:theta{case.theta:g}")
-
-
 def _dense_legend(ax, dense_label: str) -> None:
-    """A legend saying which DEM symbols are which: report windows and every snapshot."""
+    """A legend saying which DEM symbols are which: report windows and the dense series."""
     from matplotlib.lines import Line2D  # lazy: matplotlib, only when a figure is drawn
 
     handles = [Line2D([], [], marker="o", ls="none", color="0.5", mec="black", mew=0.5, ms=6,

@@ -23,6 +23,7 @@ from chuteflow.figure_io import pyplot
 from chuteflow.figures import Tables, figure
 
 from .stand_ins import add_note, legend
+from .summary_table import flow_verdict
 
 if TYPE_CHECKING:
     from matplotlib.axes import Axes
@@ -37,8 +38,9 @@ PALE = 0.6
 
 
 def is_steady(case: AnalysedCase) -> bool:
-    """The analysis' verdict, steady.csv ``is_steady = 1`` (a flow at rest is not steady)."""
-    return flag(case.steady, "is_steady") and not flag(case.steady, "at_rest")
+    """The analysis' verdict (summary.csv's ``flow``): steady.csv ``is_steady = 1``, and a
+    flow at rest is not steady."""
+    return flow_verdict(case.steady) == "steady"
 
 
 def pale(colour: str | tuple[float, ...]) -> tuple[float, ...]:
